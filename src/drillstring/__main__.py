@@ -1,0 +1,5 @@
+import sys
+
+from drillstring.cli import main
+
+sys.exit(main())

@@ -1,0 +1,243 @@
+"""Validated configuration of a drill-string model, loaded from and saved to TOML.
+
+Every default is the thesis data: Appendix F for the full model (Chapters 3 and 4.4).
+All quantities are SI (m, kg, s, N, Pa, rad); the unit of each field is in its description.
+The x axis points down the well from the top (x = 0) to the bit (x = L).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+__all__ = ["Config", "ConfigError", "default_config", "load_config", "with_overrides"]
+
+
+class ConfigError(ValueError):
+    """Invalid configuration; the message is one line naming the field and the reason."""
+
+
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+
+
+class _Model(BaseModel):
+    # strict: no silent "1400" -> 1400.0; forbid: a typo in a key is an error, not a default.
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False,
+                              validate_assignment=True)
+
+
+class Section(_Model):
+    """One tubular section of the string (drill pipe, heavy-weight pipe, drill collar...)."""
+
+    name: str = Field(description="label, e.g. 'drill pipe'")
+    length: Positive = Field(description="section length L, m")
+    outer_diameter: Positive = Field(description="outer diameter D_o, m")
+    inner_diameter: Positive = Field(description="inner (bore) diameter D_i, m")
+    elements: Annotated[int, Field(gt=0)] = Field(description="number of finite elements")
+
+    @model_validator(mode="after")
+    def _bore_inside_tube(self) -> Section:
+        if self.inner_diameter >= self.outer_diameter:
+            raise ValueError(f"inner_diameter ({self.inner_diameter} m) must be smaller than "
+                             f"outer_diameter ({self.outer_diameter} m)")
+        return self
+
+
+class Material(_Model):
+    young_modulus: Positive = Field(210e9, description="elasticity modulus E, Pa")
+    density: Positive = Field(7850.0, description="mass density rho, kg/m^3")
+    poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] = Field(
+        0.29, description="Poisson coefficient nu, -")
+    shear_factor: Annotated[float, Field(gt=0.0, le=1.0)] = Field(
+        6.0 / 7.0, description="shearing correction factor k_s, -")
+
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + nu)), Pa (Eq. 3-14)."""
+        return self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+
+class Stabilizer(_Model):
+    position: NonNegative = Field(description="distance x_stab from the top, m")
+    stiffness: Positive = Field(description="lateral spring stiffness k_stab, N/m (Eq. 3-29)")
+
+
+class Fluid(_Model):
+    density: Positive = Field(1200.0, description="drilling-mud density rho_f, kg/m^3")
+    inlet_flow_velocity: NonNegative = Field(
+        4.0, description="flow speed U_i0 in the bore of the first (top) section, m/s")
+    friction_coefficient: NonNegative = Field(
+        0.0125, description="viscous friction coefficient C_f of the annular flow, - (3-36)")
+    viscous_damping: NonNegative = Field(
+        0.0, description="viscous damping coefficient k, N s/m^2 (3-37)")
+    pump_pressure: NonNegative = Field(
+        0.0, description="pump pressure p_cte at the top of the bore, Pa (3-38)")
+
+
+class Contact(_Model):
+    impact_stiffness: Positive = Field(1e8, description="impact stiffness k_ip, N/m (3-27)")
+    rubbing_friction: NonNegative = Field(
+        5e-4, description="string-borehole friction coefficient mu_ip, - (3-28)")
+
+
+class BitRock(_Model):
+    """Constants of the bit-rock law (3-30), Appendix F."""
+
+    a1: Positive = Field(3.429e-3, description="a1, m/s")
+    a2: Positive = Field(5.672e-8, description="a2, m/(N s)")
+    a3: Positive = Field(1.374e-4, description="a3, m/rad")
+    a4: Positive = Field(9.537e6, description="a4, N rad")
+    a5: Positive = Field(1.475e3, description="a5, N m")
+    regularization: Positive = Field(2.0, description="regularisation parameter e, rad/s (3-32)")
+
+
+class Damping(_Model):
+    alpha: NonNegative = Field(0.01, description="mass-proportional coefficient alpha, 1/s")
+    beta: NonNegative = Field(3e-4, description="stiffness-proportional coefficient beta, s")
+
+
+class Operation(_Model):
+    top_speed_hz: float = Field(
+        0.83, ge=0.0,
+        description="rotational speed imposed at the top Omega_x, Hz (0.83 Hz = 50 RPM)")
+    static_bit_force: NonNegative = Field(
+        100e3, description="static reaction force of the rock on the bit f_c, N (3-45)")
+    initial_axial_speed: float = Field(
+        4.2e-3, description="initial axial speed of every point, m/s (3.7.2)")
+
+
+def _thesis_sections() -> list[Section]:
+    # 32 + 24 elements: the split of the thesis' 56 elements that reproduces Tables 3.2/3.3
+    # (element lengths 43.75 m and 8.33 m); see docs/interpretation.md.
+    return [
+        Section(name="drill pipe", length=1400.0, outer_diameter=0.127, inner_diameter=0.095,
+                elements=32),
+        Section(name="drill collar", length=200.0, outer_diameter=0.2286,
+                inner_diameter=0.0762, elements=24),
+    ]
+
+
+class Config(_Model):
+    """The whole drill-string model. Defaults: Appendix F of the thesis."""
+
+    sections: list[Section] = Field(default_factory=_thesis_sections, min_length=1,
+                                    description="sections from the top down to the bit")
+    material: Material = Field(default_factory=Material)
+    borehole_diameter: Positive = Field(0.3, description="borehole (channel) diameter D_ch, m")
+    stabilizers: list[Stabilizer] = Field(
+        default_factory=lambda: [Stabilizer(position=1400.0, stiffness=17.5e6)])
+    fluid: Fluid = Field(default_factory=Fluid)
+    contact: Contact = Field(default_factory=Contact)
+    bitrock: BitRock = Field(default_factory=BitRock)
+    damping: Damping = Field(default_factory=Damping)
+    operation: Operation = Field(default_factory=Operation)
+    gravity: NonNegative = Field(9.81, description="gravity acceleration g, m/s^2")
+
+    @property
+    def length(self) -> float:
+        """Total length of the string L, m."""
+        return math.fsum(s.length for s in self.sections)
+
+    @model_validator(mode="after")
+    def _fits_the_hole(self) -> Config:
+        for i, s in enumerate(self.sections):
+            if s.outer_diameter >= self.borehole_diameter:
+                raise ValueError(
+                    f"sections.{i}.outer_diameter ({s.outer_diameter} m) must be smaller than "
+                    f"borehole_diameter ({self.borehole_diameter} m)")
+        for i, st in enumerate(self.stabilizers):
+            if st.position > self.length:
+                raise ValueError(f"stabilizers.{i}.position ({st.position} m) lies outside the "
+                                 f"string (length {self.length} m)")
+        return self
+
+    # --- TOML -------------------------------------------------------------------------
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.model_dump())
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(self.to_toml())
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Config:
+        try:
+            return cls.model_validate(data)
+        except ValidationError as err:
+            raise ConfigError(_one_line(err)) from None
+
+    @classmethod
+    def from_toml(cls, text: str) -> Config:
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise ConfigError(f"config: not valid TOML: {err}") from None
+        return cls.from_dict(data)
+
+
+def _one_line(err: ValidationError) -> str:
+    """First error of a pydantic ValidationError as 'config: field.path: reason'."""
+    e = err.errors()[0]
+    loc = ".".join(str(p) for p in e["loc"])
+    msg = e["msg"].removeprefix("Value error, ")
+    where = f"{loc}: " if loc else ""
+    got = ""
+    if e["type"] not in ("missing", "value_error") and "input" in e and not isinstance(
+            e["input"], dict | list):
+        got = f" (got {e['input']!r})"
+    more = f" [and {err.error_count() - 1} more]" if err.error_count() > 1 else ""
+    return f"config: {where}{msg}{got}{more}"
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Load a TOML configuration file; ``None`` gives the thesis case (Appendix F).
+
+    Keys absent from the file keep their default value.
+    """
+    if path is None:
+        return Config()
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"config: file not found: {p}")
+    return Config.from_toml(p.read_text())
+
+
+def default_config() -> Config:
+    """The thesis case of Chapter 3 (Appendix F)."""
+    return Config()
+
+
+def with_overrides(cfg: Config, assignments: list[str]) -> Config:
+    """Apply ``KEY=VALUE`` assignments (dotted keys, list indices as numbers; VALUE in TOML
+    syntax, bare words taken as strings), e.g. ``fluid.inlet_flow_velocity=10.0`` or
+    ``sections.1.elements=48``, and validate the result."""
+    data: dict[str, Any] = cfg.model_dump()
+    for item in assignments:
+        key, sep, raw = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"config: override {item!r} is not of the form KEY=VALUE")
+        try:
+            value = tomllib.loads(f"v = {raw.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = raw.strip()
+        parts = key.strip().split(".")
+        node: Any = data
+        for depth, part in enumerate(parts):
+            last = depth == len(parts) - 1
+            where = ".".join(parts[: depth + 1])
+            if isinstance(node, list):
+                if not part.isdigit() or int(part) >= len(node):
+                    raise ConfigError(f"config: {where}: no such list entry")
+                part = int(part)  # type: ignore[assignment]
+            elif not isinstance(node, dict) or part not in node:
+                raise ConfigError(f"config: {where}: unknown key")
+            if last:
+                node[part] = value
+            else:
+                node = node[part]
+    return Config.from_dict(data)
