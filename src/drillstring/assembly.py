@@ -33,23 +33,26 @@ def dof(node: int | np.ndarray, name: str) -> int | np.ndarray:
     return NODE_DOFS * np.asarray(node) + DOF[name]
 
 
-def _element_dofs(n_elements: int) -> np.ndarray:
-    return NODE_DOFS * np.arange(n_elements)[:, None] + np.arange(2 * NODE_DOFS)[None, :]
+def _element_dofs(n_elements: int, node_dofs: int) -> np.ndarray:
+    return node_dofs * np.arange(n_elements)[:, None] + np.arange(2 * node_dofs)[None, :]
 
 
 def assemble_matrix(mesh: Mesh, element_matrices: np.ndarray) -> sp.csr_matrix:
-    """Sum element matrices (n_el, 12, 12) into a global CSR matrix (n_dof, n_dof)."""
-    idx = _element_dofs(mesh.n_elements)
-    rows = np.repeat(idx, 12, axis=1).ravel()
-    cols = np.tile(idx, (1, 12)).ravel()
-    n = NODE_DOFS * mesh.n_nodes
+    """Sum element matrices (n_el, 2d, 2d) of two-node elements with d DOFs per node (6 for
+    the Timoshenko element, 2 for the axial-torsional one) into a global CSR matrix."""
+    size = element_matrices.shape[-1]
+    idx = _element_dofs(mesh.n_elements, size // 2)
+    rows = np.repeat(idx, size, axis=1).ravel()
+    cols = np.tile(idx, (1, size)).ravel()
+    n = size // 2 * mesh.n_nodes
     return sp.coo_matrix((element_matrices.ravel(), (rows, cols)), shape=(n, n)).tocsr()
 
 
 def assemble_vector(mesh: Mesh, element_vectors: np.ndarray) -> np.ndarray:
-    """Sum element vectors (n_el, 12) into a global vector (n_dof,)."""
-    out = np.zeros(NODE_DOFS * mesh.n_nodes)
-    np.add.at(out, _element_dofs(mesh.n_elements).ravel(), element_vectors.ravel())
+    """Sum element vectors (n_el, 2d) into a global vector (d n_nodes,)."""
+    size = element_vectors.shape[-1]
+    out = np.zeros(size // 2 * mesh.n_nodes)
+    np.add.at(out, _element_dofs(mesh.n_elements, size // 2).ravel(), element_vectors.ravel())
     return out
 
 

@@ -10,12 +10,13 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-__all__ = ["Config", "ConfigError", "default_config", "load_config", "with_overrides"]
+__all__ = ["Config", "ConfigError", "axial_torsional_config", "default_config", "load_config",
+           "with_overrides"]
 
 
 class ConfigError(ValueError):
@@ -100,6 +101,78 @@ class BitRock(_Model):
 class Damping(_Model):
     alpha: NonNegative = Field(0.01, description="mass-proportional coefficient alpha, 1/s")
     beta: NonNegative = Field(3e-4, description="stiffness-proportional coefficient beta, s")
+    model: Literal["rayleigh", "modal"] = Field(
+        "rayleigh", description="'rayleigh': C = alpha M + beta K (3-46); 'modal': "
+                                "[C_r]_jj = 2 omega_j xi (3-51)")
+    modal_ratio: NonNegative = Field(0.1, description="damping ratio xi of every mode when "
+                                                      "model = 'modal', -")
+
+
+class ReducedBasis(_Model):
+    """Normal modes kept in the reduced model (3-48), by type.  The axial rigid-body mode is
+    always kept; the imposed top rotation is carried by a lifting mode (Section 3.4)."""
+
+    axial: Annotated[int, Field(ge=0)] = Field(3, description="elastic axial modes")
+    torsional: Annotated[int, Field(ge=0)] = Field(4, description="elastic torsional modes")
+    lateral: Annotated[int, Field(ge=0)] = Field(
+        158, description="lateral modes (full model only)")
+
+
+class Simulation(_Model):
+    """Time integration (Appendix D) and the analysis window."""
+
+    t_end: Positive = Field(100.0, description="simulated time, s")
+    time_step: Positive = Field(1e-3, description="time step Delta t, s")
+    scheme: Literal["newton", "fixed-point"] = Field(
+        "newton", description="'newton' (exact Jacobian of the bit-rock law) or 'fixed-point' "
+                              "(Appendix D)")
+    tolerance: Positive = Field(1e-9, description="relative convergence tolerance, -")
+    max_iterations: Annotated[int, Field(gt=0)] = Field(
+        30, description="iterations per step before the step is halved")
+    output_interval: Positive = Field(0.01, description="interval of the stored response, s")
+    window: Annotated[list[NonNegative], Field(min_length=2, max_length=2)] = Field(
+        default_factory=lambda: [60.0, 100.0],
+        description="steady window [t0, t1] of the measures, s")
+    lift_off: Literal["bounce", "stop"] = Field(
+        "bounce", description="when the bit leaves the rock: 'bounce' (unilateral contact, zero "
+                              "force and torque until it returns) or 'stop' the run (thesis)")
+    modes: ReducedBasis = Field(default_factory=ReducedBasis)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Simulation:
+        t0, t1 = self.window
+        if not t0 < t1 <= self.t_end:
+            raise ValueError(f"window ({t0}, {t1}) s must satisfy t0 < t1 <= t_end "
+                             f"({self.t_end} s)")
+        if self.time_step > self.output_interval:
+            raise ValueError(f"time_step ({self.time_step} s) must not exceed output_interval "
+                             f"({self.output_interval} s)")
+        return self
+
+
+class Integrity(_Model):
+    """Integrity limits and measures (Sections 4.7.3, 4.8; Appendices I, J)."""
+
+    stress_limit: Positive = Field(650e6, description="von Mises stress limit sigma_max, Pa")
+    ultimate_stress: Positive = Field(
+        650e6, description="ultimate stress in Goodman's relation (Appendix J), Pa")
+    damage_limit: Positive = Field(1.0, description="fatigue damage limit d_max, -")
+    stick_slip_limit: Positive = Field(1.20, description="stick-slip factor limit ss_max, -")
+    penetration_for_damage: Positive = Field(
+        2000.0, description="penetration p_r the damage is extrapolated to (4-54), m")
+    critical_point_x: NonNegative = Field(
+        1400.0, description="depth of the critical section, m (y = z = r_o cos(pi/4))")
+    critical_side: Literal["pipe", "collar"] = Field(
+        "pipe", description="side of a section change at critical_point_x where the stress "
+                            "is evaluated: the element above ('pipe') or below ('collar')")
+    stress_concentration: Positive = Field(5.0, description="k_f (Appendix I), -")
+    wohler_c: Positive = Field(4.16e11, description="c of N sigma^b = c, sigma in MPa")
+    wohler_b: Positive = Field(3.0, description="b of N sigma^b = c, -")
+    cycles: Literal["rainflow", "revolutions", "oscillations"] = Field(
+        "rainflow", description="how the fatigue cycles n are counted (Appendix J is silent)")
+    stick_slip_definition: Literal["thesis", "field"] = Field(
+        "field", description="'thesis': (w_max - w_min)/(w_max + w_min) (4-57); 'field': "
+                             "(w_max - w_min)/(2 w_mean)")
 
 
 class Operation(_Model):
@@ -137,6 +210,8 @@ class Config(_Model):
     bitrock: BitRock = Field(default_factory=BitRock)
     damping: Damping = Field(default_factory=Damping)
     operation: Operation = Field(default_factory=Operation)
+    simulation: Simulation = Field(default_factory=Simulation)
+    integrity: Integrity = Field(default_factory=Integrity)
     gravity: NonNegative = Field(9.81, description="gravity acceleration g, m/s^2")
 
     @property
@@ -210,6 +285,25 @@ def load_config(path: str | Path | None = None) -> Config:
 def default_config() -> Config:
     """The thesis case of Chapter 3 (Appendix F)."""
     return Config()
+
+
+def axial_torsional_config() -> Config:
+    """The simplified axial-torsional case of Sections 4.7-4.8 (Table 4.1).
+
+    Table 4.1 gives one inner diameter for pipe and collar; the 120 elements are uniform
+    (13.33 m: 105 in the pipe, 15 in the collar); alpha = 0.1, beta = 8e-5; 7 torsional +
+    4 axial modes; window (60, 100) s; operating point 100 RPM, f_c = 100 kN.  The bit-rock
+    constants are those of Appendix F.  No fluid in this model (4-44).
+    """
+    return Config(
+        sections=[Section(name="drill pipe", length=1400.0, outer_diameter=0.12,
+                          inner_diameter=0.095, elements=105),
+                  Section(name="drill collar", length=200.0, outer_diameter=0.15,
+                          inner_diameter=0.095, elements=15)],
+        stabilizers=[],
+        damping=Damping(alpha=0.1, beta=8e-5),
+        operation=Operation(top_speed_hz=100.0 / 60.0, static_bit_force=100e3),
+        simulation=Simulation(modes=ReducedBasis(axial=4, torsional=7, lateral=0)))
 
 
 def with_overrides(cfg: Config, assignments: list[str]) -> Config:

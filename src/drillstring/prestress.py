@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from drillstring.assembly import dof, free_dofs
+from drillstring.assembly import free_dofs
 from drillstring.geometry import Mesh
 
 __all__ = ["Prestress", "solve_prestress"]
@@ -60,25 +60,26 @@ class Prestress:
         return float(x[i] + (x[i + 1] - x[i]) * f[i] / (f[i] - f[i + 1]))
 
 
-def solve_prestress(mesh: Mesh, stiffness: sp.spmatrix, load: np.ndarray,
-                    bit_force: float) -> Prestress:
-    """Solve (3-45) with the top clamped.
+def solve_prestress(mesh: Mesh, stiffness: sp.spmatrix, load: np.ndarray, bit_force: float,
+                    node_dofs: int = 6) -> Prestress:
+    """Solve (3-45) / (4-44) with the top clamped.
 
     Parameters
     ----------
     stiffness : global elastic stiffness [K], N/m
     load : f_g + f_c + f_f, global vector, N
     bit_force : f_c, N (already contained in ``load``; kept for the force diagram)
+    node_dofs : DOFs per node (6: Timoshenko, u first; 2: axial-torsional, u first)
     """
     n = stiffness.shape[0]
-    free = free_dofs(n, np.arange(6))
+    free = free_dofs(n, np.arange(node_dofs))
     u = np.zeros(n)
     kff = sp.csc_matrix(stiffness)[free][:, free]
     u[free] = spla.spsolve(kff, load[free])
-    ua = u[dof(np.arange(mesh.n_nodes), "u")]
-    strain = np.diff(ua) / mesh.length
+    axial = node_dofs * np.arange(mesh.n_nodes)
+    strain = np.diff(u[axial]) / mesh.length
     force = mesh.young_modulus * mesh.area * strain
-    hook = float(load[dof(np.arange(mesh.n_nodes), "u")].sum())
+    hook = float(load[axial].sum())
     return Prestress(displacement=u, axial_strain=strain, axial_force=force,
                      element_x=mesh.mid_x, hook_load=hook, bit_force=float(bit_force),
                      length=float(mesh.x[-1]))

@@ -1,0 +1,127 @@
+"""The simplified axial-torsional drill string of Section 4.7.1 (Eqs. 4-35 to 4-47).
+
+Two DOFs per node (u, theta_x), no fluid, no lateral motion.  Boundary conditions as for the
+full model (Section 3.4): the top rotation is imposed (Dirichlet, carried by the lifting of
+:mod:`drillstring.reduced`), the top axial displacement is free (constant hook load about the
+prestressed state), the bit is free; the prestress (4-44) is solved with the top clamped.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+
+from drillstring import assembly
+from drillstring.config import Config, axial_torsional_config
+from drillstring.elements import axial_torsional as at
+from drillstring.geometry import Mesh
+from drillstring.modes import Modes, solve_modes
+from drillstring.prestress import Prestress, solve_prestress
+from drillstring.reduced import ReducedModel, reduce, select_modes
+
+__all__ = ["AxialTorsionalString"]
+
+NODE_DOFS = 2  # u, theta_x
+
+
+class AxialTorsionalString:
+    """Axial-torsional model of a configuration (default: Table 4.1)."""
+
+    node_dofs = NODE_DOFS
+
+    def __init__(self, config: Config | None = None):
+        self.config = config if config is not None else axial_torsional_config()
+        self.mesh = Mesh.from_config(self.config)
+
+    @property
+    def n_dof(self) -> int:
+        return NODE_DOFS * self.mesh.n_nodes
+
+    def dof(self, node: int | np.ndarray, name: str):
+        """Global index of 'u' or 'theta_x' at ``node``."""
+        return NODE_DOFS * np.asarray(node) + {"u": 0, "theta_x": 1}[name]
+
+    @property
+    def bit_dofs(self) -> tuple[int, int]:
+        last = self.mesh.n_nodes - 1
+        return int(self.dof(last, "u")), int(self.dof(last, "theta_x"))
+
+    @cached_property
+    def mass_matrix(self) -> sp.csr_matrix:
+        """[M], Eq. (4-38)."""
+        return assembly.assemble_matrix(self.mesh, at.mass(self.mesh))
+
+    @cached_property
+    def stiffness_matrix(self) -> sp.csr_matrix:
+        """[K], Eq. (4-42)."""
+        return assembly.assemble_matrix(self.mesh, at.stiffness(self.mesh))
+
+    def static_load(self) -> np.ndarray:
+        """f_g + f_c of (4-44), N."""
+        f = assembly.assemble_vector(self.mesh, at.gravity_load(self.mesh, self.config.gravity))
+        f[self.bit_dofs[0]] -= self.config.operation.static_bit_force
+        return f
+
+    @cached_property
+    def _prestress(self) -> Prestress:
+        return solve_prestress(self.mesh, self.stiffness_matrix, self.static_load(),
+                               self.config.operation.static_bit_force, node_dofs=NODE_DOFS)
+
+    def prestress(self) -> Prestress:
+        """u_S = [K]^-1 (f_g + f_c), Eq. (4-44), top clamped."""
+        return self._prestress
+
+    def total_stiffness(self, prestress: bool = True) -> sp.csr_matrix:
+        """[K] + [K_g(u_S)] (4-43, 4-47)."""
+        if not prestress:
+            return self.stiffness_matrix
+        kg = assembly.assemble_matrix(self.mesh, at.geometric_stiffness(
+            self.mesh, self._prestress.axial_strain))
+        return (self.stiffness_matrix + kg).tocsr()
+
+    @property
+    def free(self) -> np.ndarray:
+        """All DOFs but the imposed top rotation."""
+        return assembly.free_dofs(self.n_dof, np.array([self.dof(0, "theta_x")]))
+
+    def families(self) -> dict[str, np.ndarray]:
+        nodes = np.arange(self.mesh.n_nodes)
+        empty = np.zeros(0, dtype=int)
+        return {"axial": self.dof(nodes, "u"), "torsional": self.dof(nodes, "theta_x"),
+                "lateral_y": empty, "lateral_z": empty}
+
+    def modes(self, count: int | None = None, prestress: bool = True) -> Modes:
+        """Normal modes of the linearised system about u_S (top rotation fixed)."""
+        m = solve_modes(self.total_stiffness(prestress), self.mass_matrix, self.free,
+                        self.families(), self.mesh.x, count,
+                        label="axial-torsional, " + ("prestress" if prestress else "no prestress"))
+        m.attrs["config"] = self.config.to_toml()
+        return m
+
+    def reduced(self) -> ReducedModel:
+        """Reduced model (4-46, 4-47) with the basis of ``config.simulation.modes``."""
+        cfg = self.config
+        modes = self.modes()
+        chosen = select_modes(modes, cfg.simulation.modes, lateral=False)
+        lifting = np.zeros(self.n_dof)
+        lifting[self.dof(np.arange(self.mesh.n_nodes), "theta_x")] = 1.0
+        return reduce(self.mass_matrix, self.total_stiffness(), modes, chosen, lifting,
+                      cfg.damping, *self.bit_dofs,
+                      top_speed=2 * np.pi * cfg.operation.top_speed_hz,
+                      static_bit_force=cfg.operation.static_bit_force,
+                      initial_axial_speed=cfg.operation.initial_axial_speed,
+                      axial_dofs=self.dof(np.arange(self.mesh.n_nodes), "u"))
+
+    def element_forces(self, u: np.ndarray, element: int) -> tuple[np.ndarray, np.ndarray]:
+        """Axial force (N, tension > 0, prestress included) and torque (N m) in ``element``
+        for displacement histories ``u`` (n_t, n_dof) about u_S (4-42)."""
+        m = self.mesh
+        n1, n2 = element, element + 1
+        du = u[:, self.dof(n2, "u")] - u[:, self.dof(n1, "u")]
+        dt = u[:, self.dof(n2, "theta_x")] - u[:, self.dof(n1, "theta_x")]
+        le = m.length[element]
+        axial = self._prestress.axial_force[element] + m.young_modulus * m.area[element] * du / le
+        torque = m.shear_modulus * m.polar_inertia[element] * dt / le
+        return axial, torque

@@ -1,0 +1,198 @@
+"""Compiled Newmark integration of a reduced model driven by the bit-rock law (Appendix D).
+
+Plain arrays in, plain arrays out.  The equation in reduced coordinates q is
+
+    M q'' + C q' + K q = g + b_u (f_bit + f_c) + b_t t_bit                 (3-49, 4-46)
+
+with u_dot_bit = b_u . q', omega_bit = Omega + b_t . q' (the lifting of the imposed top rotation
+turns the whole string at Omega) and the law (3-31) evaluated by
+:func:`drillstring.kernels.bitrock.bit_force_torque`.  f_bit replaces the static reaction -f_c
+balanced by the prestress, so the load about u_S is f_bit + f_c (NOTES.md on 4-45).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from drillstring.kernels.bitrock import bit_force_torque
+
+# status codes returned by integrate_bit
+OK, LIFTED_OFF, NOT_CONVERGED, NON_FINITE = 0, 1, 2, 3
+MAX_HALVINGS = 12
+
+
+@njit(cache=True)
+def _law(x, contact, p):
+    """Bit force and torque at bit speeds x = (u_dot_bit, omega_bit), zero off-bottom, and
+    their Jacobian d(f, t)/d(u_dot, omega)."""
+    if not contact:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return bit_force_torque(x[0], x[1], p[0], p[1], p[2], p[3], p[4], p[5])
+
+
+@njit(cache=True)
+def _step(M, C, kinv, ku, S, g, U, omega_top, f_c, p, q, v, a, h, tol, max_iter, newton,
+          contact):
+    """One implicit average-acceleration Newmark step of size h (Appendix D).
+
+    The only nonlinearity is the bit load U (f_bit + f_c, t_bit), U = [b_u b_t], so the step is
+    condensed exactly onto the two bit speeds x = U^T v1:  q1 = K_eff^-1 (f_eff + U F(x)) and
+    v1 = v1_lin + b1 K_eff^-1 U F(x)  give  x = x_lin + b1 S F(x),  S = U^T K_eff^-1 U.
+    Newton solves this 2x2 system with the exact Jacobian of the law; the fixed-point scheme of
+    Appendix D iterates it (the same iterates as re-solving the full system with the previous
+    load).  Convergence: |dx_k| <= tol (|x_k| + s_k) with the law's scales s = (a1, e).
+    Returns (converged, q1, v1, a1, f_bit, t_bit, iterations).
+    """
+    alpha_nm, delta_nm = 0.25, 0.5
+    b0 = 1.0 / (alpha_nm * h * h)
+    b1 = delta_nm / (alpha_nm * h)
+    b2 = 1.0 / (alpha_nm * h)
+    b3 = 1.0 / (2.0 * alpha_nm) - 1.0          # Appendix D prints 1/(2 + alpha) - 1: typo
+    b4 = delta_nm / alpha_nm - 1.0
+    b5 = h / 2.0 * (delta_nm / alpha_nm - 2.0)
+    b6 = h * (1.0 - delta_nm)
+    b7 = delta_nm * h
+    feff = g + M @ (b0 * q + b2 * v + b3 * a) + C @ (b1 * q + b4 * v + b5 * a)
+    feff[:] += U[:, 0] * f_c                     # f_c acts whether or not the bit touches
+    q_lin = kinv @ feff
+    # v1 = v + b6 a + b7 (b0 (q1 - q) - b2 v - b3 a)
+    v_lin = v + b6 * a + b7 * (b0 * (q_lin - q) - b2 * v - b3 * a)
+    x_lin = U.T @ v_lin
+    x_lin[1] += omega_top
+    x = x_lin.copy()
+    fvec = np.zeros(2)
+    for it in range(1, max_iter + 1):
+        f, t, dfu, dfw, dtu, dtw = _law(x, contact, p)
+        fvec[0], fvec[1] = f, t
+        r = x - x_lin - S @ fvec
+        if newton:
+            j00 = 1.0 - (S[0, 0] * dfu + S[0, 1] * dtu)
+            j01 = -(S[0, 0] * dfw + S[0, 1] * dtw)
+            j10 = -(S[1, 0] * dfu + S[1, 1] * dtu)
+            j11 = 1.0 - (S[1, 0] * dfw + S[1, 1] * dtw)
+            det = j00 * j11 - j01 * j10
+            d0 = -(j11 * r[0] - j01 * r[1]) / det
+            d1 = -(-j10 * r[0] + j00 * r[1]) / det
+        else:
+            d0, d1 = -r[0], -r[1]
+        x[0] += d0
+        x[1] += d1
+        if not (math.isfinite(x[0]) and math.isfinite(x[1])):
+            break
+        if abs(d0) <= tol * (abs(x[0]) + p[0]) and abs(d1) <= tol * (abs(x[1]) + p[5]):
+            f, t, _, _, _, _ = _law(x, contact, p)
+            fvec[0], fvec[1] = f, t
+            q1 = q_lin + ku @ fvec
+            a1 = b0 * (q1 - q) - b2 * v - b3 * a
+            v1 = v + b6 * a + b7 * a1
+            return True, q1, v1, a1, f, t, it
+    return False, q, v, a, 0.0, 0.0, max_iter
+
+
+@njit(cache=True)
+def _effective_inverse(M, C, K, U, h):
+    """K_eff^-1 (D-4), K_eff^-1 U and S = b1 U^T K_eff^-1 U for the step size h."""
+    b0 = 1.0 / (0.25 * h * h)
+    b1 = 0.5 / (0.25 * h)
+    kinv = np.linalg.inv(K + b0 * M + b1 * C)
+    ku = kinv @ U
+    return kinv, ku, b1 * (U.T @ ku)
+
+
+@njit(cache=True)
+def integrate_bit(M, C, K, g, bu, bt, omega_top, f_c, p, q0, v0, dt, n_steps, out_every,
+                  tol, max_iter, newton, bounce):
+    """Integrate from t = 0 over n_steps steps of dt, storing every out_every steps.
+
+    Parameters
+    ----------
+    M, C, K : reduced matrices (n, n); g : constant reduced source (n,)
+    bu, bt : rows of the basis at the bit's axial and rotation DOFs (n,)
+    omega_top : imposed top speed Omega, rad/s; f_c : static bit reaction, N
+    p : bit-rock constants (a1, a2, a3, a4, a5, e)
+    newton : Newton (True) or fixed point (False); bounce : unilateral contact (True) or stop
+        at the first lift-off (False)
+
+    Returns
+    -------
+    q, v : (n_out, n) stored displacements and velocities; f_bit, t_bit, contact : (n_out,);
+    status (OK, LIFTED_OFF, NOT_CONVERGED, NON_FINITE), n_stored, first lift-off time (s, or
+    -1), lift-off count, total iterations, halvings, time of failure (s, or -1)
+    """
+    n = q0.size
+    n_out = n_steps // out_every + 1
+    qs = np.zeros((n_out, n))
+    vs = np.zeros((n_out, n))
+    fs = np.zeros(n_out)
+    ts = np.zeros(n_out)
+    cs = np.zeros(n_out, dtype=np.int8)
+    q = q0.copy()
+    v = v0.copy()
+    U = np.empty((n, 2))
+    U[:, 0], U[:, 1] = bu, bt
+    kinv_dt, ku_dt, s_dt = _effective_inverse(M, C, K, U, dt)
+    contact = True
+    hole = bu @ q            # depth of the hole bottom relative to the prestressed bit position
+    x0 = np.array([bu @ v, omega_top + bt @ v])
+    f, t, _, _, _, _ = _law(x0, contact, p)
+    a = np.linalg.solve(M, g + bu * (f + f_c) + bt * t - C @ v - K @ q)
+    qs[0], vs[0], fs[0], ts[0], cs[0] = q, v, f, t, 1
+    stored, first_lift, n_lift, iters, halvings = 1, -1.0, 0, 0, 0
+    time = 0.0
+    for k in range(1, n_steps + 1):
+        remaining, h, depth = dt, dt, 0
+        while remaining > 1e-15 * dt:
+            h = min(h, remaining)
+            if h == dt:
+                kinv, ku, S = kinv_dt, ku_dt, s_dt
+            else:
+                kinv, ku, S = _effective_inverse(M, C, K, U, h)
+            ok, q1, v1, a1, f, t, it = _step(M, C, kinv, ku, S, g, U, omega_top, f_c, p, q,
+                                             v, a, h, tol, max_iter, newton, contact)
+            iters += it
+            if ok:
+                u_bit = bu @ q1
+                switch = False
+                if contact and f > 0.0:          # the law would pull: the bit lifts off
+                    if first_lift < 0.0:
+                        first_lift = time + dt - remaining + h
+                    n_lift += 1
+                    if not bounce:
+                        qs[stored], vs[stored], fs[stored], ts[stored] = q1, v1, f, t
+                        return (qs[:stored + 1], vs[:stored + 1], fs[:stored + 1],
+                                ts[:stored + 1], cs[:stored + 1], LIFTED_OFF, stored + 1,
+                                first_lift, n_lift, iters, halvings, first_lift)
+                    contact, switch = False, True
+                    hole = u_bit
+                elif not contact and u_bit >= hole:    # back on the rock
+                    contact, switch = True, True
+                if switch:  # redo the step with the new contact state (once)
+                    ok, q1, v1, a1, f, t, it = _step(M, C, kinv, ku, S, g, U, omega_top, f_c,
+                                                     p, q, v, a, h, tol, max_iter, newton,
+                                                     contact)
+                    iters += it
+                    if not ok:
+                        contact = not contact
+            if ok:
+                q, v, a = q1, v1, a1
+                if contact:
+                    hole = max(hole, bu @ q)
+                remaining -= h
+            else:
+                depth += 1
+                halvings += 1
+                h *= 0.5
+                if depth > MAX_HALVINGS:
+                    status = NOT_CONVERGED if np.all(np.isfinite(q)) else NON_FINITE
+                    return (qs[:stored], vs[:stored], fs[:stored], ts[:stored], cs[:stored],
+                            status, stored, first_lift, n_lift, iters, halvings,
+                            time + dt - remaining)
+        time = k * dt
+        if k % out_every == 0:
+            qs[stored], vs[stored], fs[stored], ts[stored] = q, v, f, t
+            cs[stored] = 1 if contact else 0
+            stored += 1
+    return qs, vs, fs, ts, cs, OK, stored, first_lift, n_lift, iters, halvings, -1.0
