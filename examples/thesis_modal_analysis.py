@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from drillstring import DrillString, FluidTerms, plots
-from drillstring.config import with_overrides, Config
+from drillstring.config import Config, with_overrides
 
 NO_FLUID = FluidTerms.none()
 TABLES = [

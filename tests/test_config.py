@@ -93,7 +93,7 @@ def test_bad_input_names_the_field_in_one_line(case):
 def test_unknown_key_in_file_is_refused(tmp_path):
     p = tmp_path / "c.toml"
     p.write_text("[fluid]\ndensty = 1000.0\n")
-    with pytest.raises(ConfigError, match="fluid.densty"):
+    with pytest.raises(ConfigError, match=r"fluid\.densty"):
         load_config(p)
 
 

@@ -101,7 +101,11 @@ class AxialTorsionalString:
         return m
 
     def reduced(self) -> ReducedModel:
-        """Reduced model (4-46, 4-47) with the basis of ``config.simulation.modes``."""
+        """Reduced model (4-46, 4-47) with the basis of ``config.simulation.modes`` (cached)."""
+        return self.reduced_model
+
+    @cached_property
+    def reduced_model(self) -> ReducedModel:
         cfg = self.config
         modes = self.modes()
         chosen = select_modes(modes, cfg.simulation.modes, lateral=False)

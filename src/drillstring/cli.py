@@ -14,8 +14,15 @@ from pathlib import Path
 import numpy as np
 
 from drillstring import __version__
-from drillstring.config import Config, ConfigError, load_config, with_overrides
+from drillstring.config import (
+    Config,
+    ConfigError,
+    axial_torsional_config,
+    load_config,
+    with_overrides,
+)
 from drillstring.elements.fluid import FluidTerms
+from drillstring.integrate import IntegrationError
 from drillstring.model import DrillString
 from drillstring.modes import Modes
 
@@ -84,11 +91,56 @@ def build_parser() -> argparse.ArgumentParser:
                          "--compare, the MAC heat map into DIR")
     pm.add_argument("--save", metavar="FILE", type=Path,
                     help="write the modes (frequencies, shapes, types) to a NetCDF file")
+
+    pd = sub.add_parser("simulate", help="nonlinear dynamics of the axial-torsional model "
+                                         "(Section 4.7.1) at one operating point")
+    _add_config_args(pd)
+    pd.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
+                    help="model (default axial-torsional; its default case is Table 4.1)")
+    _add_operating_args(pd)
+    pd.add_argument("--t-end", type=_positive_float, metavar="S",
+                    help="simulated time, s (default 100)")
+    pd.add_argument("--dt", type=_positive_float, metavar="S", help="time step, s (default 1e-3)")
+    pd.add_argument("--scheme", choices=["newton", "fixed-point"],
+                    help="iterations of the implicit Newmark step (default newton)")
+    pd.add_argument("--lift-off", choices=["bounce", "stop"],
+                    help="when the bit leaves the rock: bounce (default) or stop the run")
+    pd.add_argument("--out", metavar="DIR", type=Path, default=Path("out/simulate"),
+                    help="folder for response.nc, summary.json and figures (default "
+                         "out/simulate)")
+    pd.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
     return parser
 
 
-def _load(args) -> Config:
-    return with_overrides(load_config(args.config), args.overrides)
+def _positive_float(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not np.isfinite(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
+    return x
+
+
+def _add_operating_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--rpm", type=_positive_float, metavar="R",
+                   help="top speed, RPM (default 100 for the axial-torsional case)")
+    p.add_argument("--fc", type=_positive_float, metavar="N",
+                   help="static reaction at the bit f_c, N (default 100e3)")
+
+
+def _operating_overrides(args) -> list[str]:
+    out = []
+    if getattr(args, "rpm", None) is not None:
+        out.append(f"operation.top_speed_hz={args.rpm / 60.0!r}")
+    if getattr(args, "fc", None) is not None:
+        out.append(f"operation.static_bit_force={args.fc!r}")
+    return out
+
+
+def _load(args, default: Config | None = None) -> Config:
+    base = load_config(args.config) if args.config or default is None else default
+    return with_overrides(base, args.overrides)
 
 
 def _cmd_config(args) -> int:
@@ -191,7 +243,72 @@ def _cmd_modes(args) -> int:
     return 0
 
 
-COMMANDS = {"config": _cmd_config, "modes": _cmd_modes}
+def _simulation_config(args) -> Config:
+    cfg = _load(args, axial_torsional_config())
+    over = _operating_overrides(args)
+    sim = cfg.simulation
+    if args.t_end is not None:
+        over.append(f"simulation.t_end={args.t_end!r}")
+        if args.t_end < sim.window[1]:  # keep a window inside the shorter run
+            over.append(f"simulation.window=[{0.6 * args.t_end!r}, {args.t_end!r}]")
+            print(f"note: window set to [{0.6 * args.t_end:g}, {args.t_end:g}] s to fit "
+                  "--t-end", file=sys.stderr)
+    if args.dt is not None:
+        over.append(f"simulation.time_step={args.dt!r}")
+        if args.dt > sim.output_interval:
+            over.append(f"simulation.output_interval={args.dt!r}")
+    if args.scheme is not None:
+        over.append(f'simulation.scheme="{args.scheme}"')
+    if args.lift_off is not None:
+        over.append(f'simulation.lift_off="{args.lift_off}"')
+    return with_overrides(cfg, over)
+
+
+def _cmd_simulate(args) -> int:
+    from drillstring import plots
+    from drillstring.axial_torsional import AxialTorsionalString
+    from drillstring.integrate import integrate
+    from drillstring.post.measures import critical_stress, summarize
+
+    cfg = _simulation_config(args)
+    model = AxialTorsionalString(cfg)
+    response = integrate(model.reduced(), cfg.simulation, cfg.bitrock,
+                         progress=not args.quiet and sys.stderr.isatty())
+    window = tuple(cfg.simulation.window)
+    ds = response.dataset
+    sigma, axial, torque, e = critical_stress(model, response, cfg.integrity)
+    ds["von_mises"] = ("time", sigma, {"units": "Pa", "long_name": "von Mises stress at the "
+                                       f"critical point (element {e}, Appendix I)"})
+    ds["critical_axial_force"] = ("time", axial, {"units": "N", "long_name": "tension > 0"})
+    ds["critical_torque"] = ("time", torque, {"units": "N m"})
+    if response.status == "ok":
+        summary = summarize(model, response, cfg.integrity, window)
+    else:
+        summary = {"status": response.status, "bit_lift_off": True,
+                   "lift_off_time_s": response.lift_off_time, "n_steps": response.n_steps,
+                   "wall_time_s": response.wall_time_s}
+    summary = {"status": response.status, "model": args.model,
+               "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
+               **summary}
+    ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
+                     "summary": json.dumps(summary)})
+    args.out.mkdir(parents=True, exist_ok=True)
+    ds.to_netcdf(args.out / "response.nc")
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    written = plots.plot_simulation(ds, sigma, window if response.status == "ok" else None,
+                                    args.out, {"stress_limit": cfg.integrity.stress_limit})
+    if not args.quiet:
+        for k in ("status", "mean_rop_m_s", "stick_slip_factor", "max_von_mises_pa",
+                  "fatigue_damage", "fundamental_frequency_hz", "bit_lift_off",
+                  "lift_off_time_s", "n_steps", "wall_time_s"):
+            if k in summary:
+                print(f"{k:>26}: {summary[k]}")
+        print(f"results in {args.out}/ (response.nc, summary.json, "
+              f"{len(written)} figures)")
+    return 0
+
+
+COMMANDS = {"config": _cmd_config, "modes": _cmd_modes, "simulate": _cmd_simulate}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -202,6 +319,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as err:
         print(f"drillstring: error: {err}", file=sys.stderr)
         return 2
+    except IntegrationError as err:
+        print(f"drillstring: error: {err}", file=sys.stderr)
+        return 1
     except (OSError, ValueError, np.linalg.LinAlgError) as err:
         print(f"drillstring: error: {type(err).__name__}: {err}", file=sys.stderr)
         return 1

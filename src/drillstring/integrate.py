@@ -8,11 +8,13 @@ with a clear error naming the time.
 
 from __future__ import annotations
 
+import itertools
 import time as _time
 from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
+from tqdm.auto import tqdm
 
 from drillstring.config import BitRock, Simulation
 from drillstring.kernels import newmark
@@ -42,9 +44,15 @@ class Response:
 
 
 def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
-              t_end: float | None = None) -> Response:
-    """Integrate the reduced model from rest about u_S (q(0) = 0, uniform initial axial speed,
-    rotation Omega everywhere) over [0, t_end] (default ``sim.t_end``)."""
+              t_end: float | None = None, progress: bool = False) -> Response:
+    """Integrate the reduced model from rest about u_S (q(0) = 0, every point moving down at
+    the initial axial speed and turning at Omega) over [0, t_end] (default ``sim.t_end``).
+
+    Raises
+    ------
+    IntegrationError
+        when a step does not converge even after 12 halvings (names the time).
+    """
     t_end = sim.t_end if t_end is None else t_end
     dt = sim.time_step
     n_steps = round(t_end / dt)
@@ -53,26 +61,43 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
     p = np.array([bitrock.a1, bitrock.a2, bitrock.a3, bitrock.a4, bitrock.a5,
                   bitrock.regularization])
-    q0 = np.zeros(model.size)
+    args = (model.mass, model.damping, model.stiffness, model.source, model.bit_axial,
+            model.bit_rotation, model.top_speed, model.static_bit_force, p)
+    q = np.zeros(model.size)
+    v = model.initial_velocity.copy()
+    n_out = n_steps // out_every + 1
+    qs, vs = np.zeros((n_out, model.size)), np.zeros((n_out, model.size))
+    fs, ts, cs = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out, dtype=np.int8)
     start = _time.perf_counter()
-    (qs, vs, fs, ts, cs, status, stored, first_lift, n_lift, iters, halvings,
-     fail_time) = newmark.integrate_bit(
-        model.mass, model.damping, model.stiffness, model.source, model.bit_axial,
-        model.bit_rotation, model.top_speed, model.static_bit_force, p, q0,
-        model.initial_velocity.copy(), dt, n_steps, out_every, sim.tolerance,
-        sim.max_iterations, sim.scheme == "newton", sim.lift_off == "bounce")
+    a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
+    qs[0], vs[0], cs[0] = q, v, 1
+    stored, status, event = 1, newmark.OK, -1.0
+    # Chunks of whole output intervals, so that a progress bar can follow long runs.
+    n_chunks = min(100, max(1, n_steps // (out_every * 10)))
+    bounds = np.linspace(0, n_steps // out_every, n_chunks + 1).round().astype(int) * out_every
+    bounds[-1] = n_steps
+    bar = tqdm(total=round(t_end, 6), unit="s", disable=not progress, leave=False,
+               desc="simulating", bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s "
+                                             "[{elapsed}<{remaining}]")
+    for k0, k1 in itertools.pairwise(bounds):
+        status, stored, event = newmark.advance(
+            *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance, sim.max_iterations,
+            sim.scheme == "newton", sim.lift_off == "bounce", qs, vs, fs, ts, cs, stored)
+        bar.update(round((k1 - k0) * dt, 6))
+        if status != newmark.OK:
+            break
+    bar.close()
     wall = _time.perf_counter() - start
-    if status in (newmark.NOT_CONVERGED, newmark.NON_FINITE):
-        cause = "iterations did not converge" if status == newmark.NOT_CONVERGED \
-            else "the response became non-finite"
+    if status == newmark.NOT_CONVERGED:
         raise IntegrationError(
-            f"time integration failed at t = {fail_time:.6g} s: {cause} after "
-            f"{newmark.MAX_HALVINGS} halvings of the step {dt:g} s (scheme {sim.scheme}); "
-            "try a smaller simulation.time_step or scheme = 'newton'")
+            f"time integration failed at t = {event:.6g} s: the {sim.scheme} iterations did not "
+            f"converge within {sim.max_iterations} iterations even after "
+            f"{newmark.MAX_HALVINGS} halvings of the step {dt:g} s; try a smaller "
+            "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt
     if status == newmark.LIFTED_OFF:  # the last stored state is the lift-off instant
-        t[-1] = first_lift
-    rop = vs @ model.bit_axial
+        t[-1] = event
+    qs, vs, fs, ts, cs = qs[:stored], vs[:stored], fs[:stored], ts[:stored], cs[:stored]
     omega_bit = model.top_speed + vs @ model.bit_rotation
     ds = xr.Dataset(
         {"q": (("time", "mode"), qs, {"units": "generalised (mass-normalised modes)",
@@ -80,7 +105,8 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
          "q_dot": (("time", "mode"), vs, {"units": "generalised / s"}),
          "bit_displacement": ("time", qs @ model.bit_axial,
                               {"units": "m", "long_name": "axial bit displacement about u_S"}),
-         "rop": ("time", rop, {"units": "m/s", "long_name": "rate of penetration u_dot_bit"}),
+         "rop": ("time", vs @ model.bit_axial,
+                 {"units": "m/s", "long_name": "rate of penetration u_dot_bit"}),
          "bit_speed": ("time", omega_bit, {"units": "rad/s", "long_name": "omega_bit"}),
          "bit_rotation": ("time", model.top_speed * t + qs @ model.bit_rotation,
                           {"units": "rad", "long_name": "rotation of the bit theta_bit"}),
@@ -91,10 +117,11 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
                 "mode": np.arange(model.size),
                 "mode_frequency": ("mode", model.modes.frequency_hz, {"units": "Hz"}),
                 "mode_type": ("mode", np.array(model.modes.types, dtype=str))},
-        attrs={"scheme": sim.scheme, "time_step_s": dt, "iterations": int(iters),
-               "step_halvings": int(halvings), "top_speed_rad_s": model.top_speed,
-               "static_bit_force_n": model.static_bit_force})
-    names = {newmark.OK: "ok", newmark.LIFTED_OFF: "lifted-off"}
-    return Response(dataset=ds, status=names[status],
-                    lift_off_time=None if first_lift < 0 else float(first_lift),
-                    lift_off_count=int(n_lift), n_steps=n_steps, wall_time_s=wall)
+        attrs={"scheme": sim.scheme, "time_step_s": dt,
+               "iterations": int(st[newmark.ITERATIONS]),
+               "step_halvings": int(st[newmark.HALVINGS]), "top_speed_rad_s": model.top_speed,
+               "static_bit_force_n": model.static_bit_force, "lift_off": sim.lift_off})
+    first = st[newmark.FIRST_LIFT]
+    return Response(dataset=ds, status="ok" if status == newmark.OK else "lifted-off",
+                    lift_off_time=None if first < 0 else float(first),
+                    lift_off_count=int(st[newmark.N_LIFT]), n_steps=n_steps, wall_time_s=wall)

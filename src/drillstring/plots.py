@@ -100,3 +100,84 @@ def plot_prestress(ps: Prestress, path: str | Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def _series(ax, t, y, window, ylabel):
+    ax.plot(t, y, lw=0.7)
+    if window is not None:
+        ax.axvspan(*window, color="0.92", zorder=-1, label="steady window")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+
+
+def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
+                    limits: dict | None = None) -> list[Path]:
+    """Figures of a simulation like Figs 4.17-4.20: bit displacement and rate of penetration,
+    bit speed, weight on bit, von Mises stress at the critical point, and the bit-speed
+    spectrum over the window."""
+    from drillstring.post.spectra import fourier_modulus
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t = ds["time"].values
+    limits = limits or {}
+    figs = []
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    _series(a1, t, ds["bit_displacement"].values, window, "bit displacement (m)")
+    _series(a2, t, ds["rop"].values * 3600, window, "ROP (m/h)")
+    a2.set_xlabel("time (s)")
+    a1.set_title("axial motion of the bit (Fig. 4.17)", fontsize=10)
+    figs.append((fig, "bit_axial.png"))
+
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    _series(ax, t, ds["bit_speed"].values * 60 / (2 * np.pi), window, "bit speed (RPM)")
+    top = ds.attrs.get("top_speed_rad_s")
+    if top is not None:
+        ax.axhline(top * 60 / (2 * np.pi), color="C3", ls="--", lw=1, label="top speed")
+    ax.set_xlabel("time (s)")
+    ax.set_title("rotational speed of the bit (Fig. 4.18)", fontsize=10)
+    ax.legend(fontsize=8, loc="upper right")
+    figs.append((fig, "bit_speed.png"))
+
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    _series(ax, t, ds["weight_on_bit"].values / 1e3, window, "weight on bit (kN)")
+    f_c = ds.attrs.get("static_bit_force_n")
+    if f_c is not None:
+        ax.axhline(f_c / 1e3, color="C3", ls="--", lw=1, label="f_c")
+        ax.legend(fontsize=8, loc="upper right")
+    ax.set_xlabel("time (s)")
+    ax.set_title("force at the bit (Fig. 4.19)", fontsize=10)
+    figs.append((fig, "weight_on_bit.png"))
+
+    if stress is not None:
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        _series(ax, t, stress / 1e6, window, "von Mises stress (MPa)")
+        if "stress_limit" in limits:
+            ax.axhline(limits["stress_limit"] / 1e6, color="C3", ls="--", lw=1,
+                       label="sigma_max")
+            ax.legend(fontsize=8, loc="upper right")
+        ax.set_xlabel("time (s)")
+        ax.set_title("von Mises stress at the critical point (Fig. 4.20)", fontsize=10)
+        figs.append((fig, "von_mises.png"))
+
+    if window is not None:
+        f, mod = fourier_modulus(t, ds["bit_speed"].values, window[0], window[1],
+                                 np.linspace(0.0, 3.0, 600), remove_mean=True)
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        ax.semilogy(f, mod)
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel("|FT of bit speed| (rad)")
+        ax.set_title(f"spectrum of the bit speed over {window[0]:g}-{window[1]:g} s",
+                     fontsize=10)
+        ax.grid(alpha=0.3)
+        figs.append((fig, "bit_speed_spectrum.png"))
+
+    paths = []
+    for fig, name in figs:
+        fig.tight_layout()
+        p = out_dir / name
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths

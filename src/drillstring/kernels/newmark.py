@@ -20,7 +20,7 @@ from numba import njit
 from drillstring.kernels.bitrock import bit_force_torque
 
 # status codes returned by integrate_bit
-OK, LIFTED_OFF, NOT_CONVERGED, NON_FINITE = 0, 1, 2, 3
+OK, LIFTED_OFF, NOT_CONVERGED = 0, 1, 2
 MAX_HALVINGS = 12
 
 
@@ -102,10 +102,27 @@ def _effective_inverse(M, C, K, U, h):
     return kinv, ku, b1 * (U.T @ ku)
 
 
+# layout of the integrator state vector
+TIME, CONTACT, HOLE, FIRST_LIFT, N_LIFT, ITERATIONS, HALVINGS, STATE_SIZE = range(8)
+
+
 @njit(cache=True)
-def integrate_bit(M, C, K, g, bu, bt, omega_top, f_c, p, q0, v0, dt, n_steps, out_every,
-                  tol, max_iter, newton, bounce):
-    """Integrate from t = 0 over n_steps steps of dt, storing every out_every steps.
+def initial_state(M, C, K, g, bu, bt, omega_top, f_c, p, q, v):
+    """Acceleration at t = 0 from the equation of motion, and the state vector (bit on the
+    rock, hole bottom at the bit)."""
+    x0 = np.array([bu @ v, omega_top + bt @ v])
+    f, t, _, _, _, _ = _law(x0, True, p)
+    a = np.linalg.solve(M, g + bu * (f + f_c) + bt * t - C @ v - K @ q)
+    st = np.zeros(STATE_SIZE)
+    st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, bu @ q, -1.0
+    return a, st, f, t
+
+
+@njit(cache=True)
+def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out_every, tol,
+            max_iter, newton, bounce, qs, vs, fs, ts, cs, stored):
+    """Advance the state (q, v, a and st, updated in place) by n_steps steps of dt, storing
+    every out_every steps into qs, vs, fs, ts, cs from row ``stored`` on.
 
     Parameters
     ----------
@@ -118,31 +135,16 @@ def integrate_bit(M, C, K, g, bu, bt, omega_top, f_c, p, q0, v0, dt, n_steps, ou
 
     Returns
     -------
-    q, v : (n_out, n) stored displacements and velocities; f_bit, t_bit, contact : (n_out,);
-    status (OK, LIFTED_OFF, NOT_CONVERGED, NON_FINITE), n_stored, first lift-off time (s, or
-    -1), lift-off count, total iterations, halvings, time of failure (s, or -1)
+    status (OK, LIFTED_OFF, NOT_CONVERGED), rows stored so far, time of the event
+    (lift-off with ``bounce`` False, or failure; -1 otherwise)
     """
-    n = q0.size
-    n_out = n_steps // out_every + 1
-    qs = np.zeros((n_out, n))
-    vs = np.zeros((n_out, n))
-    fs = np.zeros(n_out)
-    ts = np.zeros(n_out)
-    cs = np.zeros(n_out, dtype=np.int8)
-    q = q0.copy()
-    v = v0.copy()
+    n = q.size
     U = np.empty((n, 2))
     U[:, 0], U[:, 1] = bu, bt
     kinv_dt, ku_dt, s_dt = _effective_inverse(M, C, K, U, dt)
-    contact = True
-    hole = bu @ q            # depth of the hole bottom relative to the prestressed bit position
-    x0 = np.array([bu @ v, omega_top + bt @ v])
-    f, t, _, _, _, _ = _law(x0, contact, p)
-    a = np.linalg.solve(M, g + bu * (f + f_c) + bt * t - C @ v - K @ q)
-    qs[0], vs[0], fs[0], ts[0], cs[0] = q, v, f, t, 1
-    stored, first_lift, n_lift, iters, halvings = 1, -1.0, 0, 0, 0
-    time = 0.0
-    for k in range(1, n_steps + 1):
+    contact = st[CONTACT] > 0.5
+    f = t = 0.0
+    for _ in range(n_steps):
         remaining, h, depth = dt, dt, 0
         while remaining > 1e-15 * dt:
             h = min(h, remaining)
@@ -152,47 +154,48 @@ def integrate_bit(M, C, K, g, bu, bt, omega_top, f_c, p, q0, v0, dt, n_steps, ou
                 kinv, ku, S = _effective_inverse(M, C, K, U, h)
             ok, q1, v1, a1, f, t, it = _step(M, C, kinv, ku, S, g, U, omega_top, f_c, p, q,
                                              v, a, h, tol, max_iter, newton, contact)
-            iters += it
+            st[ITERATIONS] += it
             if ok:
-                u_bit = bu @ q1
                 switch = False
+                now = st[TIME] + dt - remaining + h
                 if contact and f > 0.0:          # the law would pull: the bit lifts off
-                    if first_lift < 0.0:
-                        first_lift = time + dt - remaining + h
-                    n_lift += 1
+                    if st[FIRST_LIFT] < 0.0:
+                        st[FIRST_LIFT] = now
+                    st[N_LIFT] += 1
                     if not bounce:
                         qs[stored], vs[stored], fs[stored], ts[stored] = q1, v1, f, t
-                        return (qs[:stored + 1], vs[:stored + 1], fs[:stored + 1],
-                                ts[:stored + 1], cs[:stored + 1], LIFTED_OFF, stored + 1,
-                                first_lift, n_lift, iters, halvings, first_lift)
+                        cs[stored] = 1
+                        q[:], v[:], a[:] = q1, v1, a1
+                        st[TIME] = now
+                        return LIFTED_OFF, stored + 1, now
                     contact, switch = False, True
-                    hole = u_bit
-                elif not contact and u_bit >= hole:    # back on the rock
+                    st[HOLE] = bu @ q1
+                elif not contact and bu @ q1 >= st[HOLE]:    # back on the rock
                     contact, switch = True, True
-                if switch:  # redo the step with the new contact state (once)
+                if switch:  # redo the step with the new contact state
                     ok, q1, v1, a1, f, t, it = _step(M, C, kinv, ku, S, g, U, omega_top, f_c,
                                                      p, q, v, a, h, tol, max_iter, newton,
                                                      contact)
-                    iters += it
+                    st[ITERATIONS] += it
                     if not ok:
                         contact = not contact
             if ok:
-                q, v, a = q1, v1, a1
+                q[:], v[:], a[:] = q1, v1, a1
                 if contact:
-                    hole = max(hole, bu @ q)
+                    st[HOLE] = max(st[HOLE], bu @ q)
                 remaining -= h
             else:
                 depth += 1
-                halvings += 1
+                st[HALVINGS] += 1
                 h *= 0.5
                 if depth > MAX_HALVINGS:
-                    status = NOT_CONVERGED if np.all(np.isfinite(q)) else NON_FINITE
-                    return (qs[:stored], vs[:stored], fs[:stored], ts[:stored], cs[:stored],
-                            status, stored, first_lift, n_lift, iters, halvings,
-                            time + dt - remaining)
-        time = k * dt
-        if k % out_every == 0:
+                    st[CONTACT] = 1.0 if contact else 0.0
+                    return NOT_CONVERGED, stored, st[TIME] + dt - remaining
+        st[TIME] += dt
+        st[CONTACT] = 1.0 if contact else 0.0
+        k = round(st[TIME] / dt)
+        if k % out_every == 0 and stored < qs.shape[0]:
             qs[stored], vs[stored], fs[stored], ts[stored] = q, v, f, t
             cs[stored] = 1 if contact else 0
             stored += 1
-    return qs, vs, fs, ts, cs, OK, stored, first_lift, n_lift, iters, halvings, -1.0
+    return OK, stored, -1.0

@@ -1,0 +1,99 @@
+"""Performance and integrity measures of an axial-torsional simulation (Sections 4.7.2-4.7.3).
+
+Combines the response with the model: the internal forces at the critical section, the von
+Mises stress there (Appendix I), the fatigue damage (Appendix J, 4-54), the stick-slip factor
+(4-57), the mean rate of penetration (4-50) and the fundamental frequency of the bit speed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drillstring.axial_torsional import AxialTorsionalString
+from drillstring.config import Integrity
+from drillstring.integrate import Response
+from drillstring.post import integrity, spectra
+
+__all__ = ["CYCLE_CHOICES", "critical_element", "critical_stress", "summarize"]
+
+CYCLE_CHOICES = ("rainflow", "revolutions", "oscillations")
+
+
+def critical_element(model: AxialTorsionalString, x: float, side: str) -> int:
+    """Element holding the critical section at depth x (m).  At a node, 'pipe' takes the element
+    above it and 'collar' the element below (Section 4.8 names the drill-pipe side)."""
+    nodes = model.mesh.x
+    k = int(np.argmin(np.abs(nodes - x)))
+    if abs(nodes[k] - x) < 1e-9 * nodes[-1]:
+        e = k - 1 if side == "pipe" else k
+        return int(np.clip(e, 0, model.mesh.n_elements - 1))
+    return model.mesh.locate(x)[0]
+
+
+def critical_stress(model: AxialTorsionalString, response: Response, limits: Integrity
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Von Mises stress (Pa) at y = z = r_o cos(pi/4) of the critical section, the axial force
+    (N) and torque (N m) there, and the element used."""
+    e = critical_element(model, limits.critical_point_x, limits.critical_side)
+    ds = response.dataset
+    dofs = [model.dof(e, "u"), model.dof(e, "theta_x"), model.dof(e + 1, "u"),
+            model.dof(e + 1, "theta_x")]
+    u = np.zeros((ds.sizes["time"], model.n_dof))
+    u[:, dofs] = ds["q"].values @ model.reduced_model.basis[dofs].T
+    axial, torque = model.element_forces(u, e)
+    do, di = model.mesh.outer_diameter[e], model.mesh.inner_diameter[e]
+    y = z = do / 2 * np.cos(np.pi / 4)
+    sigma = integrity.von_mises_stress(axial, torque, y, z, do, di,
+                                       stress_concentration=limits.stress_concentration)
+    return sigma, axial, torque, e
+
+
+def summarize(model: AxialTorsionalString, response: Response, limits: Integrity,
+              window: tuple[float, float]) -> dict:
+    """All the measures of one run over the steady window (t0, t1), s.
+
+    The damage is given for every cycle-counting choice (``fatigue_damage_by_cycles``) and for
+    the configured one (``fatigue_damage``); the stick-slip factor likewise for both
+    definitions.
+    """
+    ds = response.dataset
+    t = ds["time"].values
+    t0, t1 = window
+    if response.status != "ok" or t[-1] < t1:
+        raise ValueError(f"the run ended at t = {t[-1]:.3f} s ({response.status}), before the "
+                         f"end of the window ({t0}, {t1}) s")
+    rop = integrity.mean_rate_of_penetration(t, ds["rop"].values, t0, t1)
+    omega = ds["bit_speed"].values
+    ss = {d: integrity.stick_slip_factor(t, omega, t0, t1, definition=d)
+          for d in ("thesis", "field")}
+    sigma, _, _, e = critical_stress(model, response, limits)
+    red = model.reduced_model
+    node_speed = red.top_speed + ds["q_dot"].values @ red.basis[model.dof(e + 1, "theta_x")]
+    damage = {}
+    for c in CYCLE_CHOICES:
+        d_window = integrity.fatigue_damage(
+            t, sigma, t0, t1, cycles=c, rotation_speed=node_speed,
+            ultimate_stress=limits.ultimate_stress, wohler_c=limits.wohler_c,
+            wohler_b=limits.wohler_b)
+        damage[c] = integrity.damage_for_penetration(d_window, limits.penetration_for_damage,
+                                                     rop, t1 - t0)
+    w = (t >= t0) & (t <= t1)
+    return {
+        "mean_rop_m_s": rop,
+        "stick_slip_factor": ss[limits.stick_slip_definition],
+        "stick_slip_definition": limits.stick_slip_definition,
+        "stick_slip_by_definition": ss,
+        "max_von_mises_pa": float(sigma[w].max()),
+        "fatigue_damage": damage[limits.cycles],
+        "fatigue_cycles": limits.cycles,
+        "fatigue_damage_by_cycles": damage,
+        "critical_element": e,
+        "fundamental_frequency_hz": spectra.dominant_frequency(t, omega, t0, t1, f_min=0.02),
+        "mean_weight_on_bit_n": float(ds["weight_on_bit"].values[w].mean()),
+        "mean_bit_speed_rad_s": float(omega[w].mean()),
+        "bit_lift_off": response.lift_off_time is not None,
+        "lift_off_time_s": response.lift_off_time,
+        "lift_off_count": response.lift_off_count,
+        "n_steps": response.n_steps,
+        "wall_time_s": response.wall_time_s,
+    }
