@@ -109,6 +109,24 @@ def build_parser() -> argparse.ArgumentParser:
                     help="folder for response.nc, summary.json and figures (default "
                          "out/simulate)")
     pd.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
+
+    po = sub.add_parser("optimize", help="best operating point (top speed, f_c) under the "
+                                         "integrity limits (Section 4.8, Eq. 4-61)")
+    _add_config_args(po)
+    po.add_argument("--deterministic", action="store_true",
+                    help="deterministic optimisation (4-61); the robust one follows later")
+    po.add_argument("--rpm", default="80:120:10", metavar="GRID",
+                    help="top speeds, RPM: START:STOP:STEP or a list (default 80:120:10)")
+    po.add_argument("--fc", default="90e3:110e3:5e3", metavar="GRID",
+                    help="static bit forces f_c, N (default 90e3:110e3:5e3)")
+    po.add_argument("--refine", action="store_true",
+                    help="evaluate a 3 x 3 grid of half spacing around the best point")
+    po.add_argument("--workers", type=_positive_int, metavar="N",
+                    help="parallel processes (default: one per core)")
+    po.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    po.add_argument("--out", metavar="DIR", type=Path, default=Path("out/optimize"),
+                    help="folder for grid.json and the figures (default out/optimize)")
+    po.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
 
 
@@ -308,7 +326,69 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
-COMMANDS = {"config": _cmd_config, "modes": _cmd_modes, "simulate": _cmd_simulate}
+def _cmd_optimize(args) -> int:
+    from drillstring import optimize, plots
+
+    if not args.deterministic:
+        raise ConfigError("optimize: only --deterministic is available in this version "
+                          "(the robust optimisation needs the Monte Carlo layer)")
+    cfg = _load(args, axial_torsional_config())
+    rpms, fcs = optimize.parse_grid(args.rpm, "rpm"), optimize.parse_grid(args.fc, "fc")
+    limits = cfg.integrity
+
+    def progress(k, n):
+        if not args.quiet:
+            print(f"\rgrid point {k}/{n}", end="" if k < n else "\n", file=sys.stderr,
+                  flush=True)
+
+    records = optimize.run_grid(cfg, rpms, fcs, args.workers, progress)
+    best = optimize.best_point(records, limits)
+    if args.refine and best is not None:
+        r2, f2 = optimize.refined_axes(rpms, fcs, best)
+        seen = {(r["rpm"], r["fc_n"]) for r in records}
+        extra = [(r, f) for r in r2 for f in f2 if (r, f) not in seen]
+        records += optimize.run_pairs(cfg, extra, args.workers, progress)
+        best = optimize.best_point(records, limits)
+    feasible = [optimize.is_feasible(r, limits) for r in records]
+    grid = [{"rpm": r["rpm"], "fc_n": r["fc_n"], "J_m_s": r.get("J_m_s"),
+             "stick_slip": r.get("stick_slip"), "damage": r.get("damage"),
+             "max_stress_pa": r.get("max_stress_pa"), "feasible": ok,
+             **{k: r[k] for k in ("damage_by_cycles", "stick_slip_by_definition",
+                                  "bit_lift_off", "error") if k in r}}
+            for r, ok in zip(records, feasible, strict=True)]
+    out = {"mode": "deterministic", "cycles": limits.cycles,
+           "stick_slip_definition": limits.stick_slip_definition,
+           "limits": {"stress_pa": limits.stress_limit, "damage": limits.damage_limit,
+                      "stick_slip": limits.stick_slip_limit},
+           "grid": grid, "optimum": best,
+           "optimum_by_choice": optimize.optima_by_choice(records, limits)}
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "grid.json").write_text(json.dumps(out, indent=2) + "\n")
+    plots.plot_optimization(records, limits, best, feasible, args.out)
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"{'RPM':>6} {'f_c (kN)':>9} {'J (m/h)':>8} {'ss':>6} {'damage':>9} "
+          f"{'stress (MPa)':>12} {'feasible':>8}")
+    for g in grid:
+        if "error" in g:
+            print(f"{g['rpm']:>6g} {g['fc_n'] / 1e3:>9g}  failed: {g['error']}")
+            continue
+        print(f"{g['rpm']:>6g} {g['fc_n'] / 1e3:>9g} {g['J_m_s'] * 3600:>8.3f} "
+              f"{g['stick_slip']:>6.3f} {g['damage']:>9.3g} {g['max_stress_pa'] / 1e6:>12.1f} "
+              f"{'yes' if g['feasible'] else 'no':>8}")
+    print(f"damage cycles: {limits.cycles}; stick-slip: {limits.stick_slip_definition}")
+    if best is None:
+        print("optimum: no feasible point on this grid")
+    else:
+        print(f"optimum: {best['rpm']:g} RPM, f_c = {best['fc_n'] / 1e3:g} kN, "
+              f"J = {best['J_m_s'] * 3600:.3f} m/h")
+    print(f"grid.json and figures in {args.out}/")
+    return 0
+
+
+COMMANDS = {"config": _cmd_config, "modes": _cmd_modes, "simulate": _cmd_simulate,
+            "optimize": _cmd_optimize}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -181,3 +181,60 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
         plt.close(fig)
         paths.append(p)
     return paths
+
+
+def plot_optimization(records: list[dict], limits, optimum: dict | None, feasible: list[bool],
+                      out_dir: str | Path) -> list[Path]:
+    """Figures like Figs 4.21-4.24: J, the stick-slip factor and the damage against the top
+    speed for each f_c (with the limits), and the feasibility map with the optimum circled."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    ok = [r for r in records if "error" not in r]
+    fcs = sorted({r["fc_n"] for r in ok})
+    paths = []
+    panels = (("J_m_s", "J_det (m/h)", 3600.0, None, "objective_vs_rpm.png", "Fig. 4.21"),
+              ("stick_slip", "stick-slip factor ss", 1.0, limits.stick_slip_limit,
+               "stick_slip_vs_rpm.png", "Fig. 4.22"),
+              ("damage", "fatigue damage d", 1.0, limits.damage_limit, "damage_vs_rpm.png",
+               "Fig. 4.23"),
+              ("max_stress_pa", "max von Mises stress (MPa)", 1e-6, limits.stress_limit,
+               "stress_vs_rpm.png", "stress"))
+    for key, label, scale, limit, name, ref in panels:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for fc in fcs:
+            pts = sorted((r["rpm"], r[key]) for r in ok if r["fc_n"] == fc)
+            x, y = zip(*pts, strict=True)
+            ax.plot(x, np.array(y) * scale, "o-", ms=4, label=f"f_c = {fc / 1e3:g} kN")
+        if limit is not None:
+            ax.axhline(limit * scale, color="k", ls="--", lw=1, label="limit")
+        if key == "damage":
+            ax.set_yscale("log")
+        ax.set_xlabel("top speed (RPM)")
+        ax.set_ylabel(label)
+        ax.set_title(f"{label} against top speed ({ref})", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        p = out_dir / name
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for r, good in zip(records, feasible, strict=True):
+        ax.plot(r["rpm"], r["fc_n"] / 1e3, "o" if good else "x", color="C2" if good else "C3",
+                ms=7 if good else 8)
+    if optimum is not None:
+        ax.plot(optimum["rpm"], optimum["fc_n"] / 1e3, "o", mfc="none", mec="k", ms=16, mew=2,
+                label=f"optimum: {optimum['rpm']:g} RPM, {optimum['fc_n'] / 1e3:g} kN")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("top speed (RPM)")
+    ax.set_ylabel("f_c (kN)")
+    ax.set_title("feasible points (o), infeasible (x) (Fig. 4.24)", fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    p = out_dir / "feasibility.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+    return paths
