@@ -15,6 +15,16 @@ from drillstring.prestress import Prestress
 
 __all__ = ["plot_mac", "plot_mode_shapes", "plot_prestress"]
 
+def _save(fig, path: str | Path, dpi: int = 120) -> Path:
+    """Lay out, write (creating the folder) and close a figure."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 # (DOF offset in the node vector, label) of the displacement drawn for each mode type
 _DRAWN = {"axial": (0, "axial displacement u"), "rigid": (0, "axial displacement u"),
           "torsional": (5, "rotation θx"), "lateral": (1, "lateral displacement v")}
@@ -48,11 +58,7 @@ def plot_mode_shapes(modes: Modes, out_dir: str | Path, per_type: int = 4) -> li
         ax.set_ylabel("depth x (m)")
         ax.set_title(f"{kind} modes — {modes.label}", fontsize=9)
         ax.legend(fontsize=8, loc="best")
-        fig.tight_layout()
-        p = out_dir / f"modes_{kind}.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save(fig, out_dir / f"modes_{kind}.png"))
     return paths
 
 
@@ -71,12 +77,7 @@ def plot_mac(matrix: np.ndarray, label_rows: str, label_cols: str, path: str | P
     ax.set_xlabel(f"mode rank — {label_cols}")
     ax.set_ylabel(f"mode rank — {label_rows}")
     ax.set_title("MAC (Eq. 3-52)", fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_prestress(ps: Prestress, path: str | Path) -> Path:
@@ -94,12 +95,7 @@ def plot_prestress(ps: Prestress, path: str | Path) -> Path:
     ax.set_xlabel("axial force (kN, tension > 0)")
     ax.set_ylabel("depth x (m)")
     ax.set_title(f"prestress (3-45): hook load {ps.hook_load / 1e3:.1f} kN", fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def _series(ax, t, y, window, ylabel):
@@ -173,14 +169,7 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
         ax.grid(alpha=0.3)
         figs.append((fig, "bit_speed_spectrum.png"))
 
-    paths = []
-    for fig, name in figs:
-        fig.tight_layout()
-        p = out_dir / name
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
-    return paths
+    return [_save(fig, out_dir / name) for fig, name in figs]
 
 
 def plot_optimization(records: list[dict], limits, optimum: dict | None, feasible: list[bool],
@@ -214,11 +203,7 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
         ax.set_title(f"{label} against top speed ({ref})", fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-        fig.tight_layout()
-        p = out_dir / name
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(_save(fig, out_dir / name))
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for r, good in zip(records, feasible, strict=True):
@@ -232,9 +217,5 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
     ax.set_ylabel("f_c (kN)")
     ax.set_title("feasible points (o), infeasible (x) (Fig. 4.24)", fontsize=9)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = out_dir / "feasibility.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
+    paths.append(_save(fig, out_dir / "feasibility.png"))
     return paths
