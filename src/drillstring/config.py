@@ -116,6 +116,9 @@ class ReducedBasis(_Model):
     torsional: Annotated[int, Field(ge=0)] = Field(4, description="elastic torsional modes")
     lateral: Annotated[int, Field(ge=0)] = Field(
         158, description="lateral modes (full model only)")
+    max_frequency_hz: NonNegative = Field(
+        0.0, description="if > 0: keep every mode below this frequency, Hz, instead of the "
+                         "counts above (Appendix E: about 3 x the excitation frequency)")
 
 
 class Simulation(_Model):

@@ -59,10 +59,17 @@ class ReducedModel:
 
 def select_modes(modes: Modes, basis: ReducedBasis, lateral: bool = True) -> np.ndarray:
     """Indices of the rigid-body modes plus the first ``basis.axial`` axial, ``basis.torsional``
-    torsional (and ``basis.lateral`` lateral) modes, in ascending frequency."""
+    torsional (and ``basis.lateral`` lateral) modes, in ascending frequency; or, when
+    ``basis.max_frequency_hz`` > 0, every mode of these types up to that frequency."""
+    chosen = list(modes.of_type("rigid"))
+    if basis.max_frequency_hz > 0:
+        kinds = {"axial", "torsional"} | ({"lateral"} if lateral else set())
+        f = modes.frequency_hz
+        chosen += [i for i, t in enumerate(modes.types)
+                   if t in kinds and f[i] <= basis.max_frequency_hz]
+        return np.sort(np.array(chosen, dtype=int))
     wanted = {"axial": basis.axial, "torsional": basis.torsional,
               "lateral": basis.lateral if lateral else 0}
-    chosen = list(modes.of_type("rigid"))
     for kind, n in wanted.items():
         idx = modes.of_type(kind)
         if idx.size < n:

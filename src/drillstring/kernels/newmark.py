@@ -62,7 +62,8 @@ def _step(M, C, kinv, ku, S, g, U, omega_top, f_c, p, q, v, a, h, tol, max_iter,
     v_lin = v + b6 * a + b7 * (b0 * (q_lin - q) - b2 * v - b3 * a)
     x_lin = U.T @ v_lin
     x_lin[1] += omega_top
-    x = x_lin.copy()
+    x = U.T @ (v + h * a)    # start from the bit speeds extrapolated over the step
+    x[1] += omega_top
     fvec = np.zeros(2)
     for it in range(1, max_iter + 1):
         f, t, dfu, dfw, dtu, dtw = _law(x, contact, p)
