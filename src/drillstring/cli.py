@@ -127,6 +127,37 @@ def build_parser() -> argparse.ArgumentParser:
     po.add_argument("--out", metavar="DIR", type=Path, default=Path("out/optimize"),
                     help="folder for grid.json and the figures (default out/optimize)")
     po.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+    pm = sub.add_parser("montecarlo", help="Monte Carlo of the stochastic axial-torsional model "
+                                           "(Sections 4.1-4.4) into a resumable Zarr store")
+    _add_config_args(pm)
+    pm.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
+                    help="model (the full 3D model is not available yet)")
+    _add_operating_args(pm)
+    pm.add_argument("--samples", type=_positive_int, required=True, metavar="N",
+                    help="number of realisations")
+    for name, what, eq in (("bitrock", "the bit-rock law", "4-16"),
+                           ("mass", "the reduced mass matrix", "4-7"),
+                           ("damping", "the reduced damping matrix", "4-7"),
+                           ("stiffness", "the reduced stiffness matrix", "4-7")):
+        pm.add_argument(f"--delta-{name}", type=float, default=0.0, metavar="D",
+                        help=f"dispersion of {what} ({eq}; default 0)")
+    pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
+                    help="Zarr store; rerunning the same command resumes it")
+    where = pm.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive_int, metavar="N",
+                       help="local worker processes (default: one per core; 1: in-process)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    pm.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    pst = sub.add_parser("stats", help="statistics and figures of a Monte Carlo store")
+    pst.add_argument("store", type=Path, metavar="STORE.zarr")
+    pst.add_argument("--json", action="store_true", help="print JSON")
+    pst.add_argument("--plot", type=Path, metavar="DIR", help="write figures (PNG) into DIR")
+    pst.add_argument("--level", type=float, default=0.95,
+                     help="probability level of the envelopes (default 0.95)")
     return parser
 
 
@@ -387,8 +418,59 @@ def _cmd_optimize(args) -> int:
     return 0
 
 
+def _cmd_montecarlo(args) -> int:
+    from tqdm.auto import tqdm
+
+    from drillstring.montecarlo import Uncertainty, run_montecarlo
+
+    cfg = with_overrides(_load(args, axial_torsional_config()), _operating_overrides(args))
+    unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
+                      damping=args.delta_damping, stiffness=args.delta_stiffness)
+    bar = tqdm(total=args.samples, unit="realisation", disable=args.quiet, desc="monte carlo")
+
+    def progress(done, total, rate):
+        bar.n = done
+        bar.set_postfix_str(f"{rate * 60:.1f}/min")
+        bar.refresh()
+
+    counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
+                            args.scheduler, progress)
+    bar.close()
+    print(json.dumps(counts))
+    return 0
+
+
+def _cmd_stats(args) -> int:
+    from drillstring import plots
+    from drillstring.montecarlo import open_store
+    from drillstring.statistics import summary_statistics
+
+    if not 0.0 < args.level < 1.0:
+        raise ConfigError(f"--level: must lie in (0, 1), got {args.level}")
+    ds = open_store(args.store)
+    out = summary_statistics(ds)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{args.store}: {out['n_done']} done, {out['n_failed']} failed, "
+              f"{out['n_pending']} pending of {out['n_requested']}; "
+              f"uncertainty {out['uncertainty']}, seed {out['seed']}")
+        for reason, n in out["excluded"].items():
+            print(f"  excluded from the statistics: {n} ({reason})")
+        for key, m in out["measures"].items():
+            cov = "-" if m["cov"] is None else f"{m['cov']:.3g}"
+            lo, hi = (("inf" if v is None else f"{v:.4g}") for v in (m["p05"], m["p95"]))
+            print(f"  {key:>26}: mean {m['mean']:.6g} {m['units']}, CoV {cov}, "
+                  f"5-95 % [{lo}, {hi}]" + (f" ({m['n_infinite']} infinite)"
+                                            if m["n_infinite"] else ""))
+    if args.plot and out["n_done"] > 0:
+        written = plots.plot_montecarlo(ds, args.plot, args.level)
+        print(f"{len(written)} figures in {args.plot}/", file=sys.stderr)
+    return 0
+
+
 COMMANDS = {"config": _cmd_config, "modes": _cmd_modes, "simulate": _cmd_simulate,
-            "optimize": _cmd_optimize}
+            "optimize": _cmd_optimize, "montecarlo": _cmd_montecarlo, "stats": _cmd_stats}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -44,7 +44,8 @@ class Response:
 
 
 def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
-              t_end: float | None = None, progress: bool = False) -> Response:
+              t_end: float | None = None, progress: bool = False,
+              bitrock_germ: np.ndarray | None = None) -> Response:
     """Integrate the reduced model from rest about u_S (q(0) = 0, every point moving down at
     the initial axial speed and turning at Omega) over [0, t_end] (default ``sim.t_end``).
 
@@ -59,8 +60,9 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     out_every = max(1, round(sim.output_interval / dt))
     if n_steps < 1:
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    g = np.eye(2) if bitrock_germ is None else np.asarray(bitrock_germ, dtype=float)
     p = np.array([bitrock.a1, bitrock.a2, bitrock.a3, bitrock.a4, bitrock.a5,
-                  bitrock.regularization])
+                  bitrock.regularization, g[0, 0], g[0, 1], g[1, 1]])
     args = (model.mass, model.damping, model.stiffness, model.source, model.bit_axial,
             model.bit_rotation, model.top_speed, model.static_bit_force, p)
     q = np.zeros(model.size)

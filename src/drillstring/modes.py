@@ -188,6 +188,9 @@ def solve_modes(stiffness: sp.spmatrix, mass: sp.spmatrix, free: np.ndarray,
     lam = np.einsum("ij,ij->j", phi_f, kf @ phi_f)
     order = np.argsort(lam)
     lam, phi_f = lam[order], phi_f[:, order]
+    # a deterministic sign: the largest component of every shape is positive
+    big = np.argmax(np.abs(phi_f), axis=0)
+    phi_f = phi_f * np.sign(phi_f[big, np.arange(lam.size)])
 
     shapes = np.zeros((stiffness.shape[0], lam.size))
     shapes[free] = phi_f

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from drillstring.kernels.bitrock import bit_force_torque
+from drillstring.kernels.bitrock import random_bit_force_torque
 
 # status codes returned by integrate_bit
 OK, LIFTED_OFF, NOT_CONVERGED = 0, 1, 2
@@ -27,10 +27,12 @@ MAX_HALVINGS = 12
 @njit(cache=True)
 def _law(x, contact, p):
     """Bit force and torque at bit speeds x = (u_dot_bit, omega_bit), zero off-bottom, and
-    their Jacobian d(f, t)/d(u_dot, omega)."""
+    their Jacobian d(f, t)/d(u_dot, omega).  p = (a1, a2, a3, a4, a5, e, G11, G12, G22): the
+    law (3-31) with the germ [G_b] of the random law (4-15); G = I is the deterministic law."""
     if not contact:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    return bit_force_torque(x[0], x[1], p[0], p[1], p[2], p[3], p[4], p[5])
+    return random_bit_force_torque(x[0], x[1], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
+                                   p[8])
 
 
 @njit(cache=True)
@@ -130,7 +132,7 @@ def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out
     M, C, K : reduced matrices (n, n); g : constant reduced source (n,)
     bu, bt : rows of the basis at the bit's axial and rotation DOFs (n,)
     omega_top : imposed top speed Omega, rad/s; f_c : static bit reaction, N
-    p : bit-rock constants (a1, a2, a3, a4, a5, e)
+    p : bit-rock constants (a1, a2, a3, a4, a5, e) and germ (G11, G12, G22) of (4-15)
     newton : Newton (True) or fixed point (False); bounce : unilateral contact (True) or stop
         at the first lift-off (False)
 
@@ -145,11 +147,13 @@ def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out
     kinv_dt, ku_dt, s_dt = _effective_inverse(M, C, K, U, dt)
     contact = st[CONTACT] > 0.5
     f = t = 0.0
+    full = 1 << MAX_HALVINGS   # a step in integer units, so sub-steps add up exactly
     for _ in range(n_steps):
-        remaining, h, depth = dt, dt, 0
-        while remaining > 1e-15 * dt:
-            h = min(h, remaining)
-            if h == dt:
+        remaining, units, depth = full, full, 0
+        while remaining > 0:
+            units = min(units, remaining)
+            h = dt * units / full
+            if units == full:
                 kinv, ku, S = kinv_dt, ku_dt, s_dt
             else:
                 kinv, ku, S = _effective_inverse(M, C, K, U, h)
@@ -158,13 +162,13 @@ def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out
             st[ITERATIONS] += it
             if ok:
                 switch = False
-                now = st[TIME] + dt - remaining + h
+                now = st[TIME] + dt * (full - remaining + units) / full
                 if contact and f > 0.0:          # the law would pull: the bit lifts off
                     if st[FIRST_LIFT] < 0.0:
                         st[FIRST_LIFT] = now
                     st[N_LIFT] += 1
-                    if not bounce:
-                        qs[stored], vs[stored], fs[stored], ts[stored] = q1, v1, f, t
+                    if not bounce:  # the contact force has just fallen to zero
+                        qs[stored], vs[stored], fs[stored], ts[stored] = q1, v1, 0.0, 0.0
                         cs[stored] = 1
                         q[:], v[:], a[:] = q1, v1, a1
                         st[TIME] = now
@@ -184,14 +188,14 @@ def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out
                 q[:], v[:], a[:] = q1, v1, a1
                 if contact:
                     st[HOLE] = max(st[HOLE], bu @ q)
-                remaining -= h
+                remaining -= units
             else:
                 depth += 1
                 st[HALVINGS] += 1
-                h *= 0.5
+                units //= 2
                 if depth > MAX_HALVINGS:
                     st[CONTACT] = 1.0 if contact else 0.0
-                    return NOT_CONVERGED, stored, st[TIME] + dt - remaining
+                    return NOT_CONVERGED, stored, st[TIME] + dt * (full - remaining) / full
         st[TIME] += dt
         st[CONTACT] = 1.0 if contact else 0.0
         k = round(st[TIME] / dt)

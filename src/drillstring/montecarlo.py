@@ -1,0 +1,241 @@
+"""Monte Carlo simulation of the stochastic axial-torsional model (Sections 4.1-4.4, 4-48).
+
+A realisation is a pure function (model, uncertainty levels, seed, index) -> response:
+its generator is ``SeedSequence(seed, spawn_key=(index,))`` (the index-th child of
+``SeedSequence(seed).spawn``), so the numbers do not depend on the number of workers or on the
+order in which realisations finish.  The deterministic model (matrices, modes) is built once
+by the driver and shipped to the workers, so every realisation sees bit-identical matrices
+whatever process (and BLAS threading) runs it.  Realisations run on Dask (a local cluster of
+processes by default, or an existing scheduler) and stream into a Zarr store one at a time:
+each row is written, then its status flag, so an interrupted run loses nothing and a rerun of
+the same command computes only the missing rows.  A failed realisation is recorded with its reason.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from threadpoolctl import threadpool_limits
+
+from drillstring import __version__
+from drillstring.axial_torsional import AxialTorsionalString
+from drillstring.config import Config, ConfigError
+from drillstring.integrate import IntegrationError, integrate
+from drillstring.post.measures import summarize
+from drillstring.random_matrices import dispersion_bound, random_reduced_matrices, se_plus
+
+__all__ = [
+    "FAILURES",
+    "QUANTITIES",
+    "SUMMARY",
+    "Uncertainty",
+    "open_store",
+    "realisation",
+    "run_montecarlo",
+]
+
+QUANTITIES = {"rop": "m/s", "bit_speed": "rad/s", "weight_on_bit": "N", "torque_on_bit": "N m"}
+SUMMARY = {"mean_rop_m_s": "m/s", "stick_slip_factor": "1", "max_von_mises_pa": "Pa",
+           "fatigue_damage": "1", "fundamental_frequency_hz": "Hz", "lift_off_count": "1"}
+PENDING, DONE, FAILED = 0, 1, 2
+FAILURES = {1: "bit lifted off (simulation.lift_off = 'stop')", 2: "integration failed",
+            3: "measures undefined in the window (e.g. the bit does not advance)"}
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Dispersion parameters: delta_G of the bit-rock law (4-16) and delta_M, delta_C, delta_K
+    of the reduced matrices (4-7)."""
+
+    bitrock: float = 0.0
+    mass: float = 0.0
+    damping: float = 0.0
+    stiffness: float = 0.0
+
+    def check(self, n_modes: int) -> None:
+        for name, d, n in (("bitrock", self.bitrock, 2), ("mass", self.mass, n_modes),
+                           ("damping", self.damping, n_modes),
+                           ("stiffness", self.stiffness, n_modes - 1)):
+            bound = dispersion_bound(n)
+            if not (np.isfinite(d) and 0.0 <= d < bound):
+                raise ConfigError(f"--delta-{name}: {d} is outside [0, {bound:.4f}) "
+                                  f"(SE+ of dimension {n}: delta < sqrt((n+1)/(n+5)))")
+
+
+def realisation(model: AxialTorsionalString, uncertainty: Uncertainty, seed: int,
+                index: int) -> dict:
+    """Simulate realisation ``index``: random [G_b] (4-15) and random M_r, C_r, K_r (4-2),
+    drawn in that order from the index's own generator."""
+    cfg = model.config
+    red = model.reduced()
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
+    germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
+    m, c, k = random_reduced_matrices(red.mass, red.damping, red.stiffness,
+                                      (uncertainty.mass, uncertainty.damping,
+                                       uncertainty.stiffness), rng)
+    random_model = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
+    out = {"index": index, "status": DONE, "failure": 0, "reason": ""}
+    start = time.perf_counter()
+    try:
+        response = integrate(random_model, cfg.simulation, cfg.bitrock, bitrock_germ=germ)
+    except IntegrationError as err:
+        return {**out, "status": FAILED, "failure": 2, "reason": str(err)}
+    ds = response.dataset
+    out["series"] = {q: ds[q].values for q in QUANTITIES}
+    if response.status != "ok":
+        return {**out, "status": FAILED, "failure": 1,
+                "reason": f"bit lifted off at t = {response.lift_off_time:.4g} s"}
+    try:  # U = [Phi] Q: the stress uses the deterministic basis with the random coordinates
+        s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
+    except ValueError as err:
+        return {**out, "status": FAILED, "failure": 3, "reason": str(err)}
+    out["summary"] = {key: float(s[key]) for key in SUMMARY}
+    out["wall_time_s"] = time.perf_counter() - start
+    return out
+
+
+def _identity(cfg: Config, unc: Uncertainty, seed: int, samples: int) -> dict:
+    return {"config": cfg.to_toml(), "uncertainty": json.dumps(dataclasses.asdict(unc)),
+            "seed": int(seed), "samples": int(samples)}
+
+
+def open_store(path: str | Path) -> xr.Dataset:
+    """The Monte Carlo store as an xarray Dataset (lazy)."""
+    p = Path(path)
+    if not p.exists():
+        raise ConfigError(f"store not found: {p}")
+    return xr.open_zarr(p, consolidated=False)
+
+
+def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples: int,
+                  deterministic: xr.Dataset) -> None:
+    t = deterministic["time"].values
+    n, nt = samples, t.size
+    nan2 = np.full((n, nt), np.nan)
+    data = {q: (("sample", "time"), nan2, {"units": u}) for q, u in QUANTITIES.items()}
+    data |= {f"deterministic_{q}": ("time", deterministic[q].values, {"units": u})
+             for q, u in QUANTITIES.items()}
+    data |= {s: ("sample", np.full(n, np.nan), {"units": u}) for s, u in SUMMARY.items()}
+    data["status"] = ("sample", np.zeros(n, np.int8),
+                      {"flag_values": "0 pending, 1 done, 2 failed"})
+    data["failure"] = ("sample", np.zeros(n, np.int8),
+                       {"codes": json.dumps(FAILURES)})
+    attrs = {**_identity(cfg, unc, seed, samples), "drillstring_version": __version__,
+             "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
+             "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))"}
+    ds = xr.Dataset(data, coords={"sample": np.arange(n), "time": ("time", t, {"units": "s"})},
+                    attrs=attrs)
+    encoding = {q: {"chunks": (1, nt)} for q in QUANTITIES}
+    encoding |= {v: {"chunks": (1,)} for v in (*SUMMARY, "status", "failure")}
+    ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False)
+
+
+def _write(path: Path, res: dict, nt: int) -> None:
+    i = res["index"]
+    region = {"sample": slice(i, i + 1)}
+    rows = {}
+    for q in QUANTITIES:
+        row = np.full(nt, np.nan)
+        if "series" in res:
+            v = res["series"][q][:nt]
+            row[:v.size] = v
+        rows[q] = (("sample", "time"), row[None, :])
+    for s in SUMMARY:
+        rows[s] = ("sample", [res.get("summary", {}).get(s, np.nan)])
+    xr.Dataset(rows).to_zarr(path, region=region, consolidated=False)
+    if res["status"] == FAILED:
+        import zarr
+
+        group = zarr.open_group(str(path), mode="a")
+        failures = json.loads(group.attrs.get("failures", "{}"))
+        failures[str(i)] = res["reason"]
+        group.attrs["failures"] = json.dumps(failures)
+    # the status flag last: a row is done only once everything else is on disk
+    xr.Dataset({"status": ("sample", np.array([res["status"]], np.int8)),
+                "failure": ("sample", np.array([res["failure"]], np.int8))}).to_zarr(
+        path, region=region, consolidated=False)
+
+
+def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
+                   workers: int | None = None, scheduler: str | None = None,
+                   progress: Callable[[int, int, float], None] | None = None) -> dict:
+    """Compute the missing realisations of ``store`` (created if absent).
+
+    workers : local processes (default: one per core); 1 runs in this process.
+    scheduler : address of an existing Dask scheduler (tcp://host:port) instead.
+    Returns counts: requested, done, failed, computed now.
+    """
+    if samples < 1:
+        raise ConfigError(f"--samples: must be at least 1 (got {samples})")
+    path = Path(store)
+    model = AxialTorsionalString(cfg)
+    # One BLAS thread: the modes (and so every realisation) must not depend on the BLAS
+    # threading of the process that builds them (a resumed run, a Dask worker's environment).
+    with threadpool_limits(limits=1):
+        unc.check(model.reduced().size)
+    if path.exists():
+        ds = open_store(path)
+        want = _identity(cfg, unc, seed, samples)
+        for key, value in want.items():
+            if ds.attrs.get(key) != value:
+                raise ConfigError(f"store {path} was created with another {key}; refusing to "
+                                  "mix realisations (use a new --out, or the same settings)")
+    else:
+        with threadpool_limits(limits=1):
+            det = integrate(model.reduced(), cfg.simulation, cfg.bitrock).dataset
+        _create_store(path, cfg, unc, seed, samples, det)
+        ds = open_store(path)
+    nt = ds.sizes["time"]
+    status = ds["status"].values
+    missing = [int(i) for i in np.flatnonzero(status == PENDING)]
+    done_before = int((status != PENDING).sum())
+    start = time.perf_counter()
+    if missing:
+        for k, res in enumerate(_results(model, unc, seed, missing, workers, scheduler)):
+            _write(path, res, nt)
+            if progress:
+                progress(done_before + k + 1, samples, (k + 1) / (time.perf_counter() - start))
+    status = open_store(path)["status"].values
+    return {"requested": samples, "done": int((status == DONE).sum()),
+            "failed": int((status == FAILED).sum()), "computed_now": len(missing)}
+
+
+def _results(model: AxialTorsionalString, unc: Uncertainty, seed: int, indices: list[int],
+             workers: int | None, scheduler: str | None):
+    """Realisations as they complete: in this process, or on Dask."""
+    if scheduler is None and workers == 1:
+        for i in indices:
+            yield realisation(model, unc, seed, i)
+        return
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="5s")
+        except (OSError, TimeoutError) as err:
+            raise ConfigError(f"--scheduler: cannot reach {scheduler}: {err}") from None
+        cluster = None
+    else:
+        import os
+
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        shared = client.scatter(model, broadcast=True)
+        futures = client.map(realisation, [shared] * len(indices), [unc] * len(indices),
+                             [seed] * len(indices), indices, pure=False, retries=2)
+        for fut in as_completed(futures):
+            yield fut.result()
+            fut.release()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

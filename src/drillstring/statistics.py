@@ -1,0 +1,101 @@
+"""Statistics of a Monte Carlo store (Section 4.4): envelopes, CoV, convergence (4-19).
+
+Only realisations with status 'done' enter the statistics; every result says how many were
+excluded and why (the failure reasons recorded in the store).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+
+from drillstring.montecarlo import DONE, FAILED, FAILURES, QUANTITIES, SUMMARY
+from drillstring.post.spectra import fourier_modulus
+
+__all__ = ["convergence", "envelopes", "spectrum_envelopes", "summary_statistics"]
+
+
+def _done(ds: xr.Dataset) -> np.ndarray:
+    return np.flatnonzero(ds["status"].values == DONE)
+
+
+def convergence(ds: xr.Dataset, quantity: str = "bit_speed") -> np.ndarray:
+    """conv(n_s) = (1/n_s) sum_j int_{t0}^{t1} ||U(t, s_j)||^2 dt, Eq. (4-19), for
+    n_s = 1..n_done, over the steady window, with U the chosen response (default: bit speed,
+    rad/s -> conv in rad^2/s)."""
+    t0, t1 = json.loads(ds.attrs["window"])
+    t = ds["time"].values
+    w = (t >= t0) & (t <= t1)
+    u = ds[quantity].values[_done(ds)][:, w]
+    energy = np.trapezoid(u**2, t[w], axis=1)
+    return np.cumsum(energy) / np.arange(1, energy.size + 1)
+
+
+def envelopes(ds: xr.Dataset, quantity: str, level: float = 0.95) -> xr.Dataset:
+    """Mean, standard deviation, CoV and the central ``level`` quantile envelope over the
+    realisations, at each instant, with the deterministic response."""
+    x = ds[quantity].values[_done(ds)]
+    lo, hi = np.quantile(x, [(1 - level) / 2, (1 + level) / 2], axis=0)
+    mean, std = x.mean(axis=0), x.std(axis=0, ddof=1) if x.shape[0] > 1 else 0 * x[0]
+    units = QUANTITIES.get(quantity, "")
+    return xr.Dataset(
+        {"mean": ("time", mean, {"units": units}), "std": ("time", std, {"units": units}),
+         "cov": ("time", np.divide(std, np.abs(mean), out=np.full_like(mean, np.nan),
+                                   where=np.abs(mean) > 0), {"units": "1"}),
+         "lower": ("time", lo, {"units": units}), "upper": ("time", hi, {"units": units}),
+         "deterministic": ("time", ds[f"deterministic_{quantity}"].values, {"units": units})},
+        coords={"time": ds["time"]}, attrs={"level": level, "n_realisations": x.shape[0]})
+
+
+def spectrum_envelopes(ds: xr.Dataset, quantity: str = "bit_speed", level: float = 0.95,
+                       frequencies: np.ndarray | None = None) -> xr.Dataset:
+    """Envelope of the modulus of the Fourier transform (4-20) over the window."""
+    t0, t1 = json.loads(ds.attrs["window"])
+    t = ds["time"].values
+    f = np.linspace(0.0, 3.0, 301) if frequencies is None else frequencies
+    mods = np.array([fourier_modulus(t, x, t0, t1, f, remove_mean=True)[1]
+                     for x in ds[quantity].values[_done(ds)]])
+    det = fourier_modulus(t, ds[f"deterministic_{quantity}"].values, t0, t1, f,
+                          remove_mean=True)[1]
+    lo, hi = np.quantile(mods, [(1 - level) / 2, (1 + level) / 2], axis=0)
+    return xr.Dataset({"mean": ("frequency", mods.mean(axis=0)), "lower": ("frequency", lo),
+                       "upper": ("frequency", hi), "deterministic": ("frequency", det)},
+                      coords={"frequency": ("frequency", f, {"units": "Hz"})})
+
+
+def _finite_or_none(x) -> float | None:
+    """JSON has no infinity: an infinite quantile (e.g. of the damage) becomes null."""
+    return float(x) if np.isfinite(x) else None
+
+
+def summary_statistics(ds: xr.Dataset) -> dict:
+    """Counts, exclusions with reasons, conv(n_s), and mean / CoV of each summary measure."""
+    status = ds["status"].values
+    done = _done(ds)
+    failures = json.loads(ds.attrs.get("failures", "{}"))
+    codes = ds["failure"].values
+    excluded = {FAILURES[c]: int((codes[status == FAILED] == c).sum())
+                for c in FAILURES if (codes[status == FAILED] == c).any()}
+    out = {"n_requested": int(status.size), "n_done": int(done.size),
+           "n_failed": int((status == FAILED).sum()),
+           "n_pending": int((status == 0).sum()), "excluded": excluded,
+           "failure_reasons": failures,
+           "uncertainty": json.loads(ds.attrs["uncertainty"]), "seed": ds.attrs["seed"],
+           "conv": convergence(ds).tolist() if done.size else [], "measures": {}}
+    for key, unit in SUMMARY.items():
+        v = ds[key].values[done]
+        finite = v[np.isfinite(v)]  # an infinite damage: mean stress beyond the ultimate one
+        if finite.size == 0:
+            continue
+        mean = float(finite.mean())
+        std = float(finite.std(ddof=1)) if finite.size > 1 else 0.0
+        out["measures"][key] = {"mean": mean, "std": std, "units": unit,
+                                "cov": std / abs(mean) if mean else None,
+                                "p05": _finite_or_none(np.quantile(v, 0.05, method="nearest")),
+                                "p95": _finite_or_none(np.quantile(v, 0.95, method="nearest")),
+                                "n_infinite": int((~np.isfinite(v)).sum())}
+        if out["measures"][key]["n_infinite"]:
+            out["measures"][key]["note"] = "mean, std and CoV over the finite values only"
+    return out

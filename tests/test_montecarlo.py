@@ -1,0 +1,184 @@
+"""Monte Carlo layer: reproducibility, resumption after SIGKILL, a real Dask cluster losing a
+worker, and refusal of bad input.  Short runs (20 s simulated, window 10-20 s)."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from drillstring.config import ConfigError, axial_torsional_config, with_overrides
+from drillstring.montecarlo import QUANTITIES, Uncertainty, open_store, run_montecarlo
+
+SHORT = ["simulation.t_end=20.0", "simulation.window=[10.0, 20.0]"]
+CLI_SHORT = [a for s in SHORT for a in ("--set", s)]
+UNC = Uncertainty(bitrock=0.05, mass=0.01, damping=0.01, stiffness=0.01)
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return with_overrides(axial_torsional_config(), SHORT)
+
+
+def arrays(path):
+    ds = open_store(path).load()
+    return {v: ds[v].values for v in ds.data_vars}
+
+
+def assert_same_store(a, b):
+    xa, xb = arrays(a), arrays(b)
+    assert xa.keys() == xb.keys()
+    for k in xa:
+        np.testing.assert_array_equal(xa[k], xb[k], err_msg=k)
+
+
+def cli(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "drillstring", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def test_zero_dispersion_reproduces_the_deterministic_response(cfg, tmp_path):
+    store = tmp_path / "d0.zarr"
+    counts = run_montecarlo(cfg, Uncertainty(), 2, 7, store, workers=1)
+    assert counts == {"requested": 2, "done": 2, "failed": 0, "computed_now": 2}
+    ds = open_store(store)
+    for q in QUANTITIES:
+        np.testing.assert_array_equal(ds[q].values[0], ds[f"deterministic_{q}"].values)
+        np.testing.assert_array_equal(ds[q].values[1], ds[f"deterministic_{q}"].values)
+
+
+@pytest.fixture(scope="module")
+def reference(cfg, tmp_path_factory):
+    store = tmp_path_factory.mktemp("ref") / "ref.zarr"
+    run_montecarlo(cfg, UNC, 12, 3, store, workers=1)
+    return store
+
+
+def test_same_seed_same_store_with_one_and_two_workers(cfg, reference, tmp_path):
+    store = tmp_path / "two.zarr"
+    run_montecarlo(cfg, UNC, 12, 3, store, workers=2)
+    assert_same_store(reference, store)
+    # and realisations differ from each other (the seeds are really spawned per index)
+    rop = open_store(store)["mean_rop_m_s"].values
+    assert np.unique(rop).size == rop.size
+
+
+def test_rerun_computes_nothing_and_mixing_settings_is_refused(cfg, reference):
+    assert run_montecarlo(cfg, UNC, 12, 3, reference, workers=1)["computed_now"] == 0
+    for kw in ({"seed": 4}, {"samples": 13}, {"unc": Uncertainty(bitrock=0.06)},
+               {"cfg": with_overrides(cfg, ["operation.static_bit_force=95e3"])}):
+        args = {"cfg": cfg, "unc": UNC, "samples": 12, "seed": 3, **kw}
+        with pytest.raises(ConfigError, match="refusing to mix"):
+            run_montecarlo(args["cfg"], args["unc"], args["samples"], args["seed"], reference,
+                           workers=1)
+
+
+def _wait_done(store: Path, at_least: int, timeout: float = 120.0) -> int:
+    end = time.time() + timeout
+    while time.time() < end:
+        if (store / "status").exists():
+            try:
+                n = int((xr.open_zarr(store, consolidated=False)["status"].values > 0).sum())
+            except Exception:  # metadata being written
+                n = 0
+            if n >= at_least:
+                return n
+        time.sleep(0.05)
+    raise TimeoutError("the Monte Carlo run made no progress")
+
+
+def test_sigkill_then_rerun_gives_exactly_the_uninterrupted_store(cfg, reference, tmp_path):
+    store = tmp_path / "killed.zarr"
+    args = ["montecarlo", "--samples", "12", "--seed", "3", "--workers", "1", "--quiet",
+            "--delta-bitrock", "0.05", "--delta-mass", "0.01", "--delta-damping", "0.01",
+            "--delta-stiffness", "0.01", "--out", str(store), *CLI_SHORT]
+    p = cli(*args)
+    n = _wait_done(store, 3)
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    done_at_kill = int((open_store(store)["status"].values > 0).sum())
+    assert n <= done_at_kill < 12, "the run finished before it could be killed"
+    q = cli(*args)
+    out, err = q.communicate(timeout=300)
+    assert q.returncode == 0, err
+    counts = json.loads(out)
+    assert counts["done"] + counts["failed"] == 12
+    assert counts["computed_now"] == 12 - done_at_kill
+    assert_same_store(reference, store)
+
+
+def test_real_dask_cluster_survives_a_killed_worker(cfg, reference, tmp_path):
+    sched_file = tmp_path / "scheduler.json"
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                               "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", str(sched_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+    try:
+        end = time.time() + 60
+        while not sched_file.exists() and time.time() < end:
+            time.sleep(0.1)
+        time.sleep(0.3)
+        address = json.loads(sched_file.read_text())["address"]
+        for _ in range(2):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
+                 "1", "--no-dashboard", "--nworkers", "1"], stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL, env=env, start_new_session=True))
+        store = tmp_path / "cluster.zarr"
+        args = ["montecarlo", "--samples", "12", "--seed", "3", "--quiet", "--scheduler",
+                address, "--delta-bitrock", "0.05", "--delta-mass", "0.01", "--delta-damping",
+                "0.01", "--delta-stiffness", "0.01", "--out", str(store), *CLI_SHORT]
+        run = cli(*args)
+        _wait_done(store, 2, timeout=180)
+        os.killpg(procs[1].pid, signal.SIGKILL)       # one worker dies mid-run
+        out, err = run.communicate(timeout=300)
+        assert run.returncode == 0, err
+        counts = json.loads(out)
+        assert counts["done"] + counts["failed"] == 12
+        assert_same_store(reference, store)
+    finally:
+        for p in procs[::-1]:
+            try:
+                os.killpg(p.pid, signal.SIGKILL) if p is not procs[0] else p.kill()
+            except (ProcessLookupError, PermissionError):
+                pass
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--delta-bitrock", "0.9"], "--delta-bitrock"),
+    (["--delta-mass", "-0.1"], "--delta-mass"),
+    (["--samples", "0"], "--samples"),
+    (["--scheduler", "tcp://127.0.0.1:9"], "--scheduler"),
+])
+def test_bad_input_one_line(args, needle, tmp_path):
+    base = {"--samples": "2"}
+    flat = [*(x for k, v in base.items() if k not in args for x in (k, v)), *args]
+    start = time.time()
+    p = cli("montecarlo", *flat, "--out", str(tmp_path / "s.zarr"), "--quiet", *CLI_SHORT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 2, err
+    assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert time.time() - start < 30
+
+
+def test_stats_json_counts_and_convergence(reference):
+    p = cli("stats", str(reference), "--json")
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 0, err
+    s = json.loads(out)
+    # one realisation of this seed has a negative mean ROP in the window (recorded failure)
+    assert s["n_done"] + s["n_failed"] == 12 and len(s["conv"]) == s["n_done"]
+    assert sum(s["excluded"].values()) == s["n_failed"]
+    assert len(s["failure_reasons"]) == s["n_failed"]
+    # conv(n_s) is a running mean of positive energies
+    conv = np.array(s["conv"])
+    assert np.all(conv > 0)
+    assert set(s["measures"]) >= {"mean_rop_m_s", "stick_slip_factor", "fatigue_damage"}
+    assert s["measures"]["mean_rop_m_s"]["cov"] > 0
