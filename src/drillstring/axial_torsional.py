@@ -12,6 +12,7 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
+from threadpoolctl import threadpool_limits
 
 from drillstring import assembly
 from drillstring.config import Config, axial_torsional_config
@@ -106,6 +107,12 @@ class AxialTorsionalString:
 
     @cached_property
     def reduced_model(self) -> ReducedModel:
+        # One BLAS thread: the modes and projections must not depend on the BLAS threading of
+        # the process (a resumed run, a Dask worker), or results differ at round-off.
+        with threadpool_limits(limits=1):
+            return self._build_reduced()
+
+    def _build_reduced(self) -> ReducedModel:
         cfg = self.config
         modes = self.modes()
         chosen = select_modes(modes, cfg.simulation.modes, lateral=False)

@@ -4,25 +4,27 @@ A realisation is a pure function (model, uncertainty levels, seed, index) -> res
 its generator is ``SeedSequence(seed, spawn_key=(index,))`` (the index-th child of
 ``SeedSequence(seed).spawn``), so the numbers do not depend on the number of workers or on the
 order in which realisations finish.  The deterministic model (matrices, modes) is built once
-by the driver and shipped to the workers, so every realisation sees bit-identical matrices
-whatever process (and BLAS threading) runs it.  Realisations run on Dask (a local cluster of
-processes by default, or an existing scheduler) and stream into a Zarr store one at a time:
-each row is written, then its status flag, so an interrupted run loses nothing and a rerun of
-the same command computes only the missing rows.  A failed realisation is recorded with its reason.
+by the driver (with one BLAS thread, see :mod:`drillstring.axial_torsional`) and shipped to
+the workers, so every realisation sees bit-identical matrices.  Realisations run on Dask (a
+local cluster of processes by default, or an existing scheduler) and stream into a Zarr store
+one at a time: each row is written, then its status flag, so an interrupted run loses nothing
+and a rerun of the same command computes only the missing rows.  A failed realisation is
+recorded with its reason.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from threadpoolctl import threadpool_limits
 
 from drillstring import __version__
 from drillstring.axial_torsional import AxialTorsionalString
@@ -43,7 +45,9 @@ __all__ = [
 
 QUANTITIES = {"rop": "m/s", "bit_speed": "rad/s", "weight_on_bit": "N", "torque_on_bit": "N m"}
 SUMMARY = {"mean_rop_m_s": "m/s", "stick_slip_factor": "1", "max_von_mises_pa": "Pa",
-           "fatigue_damage": "1", "fundamental_frequency_hz": "Hz", "lift_off_count": "1"}
+           "fatigue_damage": "1", "fundamental_frequency_hz": "Hz", "lift_off_count": "1",
+           "stick_slip_thesis": "1", "stick_slip_field": "1", "fatigue_damage_rainflow": "1",
+           "fatigue_damage_revolutions": "1", "fatigue_damage_oscillations": "1"}
 PENDING, DONE, FAILED = 0, 1, 2
 FAILURES = {1: "bit lifted off (simulation.lift_off = 'stop')", 2: "integration failed",
             3: "measures undefined in the window (e.g. the bit does not advance)"}
@@ -81,7 +85,7 @@ def realisation(model: AxialTorsionalString, uncertainty: Uncertainty, seed: int
                                       (uncertainty.mass, uncertainty.damping,
                                        uncertainty.stiffness), rng)
     random_model = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
-    out = {"index": index, "status": DONE, "failure": 0, "reason": ""}
+    out = {"index": index, "status": DONE, "failure": 0, "reason": "", "germ": germ}
     start = time.perf_counter()
     try:
         response = integrate(random_model, cfg.simulation, cfg.bitrock, bitrock_germ=germ)
@@ -96,6 +100,8 @@ def realisation(model: AxialTorsionalString, uncertainty: Uncertainty, seed: int
         s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
     except ValueError as err:
         return {**out, "status": FAILED, "failure": 3, "reason": str(err)}
+    s |= {f"stick_slip_{d}": v for d, v in s["stick_slip_by_definition"].items()}
+    s |= {f"fatigue_damage_{c}": v for c, v in s["fatigue_damage_by_cycles"].items()}
     out["summary"] = {key: float(s[key]) for key in SUMMARY}
     out["wall_time_s"] = time.perf_counter() - start
     return out
@@ -123,6 +129,8 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
     data |= {f"deterministic_{q}": ("time", deterministic[q].values, {"units": u})
              for q, u in QUANTITIES.items()}
     data |= {s: ("sample", np.full(n, np.nan), {"units": u}) for s, u in SUMMARY.items()}
+    data["bitrock_germ"] = (("sample", "row", "col"), np.full((n, 2, 2), np.nan),
+                            {"long_name": "[G_b] of the random bit-rock law (4-15)"})
     data["status"] = ("sample", np.zeros(n, np.int8),
                       {"flag_values": "0 pending, 1 done, 2 failed"})
     data["failure"] = ("sample", np.zeros(n, np.int8),
@@ -134,6 +142,7 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
                     attrs=attrs)
     encoding = {q: {"chunks": (1, nt)} for q in QUANTITIES}
     encoding |= {v: {"chunks": (1,)} for v in (*SUMMARY, "status", "failure")}
+    encoding["bitrock_germ"] = {"chunks": (1, 2, 2)}
     ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False)
 
 
@@ -149,6 +158,7 @@ def _write(path: Path, res: dict, nt: int) -> None:
         rows[q] = (("sample", "time"), row[None, :])
     for s in SUMMARY:
         rows[s] = ("sample", [res.get("summary", {}).get(s, np.nan)])
+    rows["bitrock_germ"] = (("sample", "row", "col"), np.asarray(res["germ"])[None])
     xr.Dataset(rows).to_zarr(path, region=region, consolidated=False)
     if res["status"] == FAILED:
         import zarr
@@ -165,21 +175,21 @@ def _write(path: Path, res: dict, nt: int) -> None:
 
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
                    workers: int | None = None, scheduler: str | None = None,
-                   progress: Callable[[int, int, float], None] | None = None) -> dict:
+                   progress: Callable[[int, int, float], None] | None = None,
+                   client=None) -> dict:
     """Compute the missing realisations of ``store`` (created if absent).
 
     workers : local processes (default: one per core); 1 runs in this process.
     scheduler : address of an existing Dask scheduler (tcp://host:port) instead.
+    client : an open :func:`dask_client` to reuse (e.g. across the points of an optimisation);
+        overrides ``workers`` and ``scheduler``.
     Returns counts: requested, done, failed, computed now.
     """
     if samples < 1:
         raise ConfigError(f"--samples: must be at least 1 (got {samples})")
     path = Path(store)
     model = AxialTorsionalString(cfg)
-    # One BLAS thread: the modes (and so every realisation) must not depend on the BLAS
-    # threading of the process that builds them (a resumed run, a Dask worker's environment).
-    with threadpool_limits(limits=1):
-        unc.check(model.reduced().size)
+    unc.check(model.reduced().size)
     if path.exists():
         ds = open_store(path)
         want = _identity(cfg, unc, seed, samples)
@@ -188,33 +198,42 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
                 raise ConfigError(f"store {path} was created with another {key}; refusing to "
                                   "mix realisations (use a new --out, or the same settings)")
     else:
-        with threadpool_limits(limits=1):
-            det = integrate(model.reduced(), cfg.simulation, cfg.bitrock).dataset
+        det = integrate(model.reduced(), cfg.simulation, cfg.bitrock).dataset
         _create_store(path, cfg, unc, seed, samples, det)
         ds = open_store(path)
     nt = ds.sizes["time"]
     status = ds["status"].values
     missing = [int(i) for i in np.flatnonzero(status == PENDING)]
     done_before = int((status != PENDING).sum())
-    start = time.perf_counter()
     if missing:
-        for k, res in enumerate(_results(model, unc, seed, missing, workers, scheduler)):
-            _write(path, res, nt)
-            if progress:
-                progress(done_before + k + 1, samples, (k + 1) / (time.perf_counter() - start))
+        if client is None:
+            with dask_client(workers, scheduler) as own:
+                _compute(path, model, unc, seed, missing, nt, own, progress, done_before,
+                         samples)
+        else:
+            _compute(path, model, unc, seed, missing, nt, client, progress, done_before,
+                     samples)
     status = open_store(path)["status"].values
     return {"requested": samples, "done": int((status == DONE).sum()),
             "failed": int((status == FAILED).sum()), "computed_now": len(missing)}
 
 
-def _results(model: AxialTorsionalString, unc: Uncertainty, seed: int, indices: list[int],
-             workers: int | None, scheduler: str | None):
-    """Realisations as they complete: in this process, or on Dask."""
+def _compute(path, model, unc, seed, missing, nt, client, progress, done_before, samples):
+    start = time.perf_counter()
+    for k, res in enumerate(_results(model, unc, seed, missing, client)):
+        _write(path, res, nt)
+        if progress:
+            progress(done_before + k + 1, samples, (k + 1) / (time.perf_counter() - start))
+
+
+@contextmanager
+def dask_client(workers: int | None = None, scheduler: str | None = None):
+    """A Dask client: on ``scheduler`` if given, else on a local cluster of ``workers``
+    processes (default one per core, one thread each); None (in-process) for workers = 1."""
     if scheduler is None and workers == 1:
-        for i in indices:
-            yield realisation(model, unc, seed, i)
+        yield None
         return
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, LocalCluster
 
     if scheduler is not None:
         try:
@@ -223,19 +242,29 @@ def _results(model: AxialTorsionalString, unc: Uncertainty, seed: int, indices: 
             raise ConfigError(f"--scheduler: cannot reach {scheduler}: {err}") from None
         cluster = None
     else:
-        import os
-
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None)
         client = Client(cluster)
     try:
-        shared = client.scatter(model, broadcast=True)
-        futures = client.map(realisation, [shared] * len(indices), [unc] * len(indices),
-                             [seed] * len(indices), indices, pure=False, retries=2)
-        for fut in as_completed(futures):
-            yield fut.result()
-            fut.release()
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _results(model: AxialTorsionalString, unc: Uncertainty, seed: int, indices: list[int],
+             client):
+    """Realisations as they complete: in this process (client None), or on Dask."""
+    if client is None:
+        for i in indices:
+            yield realisation(model, unc, seed, i)
+        return
+    from dask.distributed import as_completed
+
+    shared = client.scatter(model, broadcast=True)
+    futures = client.map(realisation, [shared] * len(indices), [unc] * len(indices),
+                         [seed] * len(indices), indices, pure=False, retries=2)
+    for fut in as_completed(futures):
+        yield fut.result()
+        fut.release()

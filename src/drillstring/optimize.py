@@ -1,4 +1,5 @@
-"""Deterministic optimisation of the operating point (Section 4.8.2, Eq. 4-61).
+"""Deterministic (Section 4.8.2, Eq. 4-61) and robust (4.7.4, 4.8.3, Eq. 4-60) optimisation of
+the operating point.
 
     s_opt = argmax J_det(s) over s = (omega_RPM, f_c) in a grid,
     subject to  max stress <= sigma_max,  damage <= d_max,  ss <= ss_max,
@@ -14,6 +15,7 @@ import itertools
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
@@ -138,3 +140,110 @@ def refined_axes(rpms: list[float], fcs: list[float], best: dict) -> tuple[list[
         step = (max(values) - min(values)) / max(len(values) - 1, 1) / 2
         return sorted({round(x + k * step, 9) for k in (-1, 0, 1) if x + k * step > 0})
     return around(rpms, best["rpm"]), around(fcs, best["fc_n"])
+
+
+# --- robust optimisation (4-49 to 4-60) ------------------------------------------------------
+
+def wilson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k/n (the confidence statement on an
+    estimated probability given the sample size)."""
+    from scipy.stats import norm
+
+    if n == 0:
+        return 0.0, 1.0
+    z = norm.ppf(0.5 + level / 2)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+
+
+def chance_constraint(samples: np.ndarray, limit: float, n_total: int, p_risk: float) -> dict:
+    """Prob{X <= limit} >= 1 - P_risk (4-52, 4-55, 4-59) from the finite samples of X.
+
+    Realisations that failed (n_total - samples.size) count as violating the constraint.  The
+    (1 - P_risk) quantile uses the inverted empirical CDF, so ``quantile <= limit`` exactly when
+    the estimated probability reaches 1 - P_risk.
+    """
+    ok = int(np.sum(samples <= limit))
+    prob = ok / n_total if n_total else 0.0
+    q = float(np.quantile(samples, 1 - p_risk, method="inverted_cdf")) if samples.size \
+        else float("nan")
+    lo, hi = wilson_interval(ok, n_total)
+    return {"quantile": q if np.isfinite(q) else None, "probability": prob,
+            "probability_ci95": [lo, hi], "satisfied": bool(prob >= 1 - p_risk)}
+
+
+def robust_measures(ds, limits: Integrity, p_risk: float, cycles: str | None = None,
+                    definition: str | None = None) -> dict:
+    """J = E{R} (4-49, 4-50) and the three chance constraints of (4-60) at one grid point,
+    from its Monte Carlo store."""
+    status = ds["status"].values
+    done = status == 1
+    n = int(status.size)
+    cycles = cycles or limits.cycles
+    definition = definition or limits.stick_slip_definition
+    rop = ds["mean_rop_m_s"].values[done]
+    stress = chance_constraint(ds["max_von_mises_pa"].values[done], limits.stress_limit, n,
+                               p_risk)
+    damage = chance_constraint(ds[f"fatigue_damage_{cycles}"].values[done],
+                               limits.damage_limit, n, p_risk)
+    ss = chance_constraint(ds[f"stick_slip_{definition}"].values[done],
+                           limits.stick_slip_limit, n, p_risk)
+    return {"J_m_s": float(rop.mean()) if rop.size else float("nan"),
+            "J_std_error_m_s": float(rop.std(ddof=1) / np.sqrt(rop.size)) if rop.size > 1
+            else None,
+            "stick_slip": ss["quantile"], "damage": damage["quantile"],
+            "max_stress_pa": stress["quantile"],
+            "stick_slip_p90": ss["quantile"], "damage_p90": damage["quantile"],
+            "prob_stress_ok": stress["probability"], "prob_damage_ok": damage["probability"],
+            "prob_stick_slip_ok": ss["probability"],
+            "confidence_95": {"stress": stress["probability_ci95"],
+                              "damage": damage["probability_ci95"],
+                              "stick_slip": ss["probability_ci95"]},
+            "feasible": stress["satisfied"] and damage["satisfied"] and ss["satisfied"],
+            "n_done": int(done.sum()), "n_failed": int((status == 2).sum())}
+
+
+def point_store(store_dir: Path, rpm: float, fc: float) -> Path:
+    return Path(store_dir) / f"rpm{rpm:g}_fc{fc:g}.zarr"
+
+
+def run_robust_grid(cfg: Config, unc, rpms: list[float], fcs: list[float], samples: int,
+                    seed: int, store_dir: Path, p_risk: float, workers: int | None = None,
+                    scheduler: str | None = None,
+                    progress: Callable[[int, int], None] | None = None) -> list[dict]:
+    """Robust trial method (4.7.4): one resumable Monte Carlo store per grid point, all with
+    the same seed (common random numbers: the same germs at every point), on one Dask client."""
+    from drillstring.montecarlo import dask_client, open_store, run_montecarlo
+
+    pairs = list(itertools.product(rpms, fcs))
+    out = []
+    with dask_client(workers, scheduler) as client:
+        for k, (rpm, fc) in enumerate(pairs):
+            point = with_overrides(cfg, [f"operation.top_speed_hz={rpm / 60.0!r}",
+                                         f"operation.static_bit_force={float(fc)!r}"])
+            store = point_store(store_dir, rpm, fc)
+            run_montecarlo(point, unc, samples, seed, store, client=client)
+            ds = open_store(store)
+            rec = {"rpm": float(rpm), "fc_n": float(fc), "store": str(store),
+                   **robust_measures(ds, cfg.integrity, p_risk)}
+            rec["by_choice"] = {f"{c}/{d}": robust_measures(ds, cfg.integrity, p_risk, c, d)
+                                ["feasible"] for c in CYCLE_CHOICES for d in ("thesis", "field")}
+            out.append(rec)
+            if progress:
+                progress(k + 1, len(pairs))
+    return out
+
+
+def robust_optima_by_choice(records: list[dict]) -> list[dict]:
+    """The robust optimum under every damage-cycle counting and stick-slip definition."""
+    out = []
+    for c in CYCLE_CHOICES:
+        for d in ("thesis", "field"):
+            ok = [r for r in records if r["by_choice"][f"{c}/{d}"]]
+            best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
+            out.append({"cycles": c, "stick_slip_definition": d, "feasible_points": len(ok),
+                        "optimum": None if best is None else
+                        {"rpm": best["rpm"], "fc_n": best["fc_n"], "J_m_s": best["J_m_s"]}})
+    return out

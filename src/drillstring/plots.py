@@ -173,21 +173,28 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
 
 
 def plot_optimization(records: list[dict], limits, optimum: dict | None, feasible: list[bool],
-                      out_dir: str | Path) -> list[Path]:
-    """Figures like Figs 4.21-4.24: J, the stick-slip factor and the damage against the top
-    speed for each f_c (with the limits), and the feasibility map with the optimum circled."""
+                      out_dir: str | Path, deterministic_optimum: dict | None = None,
+                      robust: bool = False) -> list[Path]:
+    """Figures like Figs 4.21-4.24 (deterministic) or 4.27-4.30 (robust: J = E{R} and the 90 %
+    quantiles S90%, D90%): J, the stick-slip factor and the damage against the top speed for
+    each f_c (with the limits), and the feasibility map with the optimum circled (and, for the
+    robust case, the deterministic optimum as a square)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    ok = [r for r in records if "error" not in r]
+    ok = [r for r in records if "error" not in r and r.get("J_m_s") is not None
+          and all(r.get(k) is not None for k in ("stick_slip", "damage", "max_stress_pa"))]
     fcs = sorted({r["fc_n"] for r in ok})
     paths = []
-    panels = (("J_m_s", "J_det (m/h)", 3600.0, None, "objective_vs_rpm.png", "Fig. 4.21"),
-              ("stick_slip", "stick-slip factor ss", 1.0, limits.stick_slip_limit,
-               "stick_slip_vs_rpm.png", "Fig. 4.22"),
-              ("damage", "fatigue damage d", 1.0, limits.damage_limit, "damage_vs_rpm.png",
-               "Fig. 4.23"),
-              ("max_stress_pa", "max von Mises stress (MPa)", 1e-6, limits.stress_limit,
-               "stress_vs_rpm.png", "stress"))
+    j, ss, d, st = (("J = E{R} (m/h)", "S90% (stick-slip quantile)", "D90% (damage quantile)",
+                     "90% quantile of max stress (MPa)") if robust else
+                    ("J_det (m/h)", "stick-slip factor ss", "fatigue damage d",
+                     "max von Mises stress (MPa)"))
+    figs = ("4.27", "4.28", "4.29") if robust else ("4.21", "4.22", "4.23")
+    panels = (("J_m_s", j, 3600.0, None, "objective_vs_rpm.png", f"Fig. {figs[0]}"),
+              ("stick_slip", ss, 1.0, limits.stick_slip_limit, "stick_slip_vs_rpm.png",
+               f"Fig. {figs[1]}"),
+              ("damage", d, 1.0, limits.damage_limit, "damage_vs_rpm.png", f"Fig. {figs[2]}"),
+              ("max_stress_pa", st, 1e-6, limits.stress_limit, "stress_vs_rpm.png", "stress"))
     for key, label, scale, limit, name, ref in panels:
         fig, ax = plt.subplots(figsize=(6, 4))
         for fc in fcs:
@@ -211,11 +218,19 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
                 ms=7 if good else 8)
     if optimum is not None:
         ax.plot(optimum["rpm"], optimum["fc_n"] / 1e3, "o", mfc="none", mec="k", ms=16, mew=2,
-                label=f"optimum: {optimum['rpm']:g} RPM, {optimum['fc_n'] / 1e3:g} kN")
-        ax.legend(fontsize=8)
+                label=f"{'robust ' if robust else ''}optimum: {optimum['rpm']:g} RPM, "
+                      f"{optimum['fc_n'] / 1e3:g} kN")
+    if deterministic_optimum is not None:
+        ax.plot(deterministic_optimum["rpm"], deterministic_optimum["fc_n"] / 1e3, "s",
+                mfc="none", mec="C1", ms=20, mew=1.5,
+                label=f"deterministic optimum: {deterministic_optimum['rpm']:g} RPM, "
+                      f"{deterministic_optimum['fc_n'] / 1e3:g} kN")
+    if optimum is not None or deterministic_optimum is not None:
+        ax.legend(fontsize=7)
     ax.set_xlabel("top speed (RPM)")
     ax.set_ylabel("f_c (kN)")
-    ax.set_title("feasible points (o), infeasible (x) (Fig. 4.24)", fontsize=9)
+    ax.set_title(f"feasible points (o), infeasible (x) (Fig. {'4.30' if robust else '4.24'})",
+                 fontsize=9)
     ax.grid(alpha=0.3)
     paths.append(_save(fig, out_dir / "feasibility.png"))
     return paths

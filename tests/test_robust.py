@@ -1,0 +1,103 @@
+"""Robust optimisation (4-49 to 4-60): chance constraints, reduction to the deterministic
+problem at zero dispersion, common random numbers, and a small end-to-end run."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drillstring.config import axial_torsional_config, with_overrides
+from drillstring.montecarlo import Uncertainty, open_store
+from drillstring.optimize import (
+    chance_constraint,
+    evaluate_point,
+    is_feasible,
+    run_robust_grid,
+    wilson_interval,
+)
+
+SHORT = ["simulation.t_end=15.0", "simulation.window=[8.0, 15.0]"]
+
+
+def test_chance_constraint_on_known_distributions():
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0.0, 1.0, 4000)
+    # Prob{U <= 0.85} = 0.85 < 0.9: violated; its 90 % quantile is ~0.9 > 0.85
+    c = chance_constraint(x, 0.85, x.size, 0.1)
+    assert not c["satisfied"] and c["probability"] == pytest.approx(0.85, abs=0.02)
+    assert c["quantile"] == pytest.approx(0.9, abs=0.02)
+    lo, hi = c["probability_ci95"]
+    assert lo < 0.85 < hi and hi - lo < 0.03      # ~ +-1.96 sqrt(p(1-p)/n) = +-0.011
+    # Prob{U <= 0.95} = 0.95 >= 0.9: satisfied; quantile <= limit exactly when satisfied
+    c = chance_constraint(x, 0.95, x.size, 0.1)
+    assert c["satisfied"] and c["quantile"] <= 0.95
+    for limit in np.linspace(0.8, 0.99, 40):
+        c = chance_constraint(x, limit, x.size, 0.1)
+        assert c["satisfied"] == (c["quantile"] <= limit)
+    # failed realisations count as violations: 10 % failures push the probability below 0.9
+    c = chance_constraint(x[:3600], 0.95, 4000, 0.1)
+    assert c["probability"] == pytest.approx(0.95 * 0.9, abs=0.02) and not c["satisfied"]
+
+
+def test_wilson_interval_textbook_values():
+    # Wilson (1927) score interval, z = 1.95996
+    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.27753), abs=1e-4)
+    assert wilson_interval(5, 10) == pytest.approx((0.23659, 0.76341), abs=1e-4)
+    assert wilson_interval(10, 10) == pytest.approx((0.72247, 1.0), abs=1e-4)
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return with_overrides(axial_torsional_config(), SHORT)
+
+
+def test_zero_dispersion_reduces_exactly_to_the_deterministic_problem(cfg, tmp_path):
+    rpms, fcs = [90.0, 110.0], [95e3]
+    rob = run_robust_grid(cfg, Uncertainty(), rpms, fcs, 3, 0, tmp_path, 0.1, workers=1)
+    for r in rob:
+        det = evaluate_point(cfg.to_toml(), r["rpm"], r["fc_n"])
+        # J is the mean of identical samples: equal up to the round-off of the average
+        assert r["J_m_s"] == pytest.approx(det["J_m_s"], rel=1e-14)
+        assert r["stick_slip"] == det["stick_slip"] and r["damage"] == det["damage"]
+        assert r["max_stress_pa"] == det["max_stress_pa"]
+        assert r["feasible"] == is_feasible(det, cfg.integrity)
+        assert r["prob_stress_ok"] in (0.0, 1.0)
+
+
+def test_common_random_numbers_same_germs_at_every_point(cfg, tmp_path):
+    unc = Uncertainty(bitrock=0.05, mass=0.01, damping=0.01, stiffness=0.01)
+    rob = run_robust_grid(cfg, unc, [90.0, 110.0], [95e3, 105e3], 3, 11, tmp_path, 0.1,
+                          workers=1)
+    stores = [open_store(r["store"]) for r in rob]
+    germs = [s["bitrock_germ"].values for s in stores]
+    assert {s.attrs["seed"] for s in stores} == {11}
+    for g in germs[1:]:
+        np.testing.assert_array_equal(g, germs[0])
+    assert not np.allclose(germs[0][0], np.eye(2))     # really random
+    # the points differ, the germs do not: the differences are not sampling noise
+    assert len({r["J_m_s"] for r in rob}) == 4
+
+
+def test_optimize_robust_end_to_end_3x3(tmp_path):
+    p = subprocess.run(
+        [sys.executable, "-m", "drillstring", "optimize", "--robust", "--rpm", "90:110:10",
+         "--fc", "95e3:105e3:5e3", "--samples", "3", "--workers", "1", "--json", "--quiet",
+         "--out", str(tmp_path), *(a for s in SHORT for a in ("--set", s))],
+        capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["mode"] == "robust" and len(out["grid"]) == 9
+    g = out["grid"][0]
+    for key in ("rpm", "fc_n", "J_m_s", "stick_slip", "damage", "max_stress_pa", "feasible",
+                "stick_slip_p90", "damage_p90", "prob_stress_ok"):
+        assert key in g
+    assert "deterministic_optimum" in out and len(out["deterministic_grid"]) == 9
+    assert len(out["optimum_by_choice"]) == 6
+    for name in ("objective_vs_rpm.png", "stick_slip_vs_rpm.png", "damage_vs_rpm.png",
+                 "feasibility.png", "centre_point/convergence.png"):
+        assert (tmp_path / name).is_file(), name
+    # rerunning resumes: nothing is recomputed, the same answer comes back
+    again = subprocess.run(p.args, capture_output=True, text=True, timeout=600)
+    assert json.loads(again.stdout)["grid"] == out["grid"]
