@@ -49,10 +49,12 @@ def test_random_law_derivatives_match_finite_differences(x):
 
 def test_cross_term_is_bounded_at_stick_and_vanishes_when_the_law_stops_pushing():
     g = (1.0, 0.1, 1.0)
-    # towards u_dot -> 0+ the thesis' cross term grows like u_dot^-1/2; ours saturates
+    # towards u_dot -> 0+ the thesis' cross term grows like u_dot^-1/2; ours fades to zero
     f_small = [random_bit_force_torque(u, 5.0, *C, *g)[0] - bit_force_torque(u, 5.0, *C)[0]
                for u in (1e-6, 1e-8, 1e-10)]
-    assert np.all(np.isfinite(f_small)) and abs(f_small[-1]) <= abs(f_small[0]) * 1.0001 + 1e-9
+    assert np.all(np.isfinite(f_small))
+    assert abs(f_small[2]) < abs(f_small[1]) < abs(f_small[0])
+    assert abs(f_small[2]) < 1e-2 * abs(f_small[0])
     # at omega -> 0 (stick) the torque cross term stays finite
     t_stick = random_bit_force_torque(1e-6, 1e-9, *C, *g)[1]
     assert np.isfinite(t_stick)
@@ -62,3 +64,16 @@ def test_cross_term_is_bounded_at_stick_and_vanishes_when_the_law_stops_pushing(
     assert f > 0
     F, T = random_bit_force_torque(rop, omega, *C, *g)[:2]
     assert F == pytest.approx(g[0] * f) and T == pytest.approx(g[2] * t)
+
+
+@pytest.mark.parametrize("g12", [0.3, -0.3])
+@pytest.mark.parametrize("x", SPEEDS)
+def test_random_law_is_dissipative_wherever_the_deterministic_law_is(x, g12):
+    # F . x_dot = -x^T L^T G L x <= 0 with G positive definite (4-15); the fading of A_11, A_22
+    # below the floors keeps this: the cross term's power never exceeds the diagonal ones'
+    g = (1.0, g12, 1.0)
+    f, t = bit_force_torque(*x, *C)[:2]
+    F, T = random_bit_force_torque(*x, *C, *g)[:2]
+    det_power = f * x[0] + t * x[1]
+    if f * x[0] <= 0 and t * x[1] <= 0:            # the deterministic law dissipates
+        assert F * x[0] + T * x[1] <= 1e-9 * abs(det_power)

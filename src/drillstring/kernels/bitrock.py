@@ -49,8 +49,21 @@ def bit_force_torque(rop: float, omega: float, a1: float, a2: float, a3: float, 
     return f, t, df_drop, df_dw, dt_drop, dt_dw
 
 
-# Floors of the bit speeds in the random cross term, relative to a1 (m/s) and e (rad/s).
+# Speeds below which the random cross term is faded out, relative to a1 (m/s) and e (rad/s).
 CROSS_FLOOR = 1e-3
+
+
+@njit(cache=True)
+def _inverse_speed(s: float, floor: float):
+    """g(s) ~ 1/s of the cross term, faded out below ``floor``: 1/s for s >= floor,
+    s^2/floor^3 for 0 < s < floor (continuous, <= 1/s, and sqrt(g) linear near 0 so that the
+    cross term has a finite slope at s = 0) and 0 for s <= 0; and dg/ds."""
+    if s >= floor:
+        return 1.0 / s, -1.0 / (s * s)
+    if s > 0.0:
+        f3 = floor * floor * floor
+        return s * s / f3, 2.0 * s / f3
+    return 0.0, 0.0
 
 
 @njit(cache=True)
@@ -63,26 +76,25 @@ def random_bit_force_torque(rop: float, omega: float, a1: float, a2: float, a3: 
         F_1 = G11 f - G12 k omega,   F_2 = G22 t - G12 k u_dot,   k = sqrt(A_11 A_22).
     [A_b] is positive definite only for u_dot > 0, omega > 0, f < 0, t < 0, and k grows like
     u_dot^(-1/2) or omega^(-1/2) towards its boundary.  Outside that region, and near it, the
-    thesis is silent; here (docs/stochastic.md) A_11 and A_22 are taken as
-    max(-f, 0)/max(u_dot, u_f) and max(-t, 0)/max(omega, w_f), u_f = 1e-3 a1, w_f = 1e-3 e:
-    the diagonal part G11 f, G22 t applies everywhere, the cross term vanishes where the
-    deterministic law stops pushing (f >= 0 or t >= 0) and stays bounded at stick.
-    With G = I this is exactly :func:`bit_force_torque`.
+    thesis is silent; here (docs/stochastic.md) A_11 = max(-f, 0) g(u_dot) and
+    A_22 = max(-t, 0) g(omega), where g(s) = 1/s above a floor (1e-3 a1, 1e-3 e) and fades
+    continuously to zero below it (see :func:`_inverse_speed`).  Then A_11, A_22 never exceed
+    the printed ones, so the random law stays dissipative wherever the deterministic one is; the
+    cross term vanishes at stick, backwards motion and lift-off (f >= 0 or t >= 0), where only
+    G11 f and G22 t remain.  With G = I this is exactly :func:`bit_force_torque`.
     """
     f, t, fu, fw, tu, tw = bit_force_torque(rop, omega, a1, a2, a3, a4, a5, e)
     if g12 == 0.0:
         return g11 * f, g22 * t, g11 * fu, g11 * fw, g22 * tu, g22 * tw
-    uf, wf = CROSS_FLOOR * a1, CROSS_FLOOR * e
-    # A_11 = phi1 / psi1, A_22 = phi2 / psi2 and their derivatives (piecewise)
     phi1, dphi1_u, dphi1_w = (-f, -fu, -fw) if f < 0.0 else (0.0, 0.0, 0.0)
-    psi1, dpsi1_u = (rop, 1.0) if rop > uf else (uf, 0.0)
     phi2, dphi2_u, dphi2_w = (-t, -tu, -tw) if t < 0.0 else (0.0, 0.0, 0.0)
-    psi2, dpsi2_w = (omega, 1.0) if omega > wf else (wf, 0.0)
-    A11, A22 = phi1 / psi1, phi2 / psi2
-    dA11_u = dphi1_u / psi1 - phi1 * dpsi1_u / (psi1 * psi1)
-    dA11_w = dphi1_w / psi1
-    dA22_u = dphi2_u / psi2
-    dA22_w = dphi2_w / psi2 - phi2 * dpsi2_w / (psi2 * psi2)
+    g1, dg1 = _inverse_speed(rop, CROSS_FLOOR * a1)
+    g2, dg2 = _inverse_speed(omega, CROSS_FLOOR * e)
+    A11, A22 = phi1 * g1, phi2 * g2
+    dA11_u = dphi1_u * g1 + phi1 * dg1
+    dA11_w = dphi1_w * g1
+    dA22_u = dphi2_u * g2
+    dA22_w = dphi2_w * g2 + phi2 * dg2
     k = math.sqrt(A11 * A22)
     if k > 0.0:
         dk_u = (dA11_u * A22 + A11 * dA22_u) / (2.0 * k)
