@@ -1,25 +1,18 @@
-"""Identification of the bit-rock uncertainty level δ (Sections 4.5-4.6, Eqs. 4-20 to 4-34,
-Appendix H) for the axial-torsional model.
-
-The observation is the modulus of the Fourier transform of the bit speed over a window (4-20),
-sampled at n_ω frequencies.  For each candidate δ a Monte Carlo ensemble (a resumable store of
-:mod:`drillstring.montecarlo`) gives the mean and covariance of the observation (4-24), whose
-principal components (4-25 to 4-28) reduce it to N_red uncorrelated coordinates Y_k; the
-experiment's coordinates (4-31) are scored by kernel density estimates of the Y_k (4-33); the
-optimum is found by the trial method over the grid (4-34).  Beyond the thesis: a Monte Carlo
-(bootstrap) band of L(δ), a posterior over the grid and a credible interval.
+"""Statistical reduction and likelihood of the identification (Sections 4.5.1-4.5.2,
+Eqs. 4-24 to 4-34, Appendix H): pure functions on arrays of observations.
 
 Readings chosen here (docs/identification.md):
 
 - (4-30) prints "arg max N such that 1 - Σλ/tr C <= ε"; the largest such N is always n_ω, so
   N_red is read as the *smallest* N that reaches the accuracy ε.
-- N_red is one number for the whole grid (the largest N_ε(δ), capped by :func:`component_cap`
-  of the ensemble size), so that every L(δ) is a density of the same dimension.
-- ``likelihood="density"`` (default) scores the experiment by the density of its reduced
-  coordinates η_k = <W - M, X_k> = √λ_k y_k, i.e. (4-33) plus -½ Σ log10 λ_k(δ), the Jacobian
-  of (4-27): for one Gaussian component this is exactly the likelihood of Appendix H.
-  ``likelihood="thesis"`` is (4-33) as printed, the density of the standardised y_k, which
-  rewards a larger spread (as σ → ∞ in Appendix H's example) and is flat at large δ.
+- ``kind="density"`` (default) scores the experiment by the density of its reduced coordinates
+  η_k = <W - M, X_k> = √λ_k y_k, i.e. (4-33) plus -½ Σ log10 λ_k(δ), the Jacobian of (4-27):
+  for one Gaussian component this is the likelihood of Appendix H, maximal at σ² = x².
+  ``kind="thesis"`` is (4-33) as printed, the density of the standardised y_k; like a
+  Gaussian's density of x/σ it grows as the spread grows and is biased towards large δ.
+- The product (4-33) treats dependent coordinates as independent (a composite likelihood) and
+  its posterior is too narrow; :func:`calibrate_temperature` finds the tempering 10^(L/τ) that
+  gives the credible sets their nominal coverage on held-out ensemble members.
 """
 
 from __future__ import annotations
@@ -36,14 +29,18 @@ __all__ = [
     "MIN_SAMPLES",
     "Reduction",
     "bootstrap_log_likelihood",
+    "calibrate_temperature",
     "component_cap",
+    "component_terms",
     "credible_interval",
-    "frequency_grid",
+    "cross_validated_terms",
     "gaussian_variance_mle",
+    "germ_log_likelihood",
+    "germ_offdiagonal_log_likelihood",
+    "grid_log_likelihood",
+    "hpd_coverage",
     "kde_log10_density",
-    "log_likelihood",
     "n_red_for_accuracy",
-    "observations",
     "posterior",
     "reduce",
     "refine_optimum",
@@ -51,70 +48,10 @@ __all__ = [
 ]
 
 MIN_SAMPLES = 10  # realisations per δ below which neither C(δ) (4-24) nor a KDE is meaningful
+PER_COMPONENT = 20  # realisations per retained component (component_cap)
 LOG10 = np.log(10.0)
-
-
-def frequency_grid(band: tuple[float, float] = (0.0, 1.5), n_omega: int = 250) -> NDArray:
-    """The frequency sampling ω_1 .. ω_nω of the band B (Section 4.6: [0, 1.5] Hz, 250), Hz,
-    both ends included."""
-    f0, f1 = (float(v) for v in band)
-    if not (np.isfinite(f0) and np.isfinite(f1) and 0.0 <= f0 < f1):
-        raise ConfigError(f"--band: need 0 <= f0 < f1 (Hz), got [{f0}, {f1}]")
-    if n_omega < 2:
-        raise ConfigError(f"--n-omega: need at least 2 frequencies, got {n_omega}")
-    return np.linspace(f0, f1, int(n_omega))
-
-
-def observations(t: ArrayLike, signals: ArrayLike, window: tuple[float, float],
-                 frequencies: ArrayLike) -> NDArray:
-    """Random spectrum Ŵ(ω_k) = |∫_{t_i}^{t_f} exp(-iωt) W(t) dt| (4-20) of every row.
-
-    The same quadrature as :func:`drillstring.post.spectra.fourier_modulus` with
-    ``remove_mean=True`` (trapezoidal rule on the samples inside the window; the window's time
-    mean removed first, because the f = 0 line is the imposed mean speed, which carries no
-    information on δ and whose side lobes would swamp the lowest frequencies), evaluated for
-    all rows at once.
-
-    Parameters
-    ----------
-    t : times, s, shape (n_t,), strictly increasing.
-    signals : W(t) of each realisation, shape (n, n_t) or (n_t,), e.g. bit speed in rad/s.
-    window : [t_i, t_f], s, inside the record.
-    frequencies : f_k, Hz (ω = 2π f).
-
-    Returns
-    -------
-    W : shape (n, n_ω) (or (n_ω,) for one signal), [signal] s.
-
-    Raises
-    ------
-    ConfigError : the window is reversed or outside the record; non-finite samples.
-    """
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(signals, dtype=float)
-    single = x.ndim == 1
-    x = np.atleast_2d(x)
-    t_i, t_f = (float(v) for v in window)
-    if x.shape[1] != t.size or t.size < 2 or np.any(np.diff(t) <= 0.0):
-        raise ConfigError("observation: the times must be strictly increasing and match the "
-                          "signals")
-    tol = 1e-9 * (t[-1] - t[0])
-    if not (t_i < t_f and t_i >= t[0] - tol and t_f <= t[-1] + tol):
-        raise ConfigError(f"observation: window [{t_i:g}, {t_f:g}] s is outside the record "
-                          f"[{t[0]:g}, {t[-1]:g}] s")
-    inside = (t >= t_i - tol) & (t <= t_f + tol)
-    tw, xw = t[inside], x[:, inside]
-    if not np.all(np.isfinite(xw)):
-        raise ConfigError("observation: the signal holds NaN or infinite values in the window")
-    dt = np.diff(tw)
-    w = np.zeros_like(tw)
-    w[:-1] += dt / 2.0
-    w[1:] += dt / 2.0
-    xw = xw - (xw @ w)[:, None] / (tw[-1] - tw[0])
-    f = np.asarray(frequencies, dtype=float).ravel()
-    phase = np.exp(-2j * np.pi * np.outer(tw, f))
-    out = np.abs((xw * w) @ phase)
-    return out[0] if single else out
+TEMPERATURES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0,
+                25.0, 30.0, 40.0, 50.0, 70.0, 100.0)
 
 
 @dataclass(frozen=True)
@@ -141,11 +78,10 @@ class Reduction:
     def n_red(self) -> int:
         return self.vectors.shape[1]
 
-    def error(self, n: int | None = None) -> NDArray | float:
-        """|||W - W_N|||² / |||W - M|||² = 1 - Σ_{k<=N} λ_k / tr[C] (4-29, 4-30), for N = n or
-        for N = 1 .. len(eigenvalues) (n None)."""
-        e = 1.0 - np.cumsum(self.eigenvalues) / self.trace
-        return np.maximum(e, 0.0) if n is None else float(max(e[n - 1], 0.0))
+    def error(self) -> NDArray:
+        """1 - Σ_{k<=N} λ_k / tr[C] = |||W - W_N|||² / |||W - M|||² (4-29, 4-30) for
+        N = 1 .. len(eigenvalues)."""
+        return np.maximum(1.0 - np.cumsum(self.eigenvalues) / self.trace, 0.0)
 
     def project(self, w: ArrayLike) -> NDArray:
         """y_k = <w - M, X_k> / √λ_k (4-27 for the ensemble, 4-31 for an experiment)."""
@@ -166,7 +102,7 @@ def reduce(W: ArrayLike, n_red: int | None = None) -> Reduction:
     n = W.shape[0]
     if n < MIN_SAMPLES:
         raise ConfigError(f"identification: {n} usable realisations; the covariance (4-24) and "
-                          f"the densities of the Y_k need at least {MIN_SAMPLES} (raise "
+                          f"the densities of the Y_k need at least {MIN_SAMPLES} per δ (raise "
                           "--samples)")
     mean = W.mean(axis=0)
     _, s, vt = np.linalg.svd((W - mean) / np.sqrt(n - 1), full_matrices=False)
@@ -178,8 +114,8 @@ def reduce(W: ArrayLike, n_red: int | None = None) -> Reduction:
     n_red = positive if n_red is None else int(n_red)
     if not 1 <= n_red <= positive:
         raise ConfigError(f"identification: N_red = {n_red} components need at least "
-                          f"{n_red + 1} realisations with a covariance of rank >= {n_red}; "
-                          f"this ensemble has {n} (rank {positive})")
+                          f"{n_red + 1} realisations (a covariance of rank >= {n_red}); this "
+                          f"ensemble has {n}, rank {positive}")
     return Reduction(mean, lam, vt[:n_red].T.copy(), trace, n)
 
 
@@ -192,19 +128,16 @@ def n_red_for_accuracy(red: Reduction, epsilon: float) -> int:
 
 
 def component_cap(n_samples: int) -> int:
-    """Largest N_red trusted from n realisations: n // 10 (at least 1).
-
-    The k-th sample eigenvector is a stable estimate only while λ_k stands clear of the sampling
-    noise of [C], whose relative size is about √(2/n) per eigenvalue; beyond ~n/10 components
-    of a 150-realisation ensemble the held-out projections no longer have unit variance (see
-    docs/identification.md), and one such component's far-out y_k dominates L.
-    """
-    return max(1, int(n_samples) // 10)
+    """Largest N_red trusted from n realisations: n // 20, at least 1 (20 realisations per
+    retained component).  Beyond it the sample eigenvectors are noisy (their held-out
+    projections no longer have unit variance) and each extra factor of the product (4-33) adds
+    noise, not information; docs/identification.md shows the effect of the cap."""
+    return max(1, int(n_samples) // PER_COMPONENT)
 
 
 def silverman_bandwidth(sample: ArrayLike) -> float:
     """Silverman's rule of thumb h = 0.9 min(s, IQR/1.349) n^(-1/5) for a Gaussian kernel
-    (s: sample standard deviation; falls back to s when the IQR vanishes)."""
+    (s: sample standard deviation; s alone when the IQR vanishes)."""
     x = np.asarray(sample, dtype=float)
     s = float(x.std(ddof=1))
     q75, q25 = np.percentile(x, [75, 25])
@@ -219,10 +152,10 @@ def kde_log10_density(sample: ArrayLike, y: ArrayLike, tail_weight: float | None
     """log10 of the density of a scalar random variable at y, estimated from its sample.
 
     p(y) = (1 - η) p_KDE(y) + η p_tail(y): a Gaussian-kernel density estimate (bandwidth
-    :func:`silverman_bandwidth`) mixed with a Cauchy density of the sample's scale (centre: the
-    sample median), with weight η = 1/(n + 1) by default (the probability of falling outside the
-    sample's range is of that order).  The Gaussian tails of the KDE alone give a far-out y a
-    log-density of order -y²/(2h²), which would swamp every other term of (4-33); with the
+    :func:`silverman_bandwidth`) mixed with a Cauchy density of the sample's standard deviation
+    (centred on its median), with weight η = 1/(n + 1) by default (the order of the probability
+    of falling outside the sample's range).  The Gaussian tails of the KDE alone give a far-out
+    y a log-density of order -y²/(2h²) that would swamp every other term of (4-33); with the
     Cauchy part one such y costs only a few decades.
     """
     x = np.asarray(sample, dtype=float)
@@ -233,57 +166,106 @@ def kde_log10_density(sample: ArrayLike, y: ArrayLike, tail_weight: float | None
     z = (yv[..., None] - x) / h
     log_kde = logsumexp(-0.5 * z**2, axis=-1) - np.log(n * h * np.sqrt(2.0 * np.pi))
     scale = float(x.std(ddof=1))
-    u = (yv - np.median(x)) / scale
-    log_tail = -np.log(np.pi * scale * (1.0 + u**2))
+    log_tail = -np.log(np.pi * scale * (1.0 + ((yv - np.median(x)) / scale) ** 2))
     out = np.logaddexp(np.log1p(-eta) + log_kde, np.log(eta) + log_tail) / LOG10
     return float(out) if out.ndim == 0 else out
 
 
-def log_likelihood(red: Reduction, y_ensemble: NDArray, w_exp: ArrayLike,
-                   kind: str = "density") -> tuple[float, NDArray]:
-    """L_red(δ) = Σ_k log10 p_Yk(y_k^exp(δ); δ) (4-33) with the Y_k assumed independent.
+def component_terms(red: Reduction, W_ensemble: NDArray, w_exp: ArrayLike,
+                    kind: str = "density") -> NDArray:
+    """The terms of L_red(δ) (4-33), log10 p_Yk(y_k^exp(δ); δ), k = 1 .. N_red, for one or
+    several experiments (rows of ``w_exp``), with the KDE of each Y_k from its ensemble
+    projections (4-27) and the experiment's projections (4-31).  ``kind="density"`` subtracts
+    ½ log10 λ_k (see the module docstring).  Shape (..., N_red); L is their sum."""
+    if kind not in ("density", "thesis"):
+        raise ConfigError(f"--likelihood: expected 'density' or 'thesis', got {kind!r}")
+    y_ens, y = red.project(W_ensemble), red.project(w_exp)
+    terms = np.stack([np.asarray(kde_log10_density(y_ens[:, k], y[..., k]))
+                      for k in range(red.n_red)], axis=-1)
+    if kind == "density":
+        terms = terms - 0.5 * np.log10(red.eigenvalues[: red.n_red])
+    return terms
 
-    Parameters
-    ----------
-    red : the reduction at δ; y_ensemble : its ensemble's projections (n, N_red) (4-27).
-    w_exp : the experiment's observation, shape (n_ω,); projected by (4-31).
-    kind : "density" adds -½ log10 λ_k per component (the density of η_k = √λ_k y_k, the
-        coordinates of W itself: Appendix H); "thesis" is (4-33) as printed.
+
+def grid_log_likelihood(ensembles: list[NDArray], w_exp: ArrayLike, n_red: int,
+                        kind: str = "density") -> NDArray:
+    """L_red(δ_j) (4-33) for every ensemble of the grid; shape (..., n_δ) for experiments
+    w_exp of shape (..., n_ω)."""
+    return np.stack([component_terms(reduce(W, n_red), W, w_exp, kind).sum(axis=-1)
+                     for W in ensembles], axis=-1)
+
+
+def bootstrap_log_likelihood(ensembles: list[NDArray], w_exp: ArrayLike, n_red: int,
+                             kind: str = "density", replicates: int = 100,
+                             rng: np.random.Generator | None = None) -> NDArray:
+    """L_red(δ_j) on ``replicates`` bootstrap resamples (with replacement) of the realisations
+    of every ensemble, mean, covariance, PCA and KDE all re-estimated: the Monte Carlo
+    uncertainty of L from the finite ensembles.  Shape (replicates, ..., n_δ)."""
+    rng = np.random.default_rng(0) if rng is None else rng
+    return np.stack([grid_log_likelihood([W[rng.integers(0, len(W), len(W))]
+                                          for W in ensembles], w_exp, n_red, kind)
+                     for _ in range(replicates)])
+
+
+def cross_validated_terms(ensembles: list[NDArray], n_max: int, kind: str = "density",
+                          folds: int = 5, rng: np.random.Generator | None = None
+                          ) -> tuple[NDArray, NDArray]:
+    """Pseudo-experiments with a known δ: every ensemble member is scored, as an experiment,
+    against ensembles built without its fold (``folds``-fold cross-validation over the members
+    of every δ at once).
 
     Returns
     -------
-    (L, terms) : L in log10 units and its N_red terms.
+    (L, truth) : L[i, j, N-1] = L_red(δ_j) of held-out member i with N components
+        (N = 1 .. n_max), shape (m, n_δ, n_max); truth[i] = index of member i's own δ.
     """
-    if kind not in ("density", "thesis"):
-        raise ConfigError(f"--likelihood: expected 'density' or 'thesis', got {kind!r}")
-    y = red.project(w_exp)
-    terms = np.array([kde_log10_density(y_ensemble[:, k], y[k]) for k in range(red.n_red)])
-    if kind == "density":
-        terms = terms - 0.5 * np.log10(red.eigenvalues[: red.n_red])
-    return float(terms.sum()), terms
+    rng = np.random.default_rng(1) if rng is None else rng
+    split = [np.array_split(rng.permutation(len(W)), folds) for W in ensembles]
+    L_parts, truth = [], []
+    for k in range(folds):
+        test = np.vstack([W[s[k]] for W, s in zip(ensembles, split, strict=True)])
+        truth += [j for j, s in enumerate(split) for _ in s[k]]
+        cols = []
+        for W, s in zip(ensembles, split, strict=True):
+            train = W[np.setdiff1d(np.arange(len(W)), s[k])]
+            cols.append(np.cumsum(component_terms(reduce(train, n_max), train, test, kind),
+                                  axis=-1))
+        L_parts.append(np.stack(cols, axis=1))
+    return np.concatenate(L_parts), np.asarray(truth)
 
 
-def _grid_log_likelihood(ensembles: list[NDArray], w_exp: NDArray, n_red: int, kind: str
-                         ) -> NDArray:
-    out = np.empty(len(ensembles))
-    for j, W in enumerate(ensembles):
-        red = reduce(W, n_red)
-        out[j] = log_likelihood(red, red.project(W), w_exp, kind)[0]
-    return out
+def hpd_coverage(L: NDArray, truth: NDArray, grid: ArrayLike, level: float,
+                 tau: float = 1.0) -> float:
+    """Fraction of the pseudo-experiments (rows of L, shape (m, n_δ), log10 likelihoods) whose
+    level-HPD interval (:func:`credible_interval`) of the tempered posterior ∝ 10^(L/τ) (uniform
+    prior) contains their own δ, grid[truth[i]]."""
+    g = np.asarray(grid, dtype=float)
+    logp = np.asarray(L, dtype=float) * (LOG10 / tau)
+    p = np.exp(logp - logp.max(axis=1, keepdims=True))
+    p /= p.sum(axis=1, keepdims=True)
+    order = np.argsort(-p, axis=1, kind="stable")
+    cum = np.cumsum(np.take_along_axis(p, order, axis=1), axis=1)
+    k = np.minimum((cum < level - 1e-12).sum(axis=1) + 1, g.size)
+    chosen = np.zeros_like(p, dtype=bool)
+    np.put_along_axis(chosen, order, np.arange(g.size)[None, :] < k[:, None], axis=1)
+    lo = np.where(chosen, g, np.inf).min(axis=1)
+    hi = np.where(chosen, g, -np.inf).max(axis=1)
+    t = g[np.asarray(truth)]
+    return float(np.mean((lo - 1e-12 <= t) & (t <= hi + 1e-12)))
 
 
-def bootstrap_log_likelihood(ensembles: list[NDArray], w_exp: NDArray, n_red: int,
-                             kind: str = "density", replicates: int = 100,
-                             rng: np.random.Generator | None = None) -> NDArray:
-    """L_red(δ_j) recomputed on ``replicates`` bootstrap resamples (with replacement) of the
-    realisations of every ensemble: mean, covariance, PCA and KDE all re-estimated.  Their
-    spread is the Monte Carlo uncertainty of L (finite ensembles).  Shape (replicates, n_δ)."""
-    rng = np.random.default_rng(0) if rng is None else rng
-    out = np.empty((replicates, len(ensembles)))
-    for b in range(replicates):
-        resampled = [W[rng.integers(0, W.shape[0], W.shape[0])] for W in ensembles]
-        out[b] = _grid_log_likelihood(resampled, w_exp, n_red, kind)
-    return out
+def calibrate_temperature(L: NDArray, truth: NDArray, grid: ArrayLike, level: float
+                          ) -> tuple[float, float, float]:
+    """Smallest τ of TEMPERATURES for which the level-HPD intervals of the tempered posteriors
+    ∝ 10^(L/τ) of the pseudo-experiments (rows of L) contain their own δ at least ``level`` of
+    the time.  Returns (τ, coverage at τ, coverage at τ = 1)."""
+    raw = hpd_coverage(L, truth, grid, level, 1.0)
+    c = raw
+    for tau in TEMPERATURES:
+        c = raw if tau == 1.0 else hpd_coverage(L, truth, grid, level, tau)
+        if c >= level:
+            return tau, c, raw
+    return TEMPERATURES[-1], c, raw
 
 
 def posterior(log10_likelihood: ArrayLike, prior: ArrayLike | None = None) -> NDArray:
@@ -292,7 +274,8 @@ def posterior(log10_likelihood: ArrayLike, prior: ArrayLike | None = None) -> ND
     prior = np.ones_like(L) if prior is None else np.asarray(prior, dtype=float)
     if prior.shape != L.shape or np.any(prior < 0) or not prior.sum() > 0:
         raise ConfigError("prior: needs one non-negative weight per candidate δ, not all zero")
-    logp = np.where(prior > 0, L * LOG10 + np.log(np.where(prior > 0, prior, 1.0)), -np.inf)
+    with np.errstate(divide="ignore"):
+        logp = L * LOG10 + np.log(prior)
     p = np.exp(logp - logp.max())
     return p / p.sum()
 
@@ -300,31 +283,31 @@ def posterior(log10_likelihood: ArrayLike, prior: ArrayLike | None = None) -> ND
 def credible_interval(grid: ArrayLike, post: ArrayLike, level: float = 0.9
                       ) -> tuple[float, float, float]:
     """Highest-posterior-density set on the grid: the fewest candidates whose posterior mass
-    reaches ``level``.  Returns (lo, hi, mass) with [lo, hi] the hull of that set."""
+    reaches ``level``.  Returns (lo, hi, mass), [lo, hi] the hull of that set."""
     if not 0.0 < level < 1.0:
         raise ConfigError(f"--level: must lie in (0, 1), got {level}")
     g, p = np.asarray(grid, dtype=float), np.asarray(post, dtype=float)
     order = np.argsort(-p, kind="stable")
-    k = int(np.searchsorted(np.cumsum(p[order]), level - 1e-12)) + 1
+    k = min(int(np.searchsorted(np.cumsum(p[order]), level - 1e-12)) + 1, g.size)
     chosen = order[:k]
     return float(g[chosen].min()), float(g[chosen].max()), float(p[chosen].sum())
 
 
 def refine_optimum(grid: ArrayLike, L: ArrayLike, weights: ArrayLike | None = None) -> float:
     """1-D refinement of the trial-method optimum: a weighted least-squares parabola through the
-    grid maximum and up to two neighbours on each side (a local smoothing of the noisy L), its
-    vertex kept inside the fitted points; the grid optimum when L is not concave there or the
-    maximum lies on the edge of the grid."""
+    grid maximum and up to two neighbours on each side (a local smoothing of the noisy L),
+    maximised over the two grid cells next to the grid optimum, [δ_(k-1), δ_(k+1)]; the grid
+    optimum when the parabola is not concave or the maximum lies on the edge of the grid."""
     g, y = np.asarray(grid, dtype=float), np.asarray(L, dtype=float)
     k = int(np.argmax(y))
-    if k in (0, g.size - 1) or g.size < 3:
+    if g.size < 3 or k in (0, g.size - 1):
         return float(g[k])
     sl = slice(max(0, k - 2), min(g.size, k + 3))
     w = None if weights is None else np.asarray(weights, dtype=float)[sl]
     a, b, _ = np.polyfit(g[sl], y[sl], 2, w=w)
     if not a < 0.0:
         return float(g[k])
-    return float(np.clip(-b / (2.0 * a), g[sl][0], g[sl][-1]))
+    return float(np.clip(-b / (2.0 * a), g[k - 1], g[k + 1]))
 
 
 def gaussian_variance_mle(x: ArrayLike, mean: float | None = None) -> float:
@@ -337,3 +320,45 @@ def gaussian_variance_mle(x: ArrayLike, mean: float | None = None) -> float:
     if x.size < 2:
         raise ConfigError("Appendix H: the variance with an estimated mean needs two samples")
     return float(np.sum((x - x.mean()) ** 2) / (x.size - 1))
+
+
+def germ_log_likelihood(germ: ArrayLike, deltas: ArrayLike) -> NDArray:
+    """log10 p_[G](G; δ) of a known random germ [G] of dimension n (4-5, 4-6) for each δ.
+
+    SE+ with E{G} = I and dispersion δ is the Wishart law of ν = (n + 1)/δ² degrees of freedom
+    and scale I δ²/(n + 1) (its density ∝ det(G)^((n+1)(1-δ²)/(2δ²)) exp(-(n+1) tr G/(2δ²)));
+    se_plus draws it by the Bartlett decomposition.  Applied to the germ [G_b] of a synthetic
+    experiment, it is the best identification any observation of that experiment allows.
+    """
+    from scipy.stats import wishart
+
+    G = np.asarray(germ, dtype=float)
+    n = G.shape[0]
+    return np.array([wishart(df=(n + 1) / d**2, scale=np.eye(n) * d**2 / (n + 1)).logpdf(G)
+                     for d in np.asarray(deltas, dtype=float)]) / LOG10
+
+
+def germ_offdiagonal_log_likelihood(g12: float, deltas: ArrayLike, n: int = 2) -> NDArray:
+    """log10 p(G_12; δ) of the off-diagonal entry of an SE+ germ alone, for each δ.
+
+    G_12 = L_11 L_12 with L_11 = σ √(2 V_1), V_1 ~ Γ((n+1)/(2δ²)), L_12 = σ V_12 Gaussian and
+    σ = δ/√(n+1): given V_1 it is centred Gaussian of variance 2 σ⁴ V_1; the density is that
+    mixture, integrated over V_1 by adaptive quadrature.  The bit-speed spectrum of the
+    axial-torsional model carries G_12 only (docs/identification.md), so this is the best
+    identification one such observation allows: Appendix H with a single sample.
+    """
+    from scipy.integrate import quad
+    from scipy.stats import gamma
+
+    out = []
+    for d in np.asarray(deltas, dtype=float):
+        a, s2 = (n + 1) / (2.0 * d**2), d**2 / (n + 1)
+        law = gamma(a)
+        lo, hi = law.ppf(1e-12), law.ppf(1 - 1e-12)
+
+        def integrand(v, a=a, s2=s2, law=law):
+            var = 2.0 * s2**2 * v
+            return law.pdf(v) * np.exp(-0.5 * g12**2 / var) / np.sqrt(2 * np.pi * var)
+
+        out.append(np.log10(quad(integrand, lo, hi, limit=200)[0]))
+    return np.array(out)

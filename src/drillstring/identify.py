@@ -1,0 +1,445 @@
+"""Identification of the bit-rock uncertainty level δ (Sections 4.5-4.6, Eqs. 4-20 to 4-34)
+for the axial-torsional model (the full 3D model does not exist yet).
+
+Pipeline: one resumable Monte Carlo store per candidate δ (:mod:`drillstring.montecarlo`);
+the observation (4-20), the modulus of the Fourier transform of the bit speed over the window,
+on n_ω frequencies of the band; per δ the PCA reduction (4-24 to 4-31) and the likelihood
+(4-33) of each experiment (:mod:`drillstring.likelihood`); the trial-method optimum (4-34), a
+bootstrap band, a posterior over the grid tempered as calibrated on held-out ensemble members,
+and its credible interval.  Experiments are synthetic (realisations of the model at a known
+δ_true from a root seed independent of the ensembles') or measured (:mod:`drillstring.observed`).
+
+Defaults: window [60, 160] s of a 160 s run (100 s, 10 001 samples at 0.01 s: the thesis'
+window length and n_t = 10 000; resolution 0.01 Hz, against 0.025 Hz for the 40 s window of the
+default 100 s run, which smears the harmonics of the 0.37 Hz stick-slip cycle), band [0, 1.5] Hz,
+n_ω = 250, ε = 1e-4, δ ∈ {0.01, ..., 0.10}.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from threadpoolctl import threadpool_limits
+
+from drillstring import likelihood as lk
+from drillstring.config import Config, ConfigError, with_overrides
+
+__all__ = ["DEFAULT_DELTAS", "EXPERIMENT_SEED_OFFSET", "Ensemble", "Experiment",
+           "Identification", "compute_stores", "ensemble_store", "experiment_store",
+           "frequency_grid", "identification_config", "identify", "load_ensemble",
+           "observations", "observed_experiment", "run", "synthetic_experiments"]
+
+DEFAULT_DELTAS = tuple(round(0.01 * k, 12) for k in range(1, 11))
+T_END, WINDOW, BAND, N_OMEGA, EPSILON = 160.0, (60.0, 160.0), (0.0, 1.5), 250, 1e-4
+EXPERIMENT_SEED_OFFSET = 2**32  # experiment root seed = ensembles' seed + 2^32 by default
+
+
+def identification_config(base: Config, t_end: float = T_END,
+                          window: tuple[float, float] = WINDOW) -> Config:
+    """``base`` with the simulated time and the observation window of the identification."""
+    return with_overrides(base, [f"simulation.t_end={float(t_end)!r}",
+                                 f"simulation.window=[{float(window[0])!r}, "
+                                 f"{float(window[1])!r}]"])
+
+
+def frequency_grid(band: tuple[float, float] = BAND, n_omega: int = N_OMEGA) -> NDArray:
+    """ω_1 .. ω_nω sampling the band B, Hz, both ends included (Section 4.6)."""
+    f0, f1 = (float(v) for v in band)
+    if not (np.isfinite(f0) and np.isfinite(f1) and 0.0 <= f0 < f1):
+        raise ConfigError(f"--band: need 0 <= f0 < f1 (Hz), got [{f0}, {f1}]")
+    if n_omega < 2:
+        raise ConfigError(f"--n-omega: need at least 2 frequencies, got {n_omega}")
+    return np.linspace(f0, f1, int(n_omega))
+
+
+def observations(t: ArrayLike, signals: ArrayLike, window: tuple[float, float],
+                 frequencies: ArrayLike) -> NDArray:
+    """Ŵ(ω_k) = |∫_{t_i}^{t_f} exp(-iωt) W(t) dt| (4-20) of every row, ω = 2π f.
+
+    The quadrature of :func:`drillstring.post.spectra.fourier_modulus` with ``remove_mean=True``
+    (trapezoidal rule on the samples inside the window, whose time mean is removed first: the
+    f = 0 line is the imposed mean speed, with no information on δ, and its side lobes would
+    swamp the lowest frequencies), for all rows at once.
+
+    Parameters
+    ----------
+    t : times, s, shape (n_t,), strictly increasing.
+    signals : W(t), shape (n, n_t) or (n_t,), e.g. bit speed in rad/s.
+    window : [t_i, t_f], s, inside the record.
+    frequencies : f_k, Hz.
+
+    Returns
+    -------
+    W : shape (n, n_ω) or (n_ω,), [signal] s.
+
+    Raises
+    ------
+    ConfigError : the window is reversed or outside the record; non-finite samples.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(signals, dtype=float)
+    single = x.ndim == 1
+    x = np.atleast_2d(x)
+    t_i, t_f = (float(v) for v in window)
+    if x.shape[1] != t.size or t.size < 2 or np.any(np.diff(t) <= 0.0):
+        raise ConfigError("observation: the times must be strictly increasing and match the "
+                          "signals")
+    tol = 1e-9 * (t[-1] - t[0])
+    if not (t_i < t_f and t_i >= t[0] - tol and t_f <= t[-1] + tol):
+        raise ConfigError(f"observation: window [{t_i:g}, {t_f:g}] s is outside the record "
+                          f"[{t[0]:g}, {t[-1]:g}] s")
+    inside = (t >= t_i - tol) & (t <= t_f + tol)
+    tw, xw = t[inside], x[:, inside]
+    if tw.size < 2 or not np.all(np.isfinite(xw)):
+        raise ConfigError("observation: the window holds fewer than two samples or non-finite "
+                          "values")
+    w = np.zeros_like(tw)
+    w[:-1] += np.diff(tw) / 2.0
+    w[1:] += np.diff(tw) / 2.0
+    xw = xw - (xw @ w)[:, None] / (tw[-1] - tw[0])
+    phase = np.exp(-2j * np.pi * np.outer(tw, np.asarray(frequencies, dtype=float).ravel()))
+    with threadpool_limits(limits=1):  # BLAS threads on busy cores spin: 5-40x slower
+        out = np.abs((xw * w) @ phase)
+    return out[0] if single else out
+
+
+def ensemble_store(directory: str | Path, delta: float, samples: int, seed: int) -> Path:
+    return Path(directory) / f"delta{delta:.6g}_n{samples}_seed{seed}.zarr"
+
+
+def experiment_store(directory: str | Path, delta: float, count: int, seed: int) -> Path:
+    return Path(directory) / f"experiment_delta{delta:.6g}_n{count}_seed{seed}.zarr"
+
+
+def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
+                   workers: int | None = None, scheduler: str | None = None,
+                   progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
+    """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask client."""
+    from drillstring.montecarlo import Uncertainty, dask_client, run_montecarlo
+
+    out = []
+    with dask_client(workers, scheduler) as client:
+        for delta, samples, seed, path in jobs:
+            report = None if progress is None else (
+                lambda k, n, _r, p=path.name: progress(p, k, n))
+            out.append(run_montecarlo(cfg, Uncertainty(bitrock=delta), samples, seed, path,
+                                      workers, scheduler, report, client=client))
+    return out
+
+
+def _usable(ds) -> NDArray:
+    """Realisations whose bit-speed record is complete: done, or failed only because the
+    measures were undefined (code 3: the bit does not advance; the random law can make steady
+    drilling stable and pull the bit back, the record itself is valid)."""
+    status, code = ds["status"].values, ds["failure"].values
+    return (status == 1) | ((status == 2) & (code == 3))
+
+
+@dataclass
+class Ensemble:
+    """The observations (4-20) of one candidate δ's Monte Carlo store."""
+
+    delta: float
+    store: Path
+    observations: NDArray  # (n, n_ω)
+    deterministic: NDArray  # (n_ω,)
+    time: NDArray  # the model's output times in the window, s
+    conv: NDArray  # conv(n_s) (4-19)
+    n_requested: int
+    n_not_advancing: int  # failed with code 3 but used
+
+
+def load_ensemble(store: str | Path, delta: float, frequencies: NDArray) -> Ensemble:
+    from drillstring.montecarlo import open_store
+    from drillstring.statistics import convergence
+
+    ds = open_store(store)
+    window = tuple(json.loads(ds.attrs["window"]))
+    t = ds["time"].values
+    ok = _usable(ds)
+    x = ds["bit_speed"].values[ok]
+    inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    finite = np.all(np.isfinite(x[:, inside]), axis=1)
+    W = observations(t, x[finite], window, frequencies)
+    det = observations(t, ds["deterministic_bit_speed"].values, window, frequencies)
+    n_nonadv = int(((ds["status"].values == 2) & ok).sum())
+    return Ensemble(float(delta), Path(store), W, det, t[inside], convergence(ds),
+                    int(ds.sizes["sample"]), n_nonadv)
+
+
+@dataclass
+class Experiment:
+    """One observed spectrum w_exp (n_ω,) with where it came from."""
+
+    label: str
+    observation: NDArray
+    delta_true: float | None = None
+    germ: NDArray | None = None
+    info: dict = field(default_factory=dict)
+    time: NDArray | None = None
+    bit_speed: NDArray | None = None
+
+
+def synthetic_experiments(store: str | Path, delta_true: float, frequencies: NDArray
+                          ) -> list[Experiment]:
+    """The usable realisations of an experiment store (model at δ_true, its own root seed)."""
+    from drillstring.montecarlo import open_store
+
+    ds = open_store(store)
+    window = tuple(json.loads(ds.attrs["window"]))
+    t = ds["time"].values
+    inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    out = []
+    for i in np.flatnonzero(_usable(ds)):
+        x = ds["bit_speed"].values[i]
+        if np.all(np.isfinite(x[inside])):
+            out.append(Experiment(f"synthetic {i}", observations(t, x, window, frequencies),
+                                  float(delta_true), ds["bitrock_germ"].values[i],
+                                  {"store": str(store), "index": int(i),
+                                   "seed": int(ds.attrs["seed"])}, t[inside], x[inside]))
+    if not out:
+        raise ConfigError(f"{store}: no usable synthetic experiment (every realisation failed)")
+    return out
+
+
+def observed_experiment(path: str | Path, cfg: Config, t_model: NDArray,
+                        frequencies: NDArray, window: tuple[float, float] | None = None
+                        ) -> Experiment:
+    """A measured record as an experiment: read (CSV/NetCDF, units checked), cut to ``window``
+    of the record's time (default: the model's window) whose length must equal the model's,
+    resampled onto the model's output times ``t_model`` (the window's samples) and transformed
+    by (4-20) with the same quadrature as the ensembles."""
+    from drillstring.observed import check_mean_speed, on_model_grid, read_observed
+
+    rec = read_observed(path)
+    length = float(t_model[-1] - t_model[0])
+    a, b = (float(t_model[0]), float(t_model[-1])) if window is None else window
+    if abs((b - a) - length) > 1e-6 * length + 1e-9:
+        raise ConfigError(f"--observed-window: [{a:g}, {b:g}] s lasts {b - a:g} s; the model's "
+                          f"window lasts {length:g} s and the spectra (4-20) scale with it")
+    x = on_model_grid(rec, t_model - t_model[0] + a, float(frequencies.max()))
+    ratio = check_mean_speed(x, 2 * np.pi * cfg.operation.top_speed_hz)
+    info = {"file": rec.source, "units": rec.units, "assumed_units": rec.assumed_units,
+            "record_window_s": [a, b], "mean_speed_over_top_speed": ratio}
+    return Experiment(f"observed {Path(path).name}",
+                      observations(t_model, x, (t_model[0], t_model[-1]), frequencies),
+                      info=info, time=t_model - t_model[0] + a, bit_speed=x)
+
+
+@dataclass
+class Identification:
+    """Result: ``summary`` (JSON-ready) and the arrays the figures need."""
+
+    summary: dict
+    ensembles: list[Ensemble]
+    experiments: list[Experiment]
+    reductions: list[lk.Reduction]
+    frequencies: NDArray
+    bootstrap: NDArray  # (B, K, n_δ)
+    log_likelihood: NDArray  # (K, n_δ)
+    posteriors: NDArray  # (K, n_δ)
+    cv: dict
+
+    def to_json(self) -> str:
+        return json.dumps(self.summary, indent=2)
+
+
+def _cv_table(L_cv: NDArray, truth: NDArray, grid: NDArray, level: float) -> dict:
+    """Effect of N_red on held-out pseudo-experiments: untempered coverage, calibrated τ, mean
+    log10 posterior of the true δ (uniform: -log10 n_δ) and mean |δ_opt - δ_true|."""
+    rows = {"n_red": [], "coverage_untempered": [], "temperature": [], "log_score": [],
+            "mean_abs_error": []}
+    for n in range(1, L_cv.shape[2] + 1):
+        L = L_cv[:, :, n - 1]
+        tau, _, raw = lk.calibrate_temperature(L, truth, grid, level)
+        logp = L * (lk.LOG10 / tau)
+        logp -= logp.max(axis=1, keepdims=True)
+        log_post = (logp - np.log(np.exp(logp).sum(axis=1, keepdims=True))) / lk.LOG10
+        rows["n_red"].append(n)
+        rows["coverage_untempered"].append(raw)
+        rows["temperature"].append(tau)
+        rows["log_score"].append(float(log_post[np.arange(truth.size), truth].mean()))
+        rows["mean_abs_error"].append(float(np.abs(grid[L.argmax(axis=1)] - grid[truth]).mean()))
+    return rows
+
+
+def required_samples(folds: int) -> int:
+    """Usable realisations needed per δ: MIN_SAMPLES in each cross-validation training set."""
+    return int(np.ceil(lk.MIN_SAMPLES * folds / (folds - 1)))
+
+
+def identify(ensembles: list[Ensemble], experiments: list[Experiment], *,
+             epsilon: float = EPSILON, n_red: int | None = None, cap: int | None = None,
+             kind: str = "density", bootstrap: int = 100, folds: int = 5, level: float = 0.9,
+             refine: bool = False, prior: ArrayLike | None = None, seed: int = 0,
+             frequencies: NDArray | None = None) -> Identification:
+    """Maximum likelihood (4-34) over the candidate grid for every experiment, with the
+    bootstrap band, the calibrated posterior and its HPD credible interval.
+
+    N_red = min(max_δ N_ε(δ), cap) for all δ (cap: :func:`likelihood.component_cap` of the
+    smallest ensemble), unless ``n_red`` is given; L is also reported without the cap (N_ε,
+    "uncapped") and as printed in the thesis (``log_likelihood_thesis``).  Runs with one BLAS
+    thread (hundreds of small SVDs: threads only contend)."""
+    with threadpool_limits(limits=1):
+        return _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, folds,
+                         level, refine, prior, seed, frequencies)
+
+
+def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, folds, level,
+              refine, prior, seed, frequencies) -> Identification:
+    start = time.perf_counter()
+    if folds < 2 or bootstrap < 0:
+        raise ConfigError(f"identification: need folds >= 2 and bootstrap >= 0, got {folds}, "
+                          f"{bootstrap}")
+    grid = np.array([e.delta for e in ensembles])
+    Ws = [e.observations for e in ensembles]
+    need = required_samples(folds)
+    for e in ensembles:
+        if len(e.observations) < need:
+            raise ConfigError(f"identification: δ = {e.delta:g} has {len(e.observations)} usable "
+                              f"realisations; at least {need} per δ are needed (covariance "
+                              f"(4-24) and KDE from >= {lk.MIN_SAMPLES} in each of the {folds} "
+                              "cross-validation folds): raise --samples")
+    reds = [lk.reduce(W) for W in Ws]
+    n_eps = [lk.n_red_for_accuracy(r, epsilon) for r in reds]
+    rank = min(r.n_red for r in reds)
+    n_min = min(len(W) for W in Ws)
+    cap = lk.component_cap(n_min) if cap is None else int(cap)
+    n_unc = min(max(n_eps), rank)
+    n_use = min(max(n_eps), cap) if n_red is None else int(n_red)
+    X = np.stack([x.observation for x in experiments])
+    L = lk.grid_log_likelihood(Ws, X, n_use, kind)
+    L_unc = lk.grid_log_likelihood(Ws, X, n_unc, kind)
+    L_th = lk.grid_log_likelihood(Ws, X, n_use, "thesis")
+    rng = np.random.default_rng(seed)
+    boot = lk.bootstrap_log_likelihood(Ws, X, n_use, kind, bootstrap, rng) if bootstrap \
+        else L[None]
+    n_cv = min(n_unc, n_min - int(np.ceil(n_min / folds)) - 1)
+    L_cv, truth = lk.cross_validated_terms(Ws, max(n_cv, n_use), kind, folds, rng)
+    tau, cov, cov_raw = lk.calibrate_temperature(L_cv[:, :, n_use - 1], truth, grid, level)
+    tau_unc = lk.calibrate_temperature(L_cv[:, :, n_cv - 1], truth, grid, level)
+    table = _cv_table(L_cv, truth, grid, level)
+    per, posts = [], []
+    for k, x in enumerate(experiments):
+        post = lk.posterior(L[k] / tau, prior)
+        lo, hi, mass = lk.credible_interval(grid, post, level)
+        post_unc = lk.posterior(L_unc[k], prior)
+        std = boot[:, k].std(axis=0, ddof=1) if bootstrap > 1 else np.zeros_like(grid)
+        rec = {"label": x.label, "delta_true": x.delta_true, **x.info,
+               "log_likelihood": L[k].tolist(), "log_likelihood_std": std.tolist(),
+               "log_likelihood_p05": np.percentile(boot[:, k], 5, axis=0).tolist(),
+               "log_likelihood_p95": np.percentile(boot[:, k], 95, axis=0).tolist(),
+               "bootstrap_argmax_frequency": np.bincount(boot[:, k].argmax(axis=1),
+                                                         minlength=grid.size)
+               .astype(float).__truediv__(len(boot)).tolist(),
+               "delta_opt": float(grid[np.argmax(L[k])]),
+               "posterior": post.tolist(), "credible_interval": [lo, hi],
+               "credible_mass": mass,
+               "log_likelihood_uncapped": L_unc[k].tolist(),
+               "delta_opt_uncapped": float(grid[np.argmax(L_unc[k])]),
+               "credible_interval_uncapped_untempered":
+                   list(lk.credible_interval(grid, post_unc, level)[:2]),
+               "log_likelihood_thesis": L_th[k].tolist(),
+               "delta_opt_thesis": float(grid[np.argmax(L_th[k])])}
+        if refine:
+            rec["delta_opt_refined"] = lk.refine_optimum(grid, L[k], 1.0 / np.maximum(
+                std, 1e-6) if bootstrap > 1 else None)
+        if x.germ is not None:  # what the germ itself, or its entry G_12 alone, allows
+            rec["germ_oracle"] = {}
+            for key, g in (("", lk.germ_log_likelihood(x.germ, grid)),
+                           ("offdiagonal_", lk.germ_offdiagonal_log_likelihood(
+                               float(x.germ[0, 1]), grid))):
+                rec["germ_oracle"] |= {
+                    f"{key}log_likelihood": g.tolist(),
+                    f"{key}delta_opt": float(grid[np.argmax(g)]),
+                    f"{key}credible_interval": list(lk.credible_interval(
+                        grid, lk.posterior(g, prior), level)[:2])}
+        per.append(rec)
+        posts.append(post)
+    summary = {"model": "axial-torsional", "delta_grid": grid.tolist(),
+               **{key: per[0][key] for key in ("log_likelihood", "delta_opt", "posterior",
+                                               "credible_interval")},
+               "n_red": n_use, "n_red_epsilon": max(n_eps), "n_red_cap": cap,
+               "n_red_uncapped": n_unc, "epsilon": epsilon, "likelihood": kind,
+               "level": level, "credible_set": "highest posterior density on the grid",
+               "prior": "uniform" if prior is None else "given",
+               "temperature": tau, "bandwidth": "Silverman, Gaussian kernel, Cauchy tail "
+                                                "weight 1/(n+1)",
+               "calibration": {"folds": folds, "pseudo_experiments": int(truth.size),
+                               "coverage": cov, "coverage_untempered": cov_raw,
+                               "temperature_uncapped": tau_unc[0], "by_n_red": table},
+               "bootstrap_replicates": int(bootstrap),
+               "ensembles": [{"delta": e.delta, "store": str(e.store),
+                              "n_requested": e.n_requested, "n_used": len(e.observations),
+                              "n_not_advancing": e.n_not_advancing, "n_epsilon": ne,
+                              "error_at_n_red": float(r.error()[n_use - 1])}
+                             for e, ne, r in zip(ensembles, n_eps, reds, strict=True)],
+               "experiments": per,
+               "identification_time_s": time.perf_counter() - start}
+    if len(per) > 1:
+        lo_hi = [r["credible_interval"] for r in per]
+        summary["over_experiments"] = {
+            "delta_opt": [r["delta_opt"] for r in per],
+            "contains_delta_true": int(sum(lo - 1e-9 <= r["delta_true"] <= hi + 1e-9
+                                           for (lo, hi), r in zip(lo_hi, per, strict=True)
+                                           if r["delta_true"] is not None)),
+            "excludes_delta_le_0.02": int(sum(lo > 0.02 + 1e-9 for lo, _ in lo_hi)),
+            "count": len(per)}
+    f = np.array([]) if frequencies is None else np.asarray(frequencies)
+    return Identification(summary, ensembles, experiments, reds, f, boot, L,
+                          np.array(posts), {"L": L_cv, "truth": truth, "table": table})
+
+
+def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: str | Path, *,
+        synthetic_delta: float | None = None, experiments: int = 1,
+        experiment_seed: int | None = None, observed: str | Path | None = None,
+        observed_window: tuple[float, float] | None = None, band: tuple[float, float] = BAND,
+        n_omega: int = N_OMEGA, workers: int | None = None, scheduler: str | None = None,
+        progress: Callable[[str, int, int], None] | None = None, **options) -> Identification:
+    """End to end: the ensembles' stores under ``directory`` (created or resumed), the
+    experiment(s), and :func:`identify` (``options``: its keyword arguments).  ``cfg`` already
+    holds the run length and window (:func:`identification_config`)."""
+    grid = sorted({round(float(d), 12) for d in deltas})
+    if len(grid) < 2 or grid[0] <= 0.0:
+        raise ConfigError(f"--deltas: need at least two positive candidates, got {deltas}")
+    if (synthetic_delta is None) == (observed is None):
+        raise ConfigError("identify: give exactly one of --synthetic-delta and --observed")
+    need = required_samples(int(options.get("folds", 5)))
+    if samples < need:
+        raise ConfigError(f"--samples: {samples} realisations per δ; at least {need} per δ are "
+                          f"needed (covariance (4-24) and KDE from >= {lk.MIN_SAMPLES} in each "
+                          "cross-validation fold)")
+    f = frequency_grid(band, n_omega)
+    jobs = [(d, samples, seed, ensemble_store(directory, d, samples, seed)) for d in grid]
+    if synthetic_delta is not None:
+        es = seed + EXPERIMENT_SEED_OFFSET if experiment_seed is None else int(experiment_seed)
+        if es == seed:
+            raise ConfigError("--experiment-seed: must differ from --seed (independent "
+                              "experiments)")
+        jobs.append((float(synthetic_delta), experiments, es,
+                     experiment_store(directory, synthetic_delta, experiments, es)))
+    start = time.perf_counter()
+    compute_stores(cfg, jobs, workers, scheduler, progress)
+    simulated = time.perf_counter() - start
+    ens = [load_ensemble(p, d, f) for d, _, _, p in jobs[: len(grid)]]
+    if synthetic_delta is not None:
+        exps = synthetic_experiments(jobs[-1][3], synthetic_delta, f)
+    else:
+        exps = [observed_experiment(observed, cfg, ens[0].time, f, observed_window)]
+    ident = identify(ens, exps, frequencies=f, seed=seed, **options)
+    sim = cfg.simulation
+    ident.summary.update({
+        "observation": {"quantity": "bit_speed", "units": "rad s", "window_s": sim.window,
+                        "t_end_s": sim.t_end, "sampling_s": sim.output_interval,
+                        "band_hz": [float(f[0]), float(f[-1])], "n_omega": int(f.size),
+                        "mean_removed": True},
+        "samples": samples, "seed": seed,
+        "experiment_seed": None if synthetic_delta is None else jobs[-1][2],
+        "synthetic_delta": synthetic_delta, "simulation_time_s": simulated})
+    return ident
