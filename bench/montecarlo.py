@@ -1,0 +1,451 @@
+"""Benchmark: the Monte Carlo driver (drillstring.montecarlo) on the axial-torsional case
+(Table 4.1, 100 RPM, f_c = 100 kN; default 100 s simulated, window [0.6 t_end, t_end]).
+
+Run:  python bench/montecarlo.py  [--t-end 100] [--samples-serial 100] [--samples-parallel 200]
+                                  [--workers 2] [--repeats 3] [--memory-samples 50 500] ...
+
+Every number is measured in this run, on this machine.  Throughput and overhead are measured
+in ``--repeats`` rounds of (1-worker run, Dask run, bare reference), each on fresh stores, and
+the best round of each kind counts: on a shared machine other load only slows a run down, so
+the fastest round is the closest to the code's own cost.  Every round is printed.
+
+1. Throughput: realisations per minute with 1 worker (in-process) and with ``--workers``
+   Dask worker processes (LocalCluster, one thread each), each on a fresh Zarr store.  The
+   rate is the steady one, (N - 1) / (t_last - t_first) between the first and the last
+   realisation written to the store (timestamps from run_montecarlo's progress callback), so
+   it excludes the model build, the deterministic reference run, the store creation and the
+   cluster start-up and shut-down.  Those fixed costs are printed: the whole call minus
+   N / rate, and, separately, the construction (and the close) of a LocalCluster + Client of
+   the same shape, timed on its own.  Parallel efficiency = rate(N) / (N rate(1)): the
+   in-process driver against N worker processes, while the driver process (Zarr writes, the
+   scheduler) shares the same cores.
+2. Driver overhead: the time per realisation of the in-process driver (1 / steady rate)
+   against a bare deterministic ``integrate`` + ``summarize`` of the same model (mean of
+   ``--bare-runs`` runs after a warm-up), in percent; with a breakdown of where the driver's
+   time goes (random sampling, the integration of the random model, the Zarr region writes).
+3. Peak memory: the RSS high-water mark of a fresh subprocess per measurement that runs the
+   1-worker driver for each of ``--memory-samples`` realisations with a shortened simulation
+   (``--memory-t-end``, default 10 s).  The high-water mark is the kernel's VmHWM
+   (/proc/self/status), reset to the current RSS after the imports, so it covers the
+   run_montecarlo call (model build, reference run, store creation, the loop); not
+   ``ru_maxrss``, which a child of this process inherits from it (printed for comparison;
+   it is the fallback off Linux).  Also the current RSS (psutil) when the first and the last
+   row are written, which isolates the streaming loop.  Results stream to the store, so
+   none of it may grow with N.
+
+Targets: parallel efficiency >= 85 %, driver overhead < 5 %, flat memory (peak RSS for the
+largest N within ``--memory-tolerance`` of the smallest).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drillstring.axial_torsional import AxialTorsionalString
+from drillstring.config import Config, axial_torsional_config, with_overrides
+from drillstring.integrate import integrate
+from drillstring.montecarlo import QUANTITIES, SUMMARY, Uncertainty, run_montecarlo
+from drillstring.post.measures import summarize
+
+TARGET_EFFICIENCY = 0.85
+TARGET_OVERHEAD = 0.05
+MIB = 1024.0 * 1024.0
+
+
+def case(t_end: float) -> Config:
+    """Table 4.1 case at 100 RPM, 100 kN, simulated over [0, t_end], window [0.6, 1] t_end."""
+    cfg = with_overrides(axial_torsional_config(), [
+        "operation.top_speed_hz=" + repr(100.0 / 60.0),
+        "operation.static_bit_force=100e3",
+        f"simulation.t_end={t_end!r}",
+        f"simulation.window=[{0.6 * t_end!r}, {t_end!r}]"])
+    return cfg
+
+
+def uncertainty(args) -> Uncertainty:
+    return Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_m, damping=args.delta_c,
+                       stiffness=args.delta_k)
+
+
+def _children_cpu(proc) -> float:
+    """CPU seconds (user + system) of the live descendants of ``proc`` (the Dask workers)."""
+    import psutil
+
+    total = 0.0
+    for child in proc.children(recursive=True):
+        try:
+            t = child.cpu_times()
+            total += t.user + t.system
+        except psutil.Error:
+            pass
+    return total
+
+
+def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Path,
+              workers: int) -> dict:
+    """One run_montecarlo call on a fresh store: the whole call, the instants at which the
+    rows were written (progress callback), and the CPU time of this process (driver, Dask
+    scheduler and client threads) and of its child processes (the workers) between the first
+    and the last row."""
+    import psutil
+
+    if samples < 2:
+        raise ValueError("at least 2 realisations are needed for a steady rate")
+    proc = psutil.Process()
+    stamps: list[float] = []
+    cpu: dict[int, tuple[float, float]] = {}
+
+    def progress(k: int, n: int, rate: float) -> None:
+        stamps.append(time.perf_counter())
+        if k in (1, n):
+            cpu[k] = (time.process_time(), _children_cpu(proc) if workers > 1 else 0.0)
+
+    t0 = time.perf_counter()
+    counts = run_montecarlo(cfg, unc, samples, seed, store, workers=workers, progress=progress)
+    t1 = time.perf_counter()
+    if counts["computed_now"] != samples or len(stamps) != samples:
+        raise RuntimeError(f"{store}: expected {samples} realisations, got {counts}")
+    steady = (samples - 1) / (stamps[-1] - stamps[0])  # realisations per second
+    return {"workers": workers, "samples": samples, "counts": counts, "call_s": t1 - t0,
+            "first_s": stamps[0] - t0, "tail_s": t1 - stamps[-1], "rate": steady,
+            "fixed_s": (t1 - t0) - samples / steady,
+            "driver_cpu": (cpu[samples][0] - cpu[1][0]) / (samples - 1),
+            "worker_cpu": (cpu[samples][1] - cpu[1][1]) / (samples - 1)}
+
+
+def cluster_startup(workers: int) -> tuple[float, float]:
+    """Seconds to start, and to close, a LocalCluster + Client like the driver's."""
+    from dask.distributed import Client, LocalCluster
+
+    t0 = time.perf_counter()
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    client = Client(cluster)
+    client.wait_for_workers(workers)
+    t1 = time.perf_counter()
+    client.close()
+    cluster.close()
+    return t1 - t0, time.perf_counter() - t1
+
+
+def bare_reference(model: AxialTorsionalString, runs: int) -> dict:
+    """Mean wall time of a deterministic integrate + summarize (after one warm-up run)."""
+    cfg = model.config
+    red = model.reduced()
+    window = tuple(cfg.simulation.window)
+    integrate(red, cfg.simulation, cfg.bitrock)  # warm-up: JIT compilation / cache load
+    walls, integ = [], []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        response = integrate(red, cfg.simulation, cfg.bitrock)
+        summarize(model, response, cfg.integrity, window)
+        walls.append(time.perf_counter() - t0)
+        integ.append(response.wall_time_s)
+    return {"mean_s": float(np.mean(walls)), "min_s": float(np.min(walls)),
+            "integrate_s": float(np.mean(integ)), "n_steps": response.n_steps}
+
+
+def driver_breakdown(cfg: Config, unc: Uncertainty, seed: int, store: Path, samples: int
+                     ) -> dict:
+    """Where the in-process driver's time per realisation goes: a separate 1-worker run on a
+    fresh store with ``realisation`` (random sampling + integration of the random model +
+    summarize) and ``_write`` (the Zarr region writes) of drillstring.montecarlo wrapped in
+    timers (the driver looks both up as module globals; they are restored afterwards)."""
+    from drillstring import montecarlo as mc
+
+    real_s, inner_s, write_s = [], [], []
+    realisation, write = mc.realisation, mc._write
+
+    def timed_realisation(*a, **kw):
+        t0 = time.perf_counter()
+        res = realisation(*a, **kw)
+        real_s.append(time.perf_counter() - t0)
+        inner_s.append(res.get("wall_time_s", np.nan))
+        return res
+
+    def timed_write(*a, **kw):
+        t0 = time.perf_counter()
+        write(*a, **kw)
+        write_s.append(time.perf_counter() - t0)
+
+    mc.realisation, mc._write = timed_realisation, timed_write
+    try:
+        run = timed_run(cfg, unc, samples, seed, store, 1)
+    finally:
+        mc.realisation, mc._write = realisation, write
+    # the steady rate runs from the first row written: leave out the first realisation
+    return {"per_real_s": 1.0 / run["rate"], "realisation_s": float(np.mean(real_s[1:])),
+            "integrate_summarize_s": float(np.nanmean(inner_s[1:])),
+            "write_s": float(np.mean(write_s[1:]))}
+
+
+def _status_kib(field: str) -> int | None:
+    """A ``VmHWM`` / ``VmRSS`` line of /proc/self/status, KiB (None off Linux)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
+def memory_child(args) -> None:
+    """In a fresh process: run the 1-worker driver, print the memory figures as JSON.
+
+    The high-water mark is the kernel's VmHWM of this process, reset to the current RSS
+    (``/proc/self/clear_refs``) once the imports are done, so that it covers the
+    run_montecarlo call alone.  ru_maxrss is printed too, but it is not used: on Linux a
+    process started by fork/vfork + exec inherits its parent's high-water mark in ru_maxrss
+    (signal->maxrss is set from the pre-exec mm), so for a child of this benchmark it reports
+    the parent's peak.  Off Linux the fallback is ru_maxrss (with that caveat).
+    """
+    import psutil
+
+    proc = psutil.Process()
+    cfg = case(args.memory_t_end)
+    unc = uncertainty(args)
+    import_peak = _status_kib("VmHWM")
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")  # reset VmHWM to the current RSS
+        reset = True
+    except OSError:
+        reset = False
+    baseline = proc.memory_info().rss
+    rss: list[int] = []
+    t0 = time.perf_counter()
+    counts = run_montecarlo(cfg, unc, args.child_samples, args.seed, Path(args.child_store),
+                            workers=1, progress=lambda k, n, r: rss.append(
+                                proc.memory_info().rss))
+    wall = time.perf_counter() - t0
+    hwm = _status_kib("VmHWM")
+    maxrss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    maxrss *= 1 if sys.platform == "darwin" else 1024  # bytes on macOS, KiB on Linux
+    if hwm is not None:
+        peak, source = hwm * 1024, "VmHWM" + (" (reset after imports)" if reset else "")
+    else:
+        peak, source = maxrss, "ru_maxrss"
+    print(json.dumps({"samples": args.child_samples, "counts": counts, "wall_s": wall,
+                      "peak": peak, "peak_source": source, "ru_maxrss": maxrss,
+                      "import_peak": None if import_peak is None else import_peak * 1024,
+                      "baseline": baseline, "rss_first": rss[0], "rss_last": rss[-1]}))
+
+
+def memory_run(args, samples: int, store: Path) -> dict:
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--child-samples", str(samples),
+           "--child-store", str(store), "--memory-t-end", repr(args.memory_t_end),
+           "--seed", str(args.seed), "--delta-bitrock", repr(args.delta_bitrock),
+           "--delta-m", repr(args.delta_m), "--delta-c", repr(args.delta_c),
+           "--delta-k", repr(args.delta_k)]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if out.returncode != 0:
+        raise RuntimeError(f"memory child ({samples} realisations) failed:\n{out.stderr}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _load() -> str:
+    try:
+        return " ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
+def verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--t-end", type=float, default=100.0,
+                    help="simulated time of the throughput/overhead runs, s (window "
+                         "[0.6 t_end, t_end])")
+    ap.add_argument("--samples-serial", type=int, default=100,
+                    help="realisations of each 1-worker (in-process) run")
+    ap.add_argument("--samples-parallel", type=int, default=200,
+                    help="realisations of each Dask run")
+    ap.add_argument("--workers", type=int, default=2, help="Dask worker processes")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="rounds of (1-worker run, Dask run, bare reference); the best counts")
+    ap.add_argument("--bare-runs", type=int, default=20,
+                    help="deterministic integrate + summarize runs of the reference, per round")
+    ap.add_argument("--breakdown-runs", type=int, default=40,
+                    help="realisations of the instrumented run of the overhead breakdown")
+    ap.add_argument("--memory-samples", type=int, nargs="+", default=[50, 500],
+                    help="realisations of each peak-memory run (fresh process each)")
+    ap.add_argument("--memory-t-end", type=float, default=10.0,
+                    help="simulated time of the memory runs, s")
+    ap.add_argument("--memory-tolerance", type=float, default=0.05,
+                    help="flat memory: peak RSS of the largest run within this fraction of "
+                         "the smallest's")
+    ap.add_argument("--delta-bitrock", type=float, default=0.005)
+    ap.add_argument("--delta-m", type=float, default=0.001)
+    ap.add_argument("--delta-c", type=float, default=0.001)
+    ap.add_argument("--delta-k", type=float, default=0.001)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--workdir", type=Path, default=None,
+                    help="where the Zarr stores go (default: a temporary folder, removed)")
+    ap.add_argument("--child-samples", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--child-store", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child_samples is not None:
+        memory_child(args)
+        return
+
+    if args.workdir is None:
+        with tempfile.TemporaryDirectory(prefix="bench-mc-") as tmp:
+            run(args, Path(tmp))
+    else:
+        args.workdir.mkdir(parents=True, exist_ok=True)
+        run(args, args.workdir)
+
+
+def run(args, work: Path) -> None:
+    cfg = case(args.t_end)
+    unc = uncertainty(args)
+    red = AxialTorsionalString(cfg).reduced()
+    nt = round(args.t_end / cfg.simulation.output_interval) + 1
+    print("Monte Carlo driver benchmark: axial-torsional case (Table 4.1), 100 RPM, "
+          f"f_c = 100 kN, {red.size} reduced coordinates")
+    print(f"simulated {args.t_end:g} s (dt = {cfg.simulation.time_step:g} s, {nt} stored "
+          f"instants), window {cfg.simulation.window} s; uncertainty delta_bitrock = "
+          f"{unc.bitrock:g}, delta_M = {unc.mass:g}, delta_C = {unc.damping:g}, "
+          f"delta_K = {unc.stiffness:g}; seed {args.seed}")
+    print(f"machine: {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+          f"{platform.machine()}; load average at start {_load()}")
+    stamp = time.strftime("%H%M%S")
+
+    # 1. throughput, 2. overhead: rounds of (1 worker, N workers, bare reference), fresh
+    # stores each; the best round of each kind counts (other load only ever slows a run down)
+    model = AxialTorsionalString(cfg)
+    model.reduced()
+    start_s, close_s = cluster_startup(args.workers)
+    rounds = []
+    for k in range(args.repeats):
+        serial = timed_run(cfg, unc, args.samples_serial, args.seed,
+                           work / f"w1-{stamp}-{k}.zarr", 1)
+        par = timed_run(cfg, unc, args.samples_parallel, args.seed,
+                        work / f"w{args.workers}-{stamp}-{k}.zarr", args.workers)
+        rounds.append((serial, par, bare_reference(model, args.bare_runs)))
+    serial = max((r[0] for r in rounds), key=lambda r: r["rate"])
+    par = max((r[1] for r in rounds), key=lambda r: r["rate"])
+    bare = min((r[2] for r in rounds), key=lambda r: r["mean_s"])
+    efficiency = par["rate"] / (args.workers * serial["rate"])
+    parts = driver_breakdown(cfg, unc, args.seed, work / f"parts-{stamp}.zarr",
+                             args.breakdown_runs)
+    per_real = 1.0 / serial["rate"]
+    overhead = per_real / bare["mean_s"] - 1.0
+
+    # 3. memory ----------------------------------------------------------------------------
+    mem = [memory_run(args, n, work / f"mem{n}-{stamp}.zarr") for n in args.memory_samples]
+
+    # report -------------------------------------------------------------------------------
+    print("\n1. Throughput (steady rate between the first and the last realisation written)")
+    print(f"{'round':>5} {'workers':>7} {'N':>5} {'done':>5} {'fail':>4} {'call (s)':>8} "
+          f"{'first (s)':>9} {'fixed (s)':>9} {'real./min':>9} {'incl. fixed':>11} "
+          f"{'effic.':>7} {'CPU drv/wrk (s)':>16}")
+    for k, (s1, sn, _) in enumerate(rounds):
+        for r in (s1, sn):
+            c = r["counts"]
+            eff = f"{100 * sn['rate'] / (args.workers * s1['rate']):6.1f}%" if r is sn else ""
+            print(f"{k + 1:>5} {r['workers']:>7} {r['samples']:>5} {c['done']:>5} "
+                  f"{c['failed']:>4} {r['call_s']:>8.2f} {r['first_s']:>9.2f} "
+                  f"{r['fixed_s']:>9.2f} {60 * r['rate']:>9.1f} "
+                  f"{60 * r['samples'] / r['call_s']:>11.1f} {eff:>7} "
+                  f"{r['driver_cpu']:>8.3f}/{r['worker_cpu']:.3f}")
+    blank = f"{'':>5} {'':>5} {'':>4} {'':>8} {'':>9} {'':>9}"
+    print(f"{'best':>5} {1:>7} {blank} {60 * serial['rate']:>9.1f}")
+    print(f"{'best':>5} {args.workers:>7} {blank} {60 * par['rate']:>9.1f} {'':>11} "
+          f"{100 * efficiency:6.1f}%")
+    print("   efficiency = rate(N workers) / (N rate(1 worker)), per round and for the best "
+          "rates")
+    print("   call = whole run_montecarlo call; first = call start to the first row written; "
+          "fixed = call - N / rate")
+    print("   (model build, deterministic reference run, store creation, cluster start/stop, "
+          "pipeline fill/drain)")
+    print("   CPU drv/wrk = CPU seconds per realisation, between the first and the last row, of "
+          "the driver process")
+    print("   (loop, Zarr writes, Dask scheduler and client threads) and of the worker "
+          "processes together")
+    print(f"   LocalCluster({args.workers} processes) + Client, timed on its own: start "
+          f"{start_s:.2f} s, close {close_s:.2f} s")
+    print(f"   best rounds: 1-worker fixed cost (no cluster) {serial['fixed_s']:.2f} s; "
+          f"{args.workers}-worker fixed cost minus it {par['fixed_s'] - serial['fixed_s']:.2f} s")
+
+    print("\n2. Driver overhead (1 worker, in-process) against a bare deterministic run")
+    print(f"{'':46} {'s / realisation':>16} {'vs bare':>9}")
+    rows = [("bare integrate + summarize (deterministic)", bare["mean_s"]),
+            ("  of which integrate (Response.wall_time_s)", bare["integrate_s"]),
+            ("driver, 1 / steady rate (best round)", per_real),
+            ("instrumented driver run, 1 / steady rate", parts["per_real_s"]),
+            ("  realisation()", parts["realisation_s"]),
+            ("    integrate + summarize of the random model", parts["integrate_summarize_s"]),
+            ("    sampling [G_b], M_r, C_r, K_r + set-up",
+             parts["realisation_s"] - parts["integrate_summarize_s"]),
+            ("  _write(): Zarr region writes", parts["write_s"]),
+            ("  rest of the loop (generator, progress)",
+             parts["per_real_s"] - parts["realisation_s"] - parts["write_s"])]
+    for name, s in rows:
+        print(f"{name:46} {s:>16.4f} {100 * s / bare['mean_s']:>8.1f}%")
+    print(f"   bare: mean of {args.bare_runs} runs after a warm-up, best of {args.repeats} "
+          f"rounds (fastest run {bare['min_s']:.4f} s)")
+    print(f"   breakdown: a separate {args.breakdown_runs}-realisation 1-worker run with "
+          "realisation() and _write() timed in place")
+
+    print(f"\n3. Peak memory, 1 worker, {args.memory_t_end:g} s simulated, a fresh process "
+          f"per run; peak = {mem[0]['peak_source']}")
+    print(f"{'N':>6} {'done':>6} {'wall (s)':>9} {'peak (MiB)':>11} {'at start':>9} "
+          f"{'peak-start':>11} {'RSS 1st row':>12} {'RSS last row':>13} {'ru_maxrss':>10}")
+    for m in mem:
+        print(f"{m['samples']:>6} {m['counts']['done']:>6} {m['wall_s']:>9.1f} "
+              f"{m['peak'] / MIB:>11.1f} {m['baseline'] / MIB:>9.1f} "
+              f"{(m['peak'] - m['baseline']) / MIB:>11.1f} {m['rss_first'] / MIB:>12.1f} "
+              f"{m['rss_last'] / MIB:>13.1f} {m['ru_maxrss'] / MIB:>10.1f}")
+    print("   at start = RSS after the imports, when the peak is reset; RSS 1st/last row = "
+          "RSS when the first/last row is written")
+    print("   ru_maxrss (not used) inherits the parent's high-water mark through fork/exec "
+          "on Linux")
+    lo, hi = min(mem, key=lambda m: m["samples"]), max(mem, key=lambda m: m["samples"])
+    growth = hi["peak"] - lo["peak"]
+    extra = hi["samples"] - lo["samples"]
+    nt_mem = round(args.memory_t_end / cfg.simulation.output_interval) + 1
+    row_bytes = 8 * (len(QUANTITIES) * nt_mem + len(SUMMARY))
+    print(f"   peak growth {lo['samples']} -> {hi['samples']}: {growth / MIB:+.1f} MiB "
+          f"({100 * growth / lo['peak']:+.1f} %); for scale, the {extra} extra rows "
+          f"of results hold {extra * row_bytes / MIB:.1f} MiB ({row_bytes / 1024:.1f} KiB each)")
+    setup_growth = hi["rss_first"] - lo["rss_first"]
+    dense = (hi["samples"] - lo["samples"]) * nt_mem * 8
+    print(f"   RSS at the first row, {lo['samples']} -> {hi['samples']}: "
+          f"{setup_growth / MIB:+.1f} MiB (set-up only, before any row is computed; one dense "
+          f"samples x time float64 array of the extra rows is {dense / MIB:.1f} MiB)")
+    loop_growth = hi["rss_last"] - hi["rss_first"]
+    print(f"   RSS growth within the {hi['samples']}-realisation loop (first -> last row): "
+          f"{loop_growth / MIB:+.1f} MiB")
+
+    mem_ok = growth <= args.memory_tolerance * lo["peak"]
+    print(f"\nload average at the end {_load()} (1, 5, 15 min; the benchmark itself keeps "
+          f"about {args.workers} cores busy: more means other work shared the machine)")
+    print("\nTargets")
+    print(f"  parallel efficiency on {args.workers} workers >= {100 * TARGET_EFFICIENCY:.0f} %: "
+          f"{100 * efficiency:6.1f} %   {verdict(efficiency >= TARGET_EFFICIENCY)}")
+    print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} %:                   "
+          f"{100 * overhead:6.1f} %   {verdict(overhead < TARGET_OVERHEAD)}")
+    print(f"  flat memory (peak {hi['samples']} within {100 * args.memory_tolerance:.0f} % "
+          f"of peak {lo['samples']}): {100 * growth / lo['peak']:+6.1f} %   "
+          f"{verdict(mem_ok)}")
+
+
+if __name__ == "__main__":
+    main()
