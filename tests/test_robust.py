@@ -101,3 +101,24 @@ def test_optimize_robust_end_to_end_3x3(tmp_path):
     # rerunning resumes: nothing is recomputed, the same answer comes back
     again = subprocess.run(p.args, capture_output=True, text=True, timeout=600)
     assert json.loads(again.stdout)["grid"] == out["grid"]
+
+
+@pytest.mark.slow
+def test_thesis_size_robust_study(tmp_path):
+    """Section 4.8.3: 5 x 5 grid, 150 realisations of 100 s per point (~25 min on 2 cores)."""
+    p = subprocess.run([sys.executable, "-m", "drillstring", "optimize", "--robust", "--json",
+                        "--quiet", "--samples", "150", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=3 * 3600)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert len(out["grid"]) == 25 and all(g["n_done"] == 150 for g in out["grid"])
+    # "For the points simulated, the maximum stress is always below the established limit"
+    assert all(g["prob_stress_ok"] >= 0.9 for g in out["grid"])
+    ok = [g for g in out["grid"] if g["feasible"]]
+    if ok:
+        best = max(ok, key=lambda g: g["J_m_s"])
+        assert out["optimum"] == {"rpm": best["rpm"], "fc_n": best["fc_n"],
+                                  "J_m_s": best["J_m_s"]}
+    # J increases with f_c at every top speed, as in the deterministic case (Fig. 4.27)
+    by = {(g["rpm"], g["fc_n"]): g["J_m_s"] for g in out["grid"]}
+    assert all(by[(r, 110e3)] > by[(r, 90e3)] for r in (80.0, 90.0, 100.0, 110.0, 120.0))
