@@ -19,10 +19,14 @@ the fastest round is the closest to the code's own cost.  Every round is printed
    the same shape, timed on its own.  Parallel efficiency = rate(N) / (N rate(1)): the
    in-process driver against N worker processes, while the driver process (Zarr writes, the
    scheduler) shares the same cores.
-2. Driver overhead: the time per realisation of the in-process driver (1 / steady rate)
-   against a bare deterministic ``integrate`` + ``summarize`` of the same model (mean of
-   ``--bare-runs`` runs after a warm-up), in percent; with a breakdown of where the driver's
-   time goes (random sampling, the integration of the random model, the Zarr region writes).
+2. Driver overhead: the time per realisation of the in-process driver against a bare
+   deterministic ``integrate`` + ``summarize`` of the same model, in percent, two ways:
+   (a) 1 / steady rate of the best 1-worker round against the best round's mean of
+   ``--bare-runs`` bare runs; (b) paired: a separate instrumented 1-worker run of
+   ``--breakdown-runs`` rows that times one bare run before each realisation (taken out of
+   the driver's time), so that both see the same state of the machine; the target uses (b).
+   The instrumented run also splits the driver's time: random sampling, the integration of
+   the random model, the Zarr region writes, the rest of the loop.
 3. Peak memory: the RSS high-water mark of a fresh subprocess per measurement that runs the
    1-worker driver for each of ``--memory-samples`` realisations with a shortened simulation
    (``--memory-t-end``, default 10 s).  The high-water mark is the kernel's VmHWM
@@ -121,7 +125,7 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
             "first_s": stamps[0] - t0, "tail_s": t1 - stamps[-1], "rate": steady,
             "fixed_s": (t1 - t0) - samples / steady,
             "driver_cpu": (cpu[samples][0] - cpu[1][0]) / (samples - 1),
-            "worker_cpu": (cpu[samples][1] - cpu[1][1]) / (samples - 1)}
+            "worker_cpu": (cpu[samples][1] - cpu[1][1]) / (samples - 1), "stamps": stamps}
 
 
 def cluster_startup(workers: int) -> tuple[float, float]:
@@ -156,18 +160,32 @@ def bare_reference(model: AxialTorsionalString, runs: int) -> dict:
             "integrate_s": float(np.mean(integ)), "n_steps": response.n_steps}
 
 
-def driver_breakdown(cfg: Config, unc: Uncertainty, seed: int, store: Path, samples: int
-                     ) -> dict:
-    """Where the in-process driver's time per realisation goes: a separate 1-worker run on a
-    fresh store with ``realisation`` (random sampling + integration of the random model +
-    summarize) and ``_write`` (the Zarr region writes) of drillstring.montecarlo wrapped in
-    timers (the driver looks both up as module globals; they are restored afterwards)."""
+def bare_once(model: AxialTorsionalString) -> float:
+    """Seconds of one deterministic integrate + summarize."""
+    cfg = model.config
+    t0 = time.perf_counter()
+    response = integrate(model.reduced(), cfg.simulation, cfg.bitrock)
+    summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
+    return time.perf_counter() - t0
+
+
+def driver_breakdown(model: AxialTorsionalString, unc: Uncertainty, seed: int, store: Path,
+                     samples: int) -> dict:
+    """Paired measurement of the in-process driver against the bare run, and where its time
+    goes: a separate 1-worker run on a fresh store with ``realisation`` (random sampling +
+    integration of the random model + summarize) and ``_write`` (the Zarr region writes) of
+    drillstring.montecarlo wrapped in timers (the driver looks both up as module globals;
+    they are restored afterwards).  Before each realisation the wrapper also times one bare
+    deterministic integrate + summarize, which is then taken out of the interval between two
+    rows: driver and bare reference are measured side by side, so a slow spell of a shared
+    machine affects both alike."""
     from drillstring import montecarlo as mc
 
-    real_s, inner_s, write_s = [], [], []
+    bare_s, real_s, inner_s, write_s = [], [], [], []
     realisation, write = mc.realisation, mc._write
 
     def timed_realisation(*a, **kw):
+        bare_s.append(bare_once(model))
         t0 = time.perf_counter()
         res = realisation(*a, **kw)
         real_s.append(time.perf_counter() - t0)
@@ -179,13 +197,17 @@ def driver_breakdown(cfg: Config, unc: Uncertainty, seed: int, store: Path, samp
         write(*a, **kw)
         write_s.append(time.perf_counter() - t0)
 
+    bare_once(model)  # warm-up
     mc.realisation, mc._write = timed_realisation, timed_write
     try:
-        run = timed_run(cfg, unc, samples, seed, store, 1)
+        run = timed_run(model.config, unc, samples, seed, store, 1)
     finally:
         mc.realisation, mc._write = realisation, write
-    # the steady rate runs from the first row written: leave out the first realisation
-    return {"per_real_s": 1.0 / run["rate"], "realisation_s": float(np.mean(real_s[1:])),
+    # row i (i >= 1) is written stamps[i] - stamps[i - 1] after row i - 1: a bare run, the
+    # realisation, its writes and the loop; the first row is left out (set-up before it)
+    interval = np.diff(run["stamps"]) - np.array(bare_s[1:])
+    return {"per_real_s": float(interval.mean()), "bare_s": float(np.mean(bare_s[1:])),
+            "realisation_s": float(np.mean(real_s[1:])),
             "integrate_summarize_s": float(np.nanmean(inner_s[1:])),
             "write_s": float(np.mean(write_s[1:]))}
 
@@ -343,10 +365,11 @@ def run(args, work: Path) -> None:
     par = max((r[1] for r in rounds), key=lambda r: r["rate"])
     bare = min((r[2] for r in rounds), key=lambda r: r["mean_s"])
     efficiency = par["rate"] / (args.workers * serial["rate"])
-    parts = driver_breakdown(cfg, unc, args.seed, work / f"parts-{stamp}.zarr",
+    parts = driver_breakdown(model, unc, args.seed, work / f"parts-{stamp}.zarr",
                              args.breakdown_runs)
     per_real = 1.0 / serial["rate"]
-    overhead = per_real / bare["mean_s"] - 1.0
+    overhead_rounds = per_real / bare["mean_s"] - 1.0
+    overhead = parts["per_real_s"] / parts["bare_s"] - 1.0
 
     # 3. memory ----------------------------------------------------------------------------
     mem = [memory_run(args, n, work / f"mem{n}-{stamp}.zarr") for n in args.memory_samples]
@@ -384,25 +407,27 @@ def run(args, work: Path) -> None:
     print(f"   best rounds: 1-worker fixed cost (no cluster) {serial['fixed_s']:.2f} s; "
           f"{args.workers}-worker fixed cost minus it {par['fixed_s'] - serial['fixed_s']:.2f} s")
 
-    print("\n2. Driver overhead (1 worker, in-process) against a bare deterministic run")
-    print(f"{'':46} {'s / realisation':>16} {'vs bare':>9}")
-    rows = [("bare integrate + summarize (deterministic)", bare["mean_s"]),
-            ("  of which integrate (Response.wall_time_s)", bare["integrate_s"]),
-            ("driver, 1 / steady rate (best round)", per_real),
-            ("instrumented driver run, 1 / steady rate", parts["per_real_s"]),
-            ("  realisation()", parts["realisation_s"]),
-            ("    integrate + summarize of the random model", parts["integrate_summarize_s"]),
-            ("    sampling [G_b], M_r, C_r, K_r + set-up",
-             parts["realisation_s"] - parts["integrate_summarize_s"]),
-            ("  _write(): Zarr region writes", parts["write_s"]),
-            ("  rest of the loop (generator, progress)",
-             parts["per_real_s"] - parts["realisation_s"] - parts["write_s"])]
-    for name, s in rows:
-        print(f"{name:46} {s:>16.4f} {100 * s / bare['mean_s']:>8.1f}%")
-    print(f"   bare: mean of {args.bare_runs} runs after a warm-up, best of {args.repeats} "
-          f"rounds (fastest run {bare['min_s']:.4f} s)")
-    print(f"   breakdown: a separate {args.breakdown_runs}-realisation 1-worker run with "
-          "realisation() and _write() timed in place")
+    print("\n2. Driver overhead (1 worker, in-process) against a bare deterministic "
+          "integrate + summarize")
+    print(f"{'':50} {'s / realisation':>16} {'vs bare':>9}")
+    b0, b1 = bare["mean_s"], parts["bare_s"]
+    rows = [(f"(a) bare run, mean of {args.bare_runs}, best of {args.repeats} rounds", b0, b0),
+            ("      of which integrate (Response.wall_time_s)", bare["integrate_s"], b0),
+            ("    driver, 1 / steady rate of the best round", per_real, b0),
+            (f"(b) paired run, {args.breakdown_runs} rows: bare run before each row", b1, b1),
+            ("    driver per row (interval minus the bare run)", parts["per_real_s"], b1),
+            ("      realisation()", parts["realisation_s"], b1),
+            ("        integrate + summarize of the random model",
+             parts["integrate_summarize_s"], b1),
+            ("        sampling [G_b], M_r, C_r, K_r + set-up",
+             parts["realisation_s"] - parts["integrate_summarize_s"], b1),
+            ("      _write(): 2 Zarr region writes (to_zarr)", parts["write_s"], b1),
+            ("      rest of the loop (generator, progress)",
+             parts["per_real_s"] - parts["realisation_s"] - parts["write_s"], b1)]
+    for name, t, ref in rows:
+        print(f"{name:50} {t:>16.4f} {100 * t / ref:>8.1f}%")
+    print(f"   overhead (a) {100 * overhead_rounds:+.1f} % (separate runs, exposed to drift of "
+          f"the machine); (b) {100 * overhead:+.1f} % (side by side; the target uses (b))")
 
     print(f"\n3. Peak memory, 1 worker, {args.memory_t_end:g} s simulated, a fresh process "
           f"per run; peak = {mem[0]['peak_source']}")
