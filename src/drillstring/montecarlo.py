@@ -146,31 +146,26 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
     ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False)
 
 
-def _write(path: Path, res: dict, nt: int) -> None:
+def _write(group, res: dict, nt: int) -> None:
+    """Write one realisation's row straight into the open Zarr group (arrays created by
+    :func:`_create_store`), then its status flag last."""
     i = res["index"]
-    region = {"sample": slice(i, i + 1)}
-    rows = {}
     for q in QUANTITIES:
         row = np.full(nt, np.nan)
         if "series" in res:
             v = res["series"][q][:nt]
             row[:v.size] = v
-        rows[q] = (("sample", "time"), row[None, :])
+        group[q][i, :] = row
     for s in SUMMARY:
-        rows[s] = ("sample", [res.get("summary", {}).get(s, np.nan)])
-    rows["bitrock_germ"] = (("sample", "row", "col"), np.asarray(res["germ"])[None])
-    xr.Dataset(rows).to_zarr(path, region=region, consolidated=False)
+        group[s][i] = res.get("summary", {}).get(s, np.nan)
+    group["bitrock_germ"][i] = np.asarray(res["germ"])
     if res["status"] == FAILED:
-        import zarr
-
-        group = zarr.open_group(str(path), mode="a")
         failures = json.loads(group.attrs.get("failures", "{}"))
         failures[str(i)] = res["reason"]
         group.attrs["failures"] = json.dumps(failures)
+    group["failure"][i] = res["failure"]
     # the status flag last: a row is done only once everything else is on disk
-    xr.Dataset({"status": ("sample", np.array([res["status"]], np.int8)),
-                "failure": ("sample", np.array([res["failure"]], np.int8))}).to_zarr(
-        path, region=region, consolidated=False)
+    group["status"][i] = res["status"]
 
 
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
@@ -219,9 +214,12 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
 
 
 def _compute(path, model, unc, seed, missing, nt, client, progress, done_before, samples):
+    import zarr
+
+    group = zarr.open_group(str(path), mode="r+")
     start = time.perf_counter()
     for k, res in enumerate(_results(model, unc, seed, missing, client)):
-        _write(path, res, nt)
+        _write(group, res, nt)
         if progress:
             progress(done_before + k + 1, samples, (k + 1) / (time.perf_counter() - start))
 
