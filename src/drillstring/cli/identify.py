@@ -1,0 +1,135 @@
+"""``drillstring identify``: the bit-rock uncertainty level by maximum likelihood (4.5-4.6)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from drillstring.cli.common import (
+    add_config_args,
+    add_operating_args,
+    add_workers_args,
+    load,
+    operating_overrides,
+    pair,
+    positive_float,
+    positive_int,
+)
+from drillstring.config import ConfigError, axial_torsional_config, with_overrides
+
+
+def add_parser(sub) -> None:
+    pid = sub.add_parser("identify", help="identify the bit-rock uncertainty level delta by "
+                                          "maximum likelihood (Sections 4.5-4.6, 4-20 to 4-34)")
+    add_config_args(pid)
+    pid.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
+                     help="model (the full 3D model is not available yet)")
+    add_operating_args(pid)
+    what = pid.add_mutually_exclusive_group(required=True)
+    what.add_argument("--synthetic-delta", type=float, metavar="D",
+                      help="synthetic experiment(s): realisations of the model at delta_true = D"
+                           " from a seed independent of the ensembles'")
+    what.add_argument("--observed", type=Path, metavar="FILE",
+                      help="measured record: CSV with header 'time [s],bit_speed [rpm]' (or "
+                           "rad/s), or NetCDF with variables time, bit_speed and units")
+    pid.add_argument("--observed-window", metavar="T0:T1",
+                     help="part of the record to use, s (default: the model's window); it must "
+                          "last as long as the model's window")
+    pid.add_argument("--deltas", default="0.01:0.10:0.01", metavar="GRID",
+                     help="candidate deltas: START:STOP:STEP or a list (default 0.01:0.10:0.01)")
+    pid.add_argument("--samples", type=positive_int, default=150, metavar="N",
+                     help="realisations per candidate (default 150)")
+    pid.add_argument("--experiments", type=positive_int, default=1, metavar="K",
+                     help="synthetic: number of independent experiments (default 1)")
+    pid.add_argument("--seed", type=int, default=0,
+                     help="root seed of the ensembles (and of the bootstrap; default 0)")
+    pid.add_argument("--experiment-seed", type=int, metavar="S",
+                     help="root seed of the synthetic experiments (default seed + 2**32)")
+    pid.add_argument("--ensembles", type=Path, metavar="DIR",
+                     help="folder of the per-delta Zarr stores (default OUT/ensembles); reused "
+                          "and resumed")
+    pid.add_argument("--t-end", type=positive_float, default=160.0, metavar="S",
+                     help="simulated time, s (default 160)")
+    pid.add_argument("--window", default="60:160", metavar="T0:T1",
+                     help="observation window [t_i, t_f], s (default 60:160)")
+    pid.add_argument("--band", default="0:1.5", metavar="F0:F1",
+                     help="frequency band B, Hz (default 0:1.5)")
+    pid.add_argument("--n-omega", type=positive_int, default=250, metavar="N",
+                     help="frequencies in the band (default 250)")
+    pid.add_argument("--epsilon", type=float, default=1e-4,
+                     help="accuracy of the reduction (4-30; default 1e-4)")
+    pid.add_argument("--n-red", type=positive_int, metavar="N",
+                     help="use N components for every delta (default: min(N_epsilon, cap))")
+    pid.add_argument("--n-red-cap", type=positive_int, metavar="N",
+                     help="cap of N_red (default: samples // 20)")
+    pid.add_argument("--likelihood", choices=["density", "thesis"], default="density",
+                     help="density of the reduced coordinates (default) or (4-33) as printed")
+    pid.add_argument("--bootstrap", type=int, default=100, metavar="B",
+                     help="bootstrap replicates of L (default 100; 0: none)")
+    pid.add_argument("--level", type=float, default=0.9,
+                     help="probability of the HPD credible interval (default 0.9)")
+    pid.add_argument("--prior", choices=["uniform", "log-uniform"], default="uniform",
+                     help="prior over the candidates (default uniform)")
+    pid.add_argument("--refine", action="store_true",
+                     help="refine delta_opt by a local parabola through the grid optimum")
+    add_workers_args(pid)
+    pid.add_argument("--out", type=Path, default=Path("out/identify"), metavar="DIR",
+                     help="folder for identification.json and the figures (default "
+                          "out/identify)")
+    pid.add_argument("--json", action="store_true", help="print the result as JSON")
+    pid.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    pid.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from drillstring import identify, plots
+    from drillstring.optimize import parse_grid
+
+    if any(o.split("=")[0].strip() in ("simulation.t_end", "simulation.window")
+           for o in args.overrides):
+        raise ConfigError("identify: set the run length and window with --t-end and --window")
+    if args.observed is not None and args.experiments != 1:
+        raise ConfigError("--experiments: only with --synthetic-delta")
+    cfg = identify.identification_config(
+        with_overrides(load(args, axial_torsional_config()), operating_overrides(args)),
+        args.t_end, pair(args.window, "window"))
+    deltas = sorted({round(d, 12) for d in parse_grid(args.deltas, "deltas")})
+    prior = None if args.prior == "uniform" else 1.0 / np.array(deltas)
+
+    def progress(name, k, n):
+        if not args.quiet:
+            print(f"\rmonte carlo {name}: {k}/{n}", end="" if k < n else "\n",
+                  file=sys.stderr, flush=True)
+
+    ident = identify.run(
+        cfg, deltas, args.samples, args.seed, args.ensembles or args.out / "ensembles",
+        synthetic_delta=args.synthetic_delta, experiments=args.experiments,
+        experiment_seed=args.experiment_seed, observed=args.observed,
+        observed_window=None if args.observed_window is None
+        else pair(args.observed_window, "observed-window"),
+        band=pair(args.band, "band"), n_omega=args.n_omega, workers=args.workers,
+        scheduler=args.scheduler, progress=progress, epsilon=args.epsilon, n_red=args.n_red,
+        cap=args.n_red_cap, kind=args.likelihood, bootstrap=args.bootstrap, level=args.level,
+        refine=args.refine, prior=prior)
+    ident.summary["prior"] = args.prior
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "identification.json").write_text(ident.to_json() + "\n")
+    written = plots.plot_identification(ident, args.out)
+    s = ident.summary
+    if args.json:
+        print(ident.to_json())
+        return 0
+    print(f"candidates {s['delta_grid']}; N_red = {s['n_red']} (N_epsilon = "
+          f"{s['n_red_epsilon']} for epsilon = {s['epsilon']:g}, cap {s['n_red_cap']}); "
+          f"likelihood {s['likelihood']}, tempering tau = {s['temperature']:g} (held-out "
+          f"coverage {s['calibration']['coverage']:.2f})")
+    for e in s["experiments"]:
+        lo, hi = e["credible_interval"]
+        print(f"  {e['label']}: delta_opt = {e['delta_opt']:g}"
+              + (f" (refined {e['delta_opt_refined']:.4g})" if "delta_opt_refined" in e else "")
+              + f", {s['level']:.0%} HPD [{lo:g}, {hi:g}]"
+              + ("" if e["delta_true"] is None else f", delta_true = {e['delta_true']:g}"))
+    print(f"identification.json and {len(written)} figures in {args.out}/")
+    return 0

@@ -1,0 +1,99 @@
+"""``drillstring montecarlo`` (Sections 4.1-4.4) and ``drillstring stats`` (envelopes, 4-19)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from drillstring.cli.common import (
+    add_config_args,
+    add_operating_args,
+    add_workers_args,
+    load,
+    operating_overrides,
+    positive_int,
+)
+from drillstring.config import ConfigError, axial_torsional_config, with_overrides
+
+
+def add_parser(sub) -> None:
+    pm = sub.add_parser("montecarlo", help="Monte Carlo of the stochastic axial-torsional model "
+                                           "(Sections 4.1-4.4) into a resumable Zarr store")
+    add_config_args(pm)
+    pm.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
+                    help="model (the full 3D model is not available yet)")
+    add_operating_args(pm)
+    pm.add_argument("--samples", type=positive_int, required=True, metavar="N",
+                    help="number of realisations")
+    for name, what, eq in (("bitrock", "the bit-rock law", "4-16"),
+                           ("mass", "the reduced mass matrix", "4-7"),
+                           ("damping", "the reduced damping matrix", "4-7"),
+                           ("stiffness", "the reduced stiffness matrix", "4-7")):
+        pm.add_argument(f"--delta-{name}", type=float, default=0.0, metavar="D",
+                        help=f"dispersion of {what} ({eq}; default 0)")
+    pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
+                    help="Zarr store; rerunning the same command resumes it")
+    add_workers_args(pm)
+    pm.add_argument("--quiet", action="store_true", help="no progress bar")
+    pm.set_defaults(func=run_montecarlo)
+
+    pst = sub.add_parser("stats", help="statistics and figures of a Monte Carlo store")
+    pst.add_argument("store", type=Path, metavar="STORE.zarr")
+    pst.add_argument("--json", action="store_true", help="print JSON")
+    pst.add_argument("--plot", type=Path, metavar="DIR", help="write figures (PNG) into DIR")
+    pst.add_argument("--level", type=float, default=0.95,
+                     help="probability level of the envelopes (default 0.95)")
+    pst.set_defaults(func=run_stats)
+
+
+def run_montecarlo(args) -> int:
+    from tqdm.auto import tqdm
+
+    from drillstring.montecarlo import Uncertainty, run_montecarlo
+
+    cfg = with_overrides(load(args, axial_torsional_config()), operating_overrides(args))
+    unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
+                      damping=args.delta_damping, stiffness=args.delta_stiffness)
+    bar = tqdm(total=args.samples, unit="realisation", disable=args.quiet, desc="monte carlo")
+
+    def progress(done, total, rate):
+        bar.n = done
+        bar.set_postfix_str(f"{rate * 60:.1f}/min")
+        bar.refresh()
+
+    counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
+                            args.scheduler, progress)
+    bar.close()
+    print(json.dumps(counts))
+    return 0
+
+
+def run_stats(args) -> int:
+    from drillstring import plots
+    from drillstring.montecarlo import open_store
+    from drillstring.statistics import summary_statistics
+
+    if not 0.0 < args.level < 1.0:
+        raise ConfigError(f"--level: must lie in (0, 1), got {args.level}")
+    ds = open_store(args.store)
+    out = summary_statistics(ds)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{args.store}: {out['n_done']} done, {out['n_failed']} failed, "
+              f"{out['n_pending']} pending of {out['n_requested']}; "
+              f"uncertainty {out['uncertainty']}, seed {out['seed']}")
+        for reason, n in out["excluded"].items():
+            print(f"  excluded from the statistics: {n} ({reason})")
+        for key, m in out["measures"].items():
+            cov = "-" if m["cov"] is None else f"{m['cov']:.3g}"
+            lo, hi = (("inf" if v is None else f"{v:.4g}") for v in (m["p05"], m["p95"]))
+            print(f"  {key:>26}: mean {m['mean']:.6g} {m['units']}, CoV {cov}, "
+                  f"5-95 % [{lo}, {hi}]" + (f" ({m['n_infinite']} infinite)"
+                                            if m["n_infinite"] else ""))
+    if args.plot and out["n_done"] > 0:
+        written = plots.plot_montecarlo(ds, args.plot, args.level)
+        print(f"{len(written)} figures in {args.plot}/", file=sys.stderr)
+    return 0
