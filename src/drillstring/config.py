@@ -188,6 +188,34 @@ class Operation(_Model):
         4.2e-3, description="initial axial speed of every point, m/s (3.7.2)")
 
 
+class FullModelOptions(_Model):
+    """Options of the full 3D nonlinear dynamics (Sections 3.5, 3.7.2)."""
+
+    initial_deflection: NonNegative = Field(
+        0.01, description="largest radial displacement of the initial lateral deflection, m: "
+                          "the lowest lateral mode in the x-y plane scaled to this amplitude "
+                          "(3.7.2 does not give the deflection)")
+    geometric_nonlinearity: bool = Field(
+        True, description="include the nonlinear forces f_se and f_ke (3-11, 3-26); false: "
+                          "linear structure with the nonlinear bit-rock law and contact")
+    fluid: bool = Field(
+        True, description="drilling fluid in the dynamics: M_f, C_f, K_f (3-41 to 3-43) and "
+                          "the axial fluid force in the prestress (3-44)")
+    wall_contact: bool = Field(
+        True, description="impact (3-27) and rubbing (3-28) against the borehole wall")
+    bit_rock: bool = Field(
+        True, description="bit-rock interaction (3-31); false: the bit is free (no force)")
+    positions: Annotated[list[NonNegative], Field(min_length=1)] = Field(
+        default_factory=lambda: [700.0, 1520.0, 1560.0],
+        description="depths where the response is written, m")
+
+
+def _full_simulation() -> Simulation:
+    # Section 3.7.2 runs 250 s; the steady window [150, 250] s is the one of Section 4.6.
+    # 50 Hz output resolves the 0-5 Hz band and keeps a 250 s run small.
+    return Simulation(t_end=250.0, window=[150.0, 250.0], output_interval=0.02)
+
+
 def _thesis_sections() -> list[Section]:
     # 32 + 24 elements: the split of the thesis' 56 elements that reproduces Tables 3.2/3.3
     # (element lengths 43.75 m and 8.33 m); see docs/interpretation.md.
@@ -213,7 +241,8 @@ class Config(_Model):
     bitrock: BitRock = Field(default_factory=BitRock)
     damping: Damping = Field(default_factory=Damping)
     operation: Operation = Field(default_factory=Operation)
-    simulation: Simulation = Field(default_factory=Simulation)
+    simulation: Simulation = Field(default_factory=_full_simulation)
+    full_model: FullModelOptions = Field(default_factory=FullModelOptions)
     integrity: Integrity = Field(default_factory=Integrity)
     gravity: NonNegative = Field(9.81, description="gravity acceleration g, m/s^2")
 
@@ -233,6 +262,10 @@ class Config(_Model):
             if st.position > self.length:
                 raise ValueError(f"stabilizers.{i}.position ({st.position} m) lies outside the "
                                  f"string (length {self.length} m)")
+        for i, x in enumerate(self.full_model.positions):
+            if x > self.length:
+                raise ValueError(f"full_model.positions.{i} ({x} m) lies outside the string "
+                                 f"(length {self.length} m)")
         return self
 
     # --- TOML -------------------------------------------------------------------------
@@ -306,7 +339,8 @@ def axial_torsional_config() -> Config:
         stabilizers=[],
         damping=Damping(alpha=0.1, beta=8e-5),
         operation=Operation(top_speed_hz=100.0 / 60.0, static_bit_force=100e3),
-        simulation=Simulation(modes=ReducedBasis(axial=4, torsional=7, lateral=0)))
+        simulation=Simulation(t_end=100.0, window=[60.0, 100.0], output_interval=0.01,
+                              modes=ReducedBasis(axial=4, torsional=7, lateral=0)))
 
 
 def with_overrides(cfg: Config, assignments: list[str]) -> Config:
