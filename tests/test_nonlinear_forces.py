@@ -273,3 +273,25 @@ def test_generated_code_is_up_to_date(tmp_path):
     derive.write(target)
     current = Path(nl.gen.__file__).read_text()
     assert target.read_text() == current, "run python -m drillstring.elements._derive_nonlinear"
+
+
+def test_appendix_c_is_the_literal_energy_except_linear_terms_f6_sign_and_f7_typo():
+    """Appendix C (B1-B9) against the derivatives of the literal energy (3-19), symbolically
+    (docs/nonlinear-forces.md): f1, f4, f5 agree; f2, f3, f8, f9 keep the linear k_s G A
+    couplings that [K] holds; f6 has the sign of k_s G I theta_x' theta_y flipped; f7 has
+    theta_z for theta_y in one term."""
+    if importlib.util.find_spec("sympy") is None:
+        pytest.skip("sympy (the dev/test extra) is needed for the symbolic comparison")
+    import sympy as sp
+
+    from drillstring.elements import _derive_nonlinear as derive
+
+    s = {n: sp.Symbol(n, real=True) for n in derive.LITERAL_STRAINS}
+    kGA, kGI = sp.symbols("kGA kGI", positive=True)
+    expected = {"f1": 0, "f2": -kGA * s["tz"], "f3": kGA * s["ty"], "f4": 0, "f5": 0,
+                "f6": 2 * kGI * s["dtx"] * s["ty"],
+                "f7": kGA * s["dv"] * sp.cos(s["tx"]) * (1 + s["du"]) * (s["ty"] - s["tz"]),
+                "f8": kGA * s["dw"], "f9": -kGA * s["dv"]}
+    diffs = derive.appendix_c_differences()
+    for k, e in expected.items():
+        assert sp.expand(diffs[k]["literal"] - e) == 0, k

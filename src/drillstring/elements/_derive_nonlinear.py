@@ -138,6 +138,14 @@ def _no_trig(expr, tx):
     return e
 
 
+def _reduce_trig(expr, tx):
+    """expr with cos^2 theta_x + sin^2 theta_x = 1 applied (sin of degree <= 1 left)."""
+    c, s = sp.symbols("c s")
+    e = sp.expand(expr.subs({sp.cos(tx): c, sp.sin(tx): s}))
+    e = sp.rem(sp.Poly(e, s), sp.Poly(s**2 + c**2 - 1, s)).as_expr()
+    return sp.expand(e).subs({c: sp.cos(tx), s: sp.sin(tx)})
+
+
 def literal_density():
     """Energy density of the literal field (3-19); depends on theta_x itself."""
     f = _fields()
@@ -232,6 +240,79 @@ def generate() -> str:
     return head + "\n\n".join(body) + "\n" + "\n".join(sym)
 
 
+# Appendix C as printed (B1-B9), transcribed only to be compared with the energy's derivatives
+# (never used as a force).  I2 = int y^2 z^2 dA = J/8, I4 = int y^4 dA = 3 J/8.
+APPENDIX_C = {
+    "f1": "kGA*((ty**2 + tz**2)*(1 + du) + ty*(dw*C - dv*S) - tz*(dv*C + dw*S))"
+          " + EI*(dtx**2*(1 + du) + 3*dty**2*(1 + du)/2 + 3*dtz**2*(1 + du)/2"
+          " + dtx*(dv*(dtz*S - dty*C) - dw*(dtz*C + dty*S)))"
+          " + EA*(3*du**2/2 + du**3/2 + dv**2*(1 + du)/2 + dw**2*(1 + du)/2)",
+    "f2": "kGA*(-tz*C*(1 + du) - ty*S*(1 + du))"
+          " + EI*(dv*(2*dtx**2 + dty**2/2 + dtz**2/2) - dtx*dty*C*(1 + du)"
+          " + dtx*dtz*S*(1 + du)) + EA*dv*(du + du**2/2 + dw**2/2 + dv**2/2)",
+    "f3": "kGA*(ty*C*(1 + du) - tz*S*(1 + du))"
+          " + EI*(dw*(2*dtx**2 + dty**2/2 + dtz**2/2) - dtx*dtz*C*(1 + du)"
+          " - dtx*dty*S*(1 + du)) + EA*dw*(du + du**2/2 + dv**2/2 + dw**2/2)",
+    "f4": "kGI*(-ty*dtz + tz*dty) + (EI2 + EI4)*dtx*(dtx**2 + dtz**2/2 + dty**2/2)"
+          " + EI*(dtx*(2*du + du**2 + 2*dv**2 + 2*dw**2) + dv*dtz*S*(1 + du)"
+          " - dv*dty*C*(1 + du) - dw*dty*S*(1 + du) - dw*dtz*C*(1 + du))",
+    "f5": "kGI*(dtx*tz + dty*ty**2 + dty*tz**2) + EI2*dty*(dtx**2/2 + 3*dtz**2/2)"
+          " + EI4*dty*(dtx**2/2 + dty**2/2) + EI*(-dv*dtx*C*(1 + du) - dw*dtx*S*(1 + du)"
+          " + dty*(3*du + 3*du**2/2 + dv**2/2 + dw**2/2))",
+    "f6": "kGI*(dtx*ty + dtz*tz**2 + dtz*ty**2) + EI2*dtz*(dtx**2/2 + 3*dty**2/2)"
+          " + EI4*dtz*(dtx**2/2 + dtz**2/2) + EI*(-dw*dtx*C*(1 + du) + dv*dtx*S*(1 + du)"
+          " + dtz*(3*du + 3*du**2/2 + dv**2/2 + dw**2/2))",
+    "f7": "kGA*(-dw*tz*C*(1 + du) - dw*ty*S*(1 + du) + dv*tz*S*(1 + du)"
+          " - dv*tz*C*(1 + du)) + EI*dtx*(dv*dtz*C*(1 + du) + dv*dty*S*(1 + du)"
+          " - dw*dty*C*(1 + du) + dw*dtz*S*(1 + du))",
+    "f8": "kGI*(ty*dty**2 + ty*dtz**2 - dtz*dtx)"
+          " + kGA*(ty*du*(2 + du) - dv*S*(1 + du) + dw*C*(1 + du))",
+    "f9": "kGI*(tz*dtz**2 + tz*dty**2 + dty*dtx)"
+          " + kGA*(tz*du*(2 + du) - dw*S*(1 + du) - dv*C*(1 + du))",
+}
+# Each f_k multiplies the shape function of one generalized strain in (3-26).
+APPENDIX_C_STRAIN = {"f1": "du", "f2": "dv", "f3": "dw", "f4": "dtx", "f5": "dty",
+                     "f6": "dtz", "f7": "tx", "f8": "ty", "f9": "tz"}
+
+
+def appendix_c_differences() -> dict[str, dict[str, sp.Expr]]:
+    """Appendix C minus the energies' derivatives, term by term.
+
+    For each f_k the reference is de/dg_k minus its linear part (the part [K] holds: the
+    derivative of the quadratic energy at theta_x = 0), for the literal field (3-19) and the
+    consistent one; cos^2 + sin^2 = 1 applied.  Returns {f_k: {"literal": ..., "consistent":
+    ...}}, expanded and collected on the section constants.
+    """
+    names = {n: sp.Symbol(n, real=True) for n in LITERAL_STRAINS}
+    EA, EI, EJ, kGA, kGI, kGJ = sp.symbols(" ".join(CONSTANTS), positive=True)
+    tx = names["tx"]
+    local = dict(names) | {"EA": EA, "EI": EI, "kGA": kGA, "kGI": kGI,
+                           "EI2": EJ / 8, "EI4": 3 * EJ / 8,
+                           "C": sp.cos(tx), "S": sp.sin(tx)}
+    eps = sp.Symbol("eps")
+    strains = [names[n] for n in LITERAL_STRAINS]
+    dens = {"literal": literal_density(), "consistent": consistent_density()}
+    quad = sp.expand(dens["consistent"].subs({a: eps * a for a in strains})).coeff(eps, 2)
+    out = {}
+    for k, text in APPENDIX_C.items():
+        g = names[APPENDIX_C_STRAIN[k]]
+        printed = sp.expand(sp.sympify(text, locals=local))
+        out[k] = {label: sp.collect(_reduce_trig(printed - sp.diff(e, g) + sp.diff(quad, g),
+                                                 tx), [EA, EI, EJ, kGA, kGI, kGJ])
+                  for label, e in dens.items()}
+    return out
+
+
+def appendix_c_comparison() -> str:
+    """The table of :func:`appendix_c_differences` as text (docs/nonlinear-forces.md)."""
+    lines = []
+    for k, d in appendix_c_differences().items():
+        lines.append(f"{k} (multiplies N of {APPENDIX_C_STRAIN[k]}):")
+        for label, diff in d.items():
+            lines.append(f"  Appendix C - {label}: {diff if diff != 0 else '0 (agree)'}")
+    return "\n".join(lines)
+
+
 def write(path: Path = TARGET) -> None:
     text = generate()
     Path(path).write_text(text)
@@ -239,8 +320,6 @@ def write(path: Path = TARGET) -> None:
 
 if __name__ == "__main__":
     if "--appendix-c" in sys.argv:
-        from drillstring.elements._appendix_c import report
-
-        print(report())
+        print(appendix_c_comparison())
     else:
         write(Path(sys.argv[1]) if len(sys.argv) > 1 else TARGET)
