@@ -2,54 +2,83 @@
 
 One module per command family; each exposes ``add_parser(sub)``, which registers its
 sub-command(s) and sets ``func`` (the function ``run(args) -> int`` that executes it). To add
-a command, write a module that follows this pattern and list it in ``COMMAND_MODULES``.
+a command, write a module that follows this pattern and list it in ``COMMAND_MODULES``; it
+gets ``--quiet``/``--verbose`` (``args.quiet``, ``args.verbose``), ``args.argv`` and
+``args.started`` for free. An analysis command writes its results into a run folder and ends
+with :func:`drillstring.cli.common.finish` (``run.json``, ``config.toml``, ``--report``; see
+:mod:`drillstring.runfolder`).
 
-Errors are one line on stderr with exit status 2 (bad input) or 1 (a failed computation);
-never a traceback.
+Errors are one line on stderr with exit status 2 (bad input) or 1 (a failed computation),
+ending with a hint; never a traceback, unless ``--verbose``.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
+import traceback
 
 import numpy as np
 
 from drillstring import __version__
-from drillstring.cli import config, identify, modes, montecarlo, optimize, simulate
-from drillstring.cli.common import Parser
+from drillstring.cli import config, identify, modes, montecarlo, optimize, report, simulate
+from drillstring.cli.common import Parser, add_output_args
 from drillstring.config import ConfigError
 from drillstring.integrate import IntegrationError
 
 # In the order of ``drillstring --help``.
-COMMAND_MODULES = [config, modes, simulate, optimize, montecarlo, identify]
+COMMAND_MODULES = [config, modes, simulate, optimize, montecarlo, identify, report]
+
+EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
+          "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "
+          "configuration; `drillstring config` prints every setting. Run `drillstring COMMAND "
+          "--help` for the options, their units and defaults.")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="drillstring", description=(
+    parser = Parser(prog="drillstring", epilog=EPILOG, description=(
         "Nonlinear stochastic drill-string dynamics (Ritto, Sampaio & Soize 2010). "
         "All quantities in SI units."))
     parser.add_argument("--version", action="version", version=f"drillstring {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    add_output_args(parser, top=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
+                                metavar="COMMAND")
     for module in COMMAND_MODULES:
         module.add_parser(sub)
+    for p in sub.choices.values():
+        add_output_args(p)
     return parser
 
 
+def _hint(err: Exception, command: str | None) -> str:
+    text = str(err)
+    if isinstance(err, ConfigError):
+        if text.startswith("config:"):
+            return "`drillstring config` prints every setting; see the configuration reference"
+        return f"see `drillstring {command} --help`" if command else "see `drillstring --help`"
+    if isinstance(err, IntegrationError):
+        return "try a smaller --dt, --scheme newton, or a larger simulation.max_iterations"
+    if isinstance(err, OSError):
+        return "check the path and that the folder is writable"
+    return "rerun with --verbose for the traceback"
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv, args.started = ["drillstring", *argv], time.time()
     try:
         return args.func(args)
-    except ConfigError as err:
-        print(f"drillstring: error: {err}", file=sys.stderr)
-        return 2
-    except IntegrationError as err:
-        print(f"drillstring: error: {err}", file=sys.stderr)
-        return 1
-    except (OSError, ValueError, np.linalg.LinAlgError) as err:
-        print(f"drillstring: error: {type(err).__name__}: {err}", file=sys.stderr)
-        return 1
+    except (ConfigError, IntegrationError, OSError, ValueError, np.linalg.LinAlgError) as err:
+        if args.verbose:
+            traceback.print_exc()
+        name = "" if isinstance(err, ConfigError | IntegrationError) \
+            else f"{type(err).__name__}: "
+        print(f"drillstring: error: {name}{err} (hint: {_hint(err, args.command)})",
+              file=sys.stderr)
+        return 2 if isinstance(err, ConfigError) else 1
 
 
 if __name__ == "__main__":

@@ -4,18 +4,90 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from drillstring.config import Config, ConfigError, load_config, with_overrides
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Appends "(default: X)" to the options whose help does not state its default."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, True, [], argparse.SUPPRESS) \
+                or not action.option_strings:
+            return text
+        return text + " (default: %(default)s)"
+
+
 class Parser(argparse.ArgumentParser):
-    """One-line errors instead of usage + message."""
+    """One-line errors instead of usage + message; defaults shown in the help."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def add_output_args(p: argparse.ArgumentParser, top: bool = False) -> None:
+    """``--quiet`` / ``--verbose``, accepted before or after the command name."""
+    g = p.add_mutually_exclusive_group()
+    kw: dict[str, Any] = {"default": False} if top else {"default": argparse.SUPPRESS}
+    g.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bars or summaries; only results and errors", **kw)
+    g.add_argument("-v", "--verbose", action="store_true",
+                   help="more detail: files written, timings, and the traceback of an error",
+                   **kw)
+
+
+def add_report_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--report", action="store_true",
+                   help="also write report.html (one self-contained HTML page: provenance, "
+                        "results, figures, configuration) into the run folder")
+
+
+def info(args, message: str) -> None:
+    """A line on stderr unless ``--quiet``."""
+    if not getattr(args, "quiet", False):
+        print(message, file=sys.stderr)
+
+
+def debug(args, message: str) -> None:
+    """A line on stderr with ``--verbose`` only."""
+    if getattr(args, "verbose", False):
+        print(message, file=sys.stderr)
+
+
+def finish(args, out_dir: Path, *, model: str | None, defaults: str, config: Config | None,
+           seed: int | None = None, results: list[str] | None = None,
+           extra: dict[str, Any] | None = None) -> None:
+    """Write ``run.json`` and ``config.toml`` into the run folder (see
+    :mod:`drillstring.runfolder`) and, with ``--report``, the HTML report."""
+    from drillstring.runfolder import write_run
+
+    path = write_run(out_dir, command=args.command, argv=getattr(args, "argv", []),
+                     model=model, defaults=defaults, config=config,
+                     started=getattr(args, "started", None) or time.time(), seed=seed,
+                     results=results, extra=extra)
+    debug(args, f"provenance: {path}")
+    if getattr(args, "report", False):
+        from drillstring.report import build_report
+
+        info(args, f"report: {build_report(out_dir)}")
+
+
+def progress_bar(args, desc: str, total: int | None = None, unit: str = "it"):
+    """A tqdm progress bar on stderr, hidden with ``--quiet``."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, disable=getattr(args, "quiet", False),
+                file=sys.stderr, dynamic_ncols=True)
 
 
 def positive_int(text: str) -> int:
@@ -79,11 +151,20 @@ def load(args, default: Config | None = None) -> Config:
     return with_overrides(base, args.overrides)
 
 
-def progress(args, what: str):
-    """A ``(k, n)`` callback that prints ``what k/n`` on stderr unless ``--quiet``."""
+def progress(args, what: str, unit: str = "it"):
+    """A ``(k, n)`` callback that drives a progress bar ``what`` (closed when k = n)."""
+    bar = None
+
     def report(k, n):
-        if not args.quiet:
-            print(f"\r{what} {k}/{n}", end="" if k < n else "\n", file=sys.stderr, flush=True)
+        nonlocal bar
+        if bar is None or bar.total != n:
+            if bar is not None:
+                bar.close()
+            bar = progress_bar(args, what, n, unit)
+        bar.n = k
+        bar.refresh()
+        if k >= n:
+            bar.close()
     return report
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -10,13 +9,16 @@ import numpy as np
 from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
+    add_report_arg,
     add_workers_args,
+    finish,
     load,
     operating_overrides,
     pair,
     positive_float,
     positive_int,
 )
+from drillstring.cli.common import progress as progress_callback
 from drillstring.config import ConfigError, axial_torsional_config, with_overrides
 
 
@@ -79,7 +81,7 @@ def add_parser(sub) -> None:
                      help="folder for identification.json and the figures (default "
                           "out/identify)")
     pid.add_argument("--json", action="store_true", help="print the result as JSON")
-    pid.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_report_arg(pid)
     pid.set_defaults(func=run)
 
 
@@ -98,10 +100,10 @@ def run(args) -> int:
     deltas = sorted({round(d, 12) for d in parse_grid(args.deltas, "deltas")})
     prior = None if args.prior == "uniform" else 1.0 / np.array(deltas)
 
+    bars: dict = {}
+
     def progress(name, k, n):
-        if not args.quiet:
-            print(f"\rmonte carlo {name}: {k}/{n}", end="" if k < n else "\n",
-                  file=sys.stderr, flush=True)
+        bars.setdefault(name, progress_callback(args, f"monte carlo {name}", "realisation"))(k, n)
 
     ident = identify.run(
         cfg, deltas, args.samples, args.seed, args.ensembles or args.out / "ensembles",
@@ -117,6 +119,11 @@ def run(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "identification.json").write_text(ident.to_json() + "\n")
     written = plots.plot_identification(ident, args.out)
+    finish(args, args.out, model=args.model, defaults="axial-torsional", config=cfg,
+           seed=args.seed, results=["identification.json"],
+           extra={"synthetic_delta": args.synthetic_delta, "experiment_seed":
+                  args.experiment_seed, "observed": None if args.observed is None
+                  else str(args.observed), "samples": args.samples, "deltas": deltas})
     s = ident.summary
     if args.json:
         print(ident.to_json())

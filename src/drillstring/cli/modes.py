@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from drillstring.cli.common import add_config_args, load, positive_int
+from drillstring.cli.common import (
+    add_config_args,
+    add_report_arg,
+    debug,
+    finish,
+    info,
+    load,
+    positive_int,
+)
 from drillstring.config import ConfigError, with_overrides
 from drillstring.elements.fluid import FluidTerms
 from drillstring.model import DrillString
@@ -46,6 +53,10 @@ def add_parser(sub) -> None:
                          "--compare, the MAC heat map into DIR")
     pm.add_argument("--save", metavar="FILE", type=Path,
                     help="write the modes (frequencies, shapes, types) to a NetCDF file")
+    pm.add_argument("--out", metavar="DIR", type=Path,
+                    help="run folder: modes.json, the figures of --plot, run.json and "
+                         "config.toml (default: the --plot folder; out/modes with --report)")
+    add_report_arg(pm)
     pm.set_defaults(func=run)
 
 
@@ -110,12 +121,14 @@ def run(args) -> int:
     other = _compare(ds, terms, prestress, args.compare, args.count) if args.compare else None
     summary = {"hook_load_n": ps.hook_load, "neutral_point_m": ps.neutral_point,
                "bit_force_n": ps.bit_force}
+    out = {"variant": modes.label, "modes": modes.to_records(), "prestress": summary}
+    if other is not None:
+        out["compare"] = {"variant": other.label, "modes": other.to_records(),
+                          "association": comparison_records(modes, other)}
+    run_dir = args.out or args.plot or (Path("out/modes") if args.report else None)
+    plot_dir = args.plot or run_dir
 
     if args.json:
-        out = {"variant": modes.label, "modes": modes.to_records(), "prestress": summary}
-        if other is not None:
-            out["compare"] = {"variant": other.label, "modes": other.to_records(),
-                              "association": comparison_records(modes, other)}
         print(json.dumps(out, indent=2))
     else:
         xn = ps.neutral_point
@@ -127,18 +140,25 @@ def run(args) -> int:
         if other is not None:
             print()
             print(_comparison_table(comparison_records(modes, other), modes, other))
-    if args.plot:
+    if plot_dir:
         # The figures show the first modes of every type, whatever --count kept.
         shown = modes if {"axial", "torsional", "lateral"} <= set(modes.types) \
             else ds.modes(max(args.count, 300), terms, prestress)
-        written = plots.plot_mode_shapes(shown, args.plot)
-        written.append(plots.plot_prestress(ps, args.plot / "prestress.png"))
+        written = plots.plot_mode_shapes(shown, plot_dir)
+        written.append(plots.plot_prestress(ps, plot_dir / "prestress.png"))
         if other is not None:
             written.append(plots.plot_mac(modes.mac(other), modes.label, other.label,
-                                          args.plot / "mac.png"))
-        print("figures: " + ", ".join(str(p) for p in written), file=sys.stderr)
+                                          plot_dir / "mac.png"))
+        info(args, "figures: " + ", ".join(str(p) for p in written))
     if args.save:
         args.save.parent.mkdir(parents=True, exist_ok=True)
         modes.to_dataset().to_netcdf(args.save)
-        print(f"modes written to {args.save}", file=sys.stderr)
+        info(args, f"modes written to {args.save}")
+    if run_dir:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "modes.json").write_text(json.dumps(out, indent=2) + "\n")
+        debug(args, f"modes.json written to {run_dir}")
+        finish(args, run_dir, model="3d", defaults="thesis", config=cfg, results=["modes.json"],
+               extra={"count": args.count, "fluid": not args.no_fluid,
+                      "prestress": prestress, "compare": args.compare})
     return 0

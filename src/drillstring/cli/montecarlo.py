@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
+    add_report_arg,
     add_workers_args,
+    finish,
+    info,
     load,
     operating_overrides,
     positive_int,
 )
-from drillstring.config import ConfigError, axial_torsional_config, with_overrides
+from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 
 
 def add_parser(sub) -> None:
@@ -36,27 +38,31 @@ def add_parser(sub) -> None:
     pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
                     help="Zarr store; rerunning the same command resumes it")
     add_workers_args(pm)
-    pm.add_argument("--quiet", action="store_true", help="no progress bar")
+    pm.add_argument("--report", action="store_true",
+                    help="also write STORE-report.html beside the store: statistics, figures, "
+                         "provenance and configuration in one self-contained HTML page")
     pm.set_defaults(func=run_montecarlo)
 
     pst = sub.add_parser("stats", help="statistics and figures of a Monte Carlo store")
     pst.add_argument("store", type=Path, metavar="STORE.zarr")
     pst.add_argument("--json", action="store_true", help="print JSON")
-    pst.add_argument("--plot", type=Path, metavar="DIR", help="write figures (PNG) into DIR")
+    pst.add_argument("--plot", type=Path, metavar="DIR",
+                     help="run folder: write statistics.json, the figures (PNG), run.json and "
+                          "config.toml into DIR")
     pst.add_argument("--level", type=float, default=0.95,
                      help="probability level of the envelopes (default 0.95)")
+    add_report_arg(pst)
     pst.set_defaults(func=run_stats)
 
 
 def run_montecarlo(args) -> int:
-    from tqdm.auto import tqdm
-
+    from drillstring.cli.common import progress_bar
     from drillstring.montecarlo import Uncertainty, run_montecarlo
 
     cfg = with_overrides(load(args, axial_torsional_config()), operating_overrides(args))
     unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
                       damping=args.delta_damping, stiffness=args.delta_stiffness)
-    bar = tqdm(total=args.samples, unit="realisation", disable=args.quiet, desc="monte carlo")
+    bar = progress_bar(args, "monte carlo", args.samples, "realisation")
 
     def progress(done, total, rate):
         bar.n = done
@@ -66,8 +72,28 @@ def run_montecarlo(args) -> int:
     counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
                             args.scheduler, progress)
     bar.close()
+    _record_run(args, cfg)
     print(json.dumps(counts))
+    if args.report:
+        from drillstring.report import build_report
+
+        info(args, f"report: {build_report(args.out)}")
     return 0
+
+
+def _record_run(args, cfg: Config) -> None:
+    """The provenance of the (last) run that filled the store, as its ``run`` attribute (the
+    ``run.json`` object of :mod:`drillstring.runfolder`; a store holds no other files)."""
+    import zarr
+
+    from drillstring.runfolder import run_record
+
+    rec = run_record(command="montecarlo", argv=args.argv, model=args.model,
+                     defaults="axial-torsional", started=args.started, seed=args.seed,
+                     extra={"samples": args.samples, "uncertainty": {
+                         k: getattr(args, f"delta_{k}")
+                         for k in ("bitrock", "mass", "damping", "stiffness")}})
+    zarr.open_group(str(args.out), mode="r+").attrs["run"] = json.dumps(rec)
 
 
 def run_stats(args) -> int:
@@ -93,7 +119,17 @@ def run_stats(args) -> int:
             print(f"  {key:>26}: mean {m['mean']:.6g} {m['units']}, CoV {cov}, "
                   f"5-95 % [{lo}, {hi}]" + (f" ({m['n_infinite']} infinite)"
                                             if m["n_infinite"] else ""))
-    if args.plot and out["n_done"] > 0:
-        written = plots.plot_montecarlo(ds, args.plot, args.level)
-        print(f"{len(written)} figures in {args.plot}/", file=sys.stderr)
+    if args.plot:
+        written = plots.plot_montecarlo(ds, args.plot, args.level) if out["n_done"] > 0 else []
+        (args.plot / "statistics.json").write_text(json.dumps(out, indent=2) + "\n")
+        info(args, f"statistics.json and {len(written)} figures in {args.plot}/")
+        finish(args, args.plot, model="axial-torsional", defaults="axial-torsional",
+               config=Config.from_toml(ds.attrs["config"]), seed=int(ds.attrs["seed"]),
+               results=["statistics.json"],
+               extra={"store": str(args.store), "level": args.level,
+                      "montecarlo_run": json.loads(ds.attrs.get("run", "{}"))})
+    elif args.report:
+        from drillstring.report import build_report
+
+        info(args, f"report: {build_report(args.store)}")
     return 0

@@ -8,7 +8,9 @@ from pathlib import Path
 
 from drillstring.cli.common import (
     add_config_args,
+    add_report_arg,
     add_workers_args,
+    finish,
     load,
     positive_int,
     progress,
@@ -51,7 +53,7 @@ def add_parser(sub) -> None:
     po.add_argument("--json", action="store_true", help="print JSON instead of a table")
     po.add_argument("--out", metavar="DIR", type=Path, default=Path("out/optimize"),
                     help="folder for grid.json and the figures (default out/optimize)")
-    po.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_report_arg(po)
     po.set_defaults(func=run)
 
 
@@ -62,6 +64,9 @@ def run(args) -> int:
     rpms, fcs = optimize.parse_grid(args.rpm, "rpm"), optimize.parse_grid(args.fc, "fc")
     det = _deterministic_optimum(args, cfg, rpms, fcs)
     out = det if args.deterministic else _robust_optimum(args, cfg, rpms, fcs, det)
+    finish(args, args.out, model="axial-torsional", defaults="axial-torsional", config=cfg,
+           seed=None if args.deterministic else args.seed, results=["grid.json"],
+           extra={"mode": out["mode"], "rpm_grid": rpms, "fc_grid_n": fcs})
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
@@ -95,7 +100,7 @@ def _deterministic_optimum(args, cfg: Config, rpms, fcs) -> dict:
     from drillstring import optimize, plots
 
     limits = cfg.integrity
-    report = progress(args, "deterministic grid point")
+    report = progress(args, "deterministic grid", "point")
     records = optimize.run_grid(cfg, rpms, fcs, args.workers, report)
     best = optimize.best_point(records, limits)
     if args.refine and best is not None:
@@ -135,7 +140,7 @@ def _robust_optimum(args, cfg: Config, rpms, fcs, det: dict) -> dict:
     store_dir = args.store or args.out / "stores"
     records = optimize.run_robust_grid(cfg, unc, rpms, fcs, args.samples, args.seed, store_dir,
                                        args.p_risk, args.workers, args.scheduler,
-                                       progress(args, "robust grid point"))
+                                       progress(args, "robust grid", "point"))
     ok = [r for r in records if r["feasible"]]
     best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
     best = None if best is None else {"rpm": best["rpm"], "fc_n": best["fc_n"],

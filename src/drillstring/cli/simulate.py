@@ -10,6 +10,8 @@ from drillstring import __version__
 from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
+    add_report_arg,
+    finish,
     load,
     operating_overrides,
     positive_float,
@@ -34,7 +36,7 @@ def add_parser(sub) -> None:
     pd.add_argument("--out", metavar="DIR", type=Path, default=Path("out/simulate"),
                     help="folder for response.nc, summary.json and figures (default "
                          "out/simulate)")
-    pd.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
+    add_report_arg(pd)
     pd.set_defaults(func=run)
 
 
@@ -101,4 +103,6 @@ def run(args) -> int:
                 print(f"{k:>26}: {summary[k]}")
         print(f"results in {args.out}/ (response.nc, summary.json, "
               f"{len(written)} figures)")
+    finish(args, args.out, model=args.model, defaults="axial-torsional", config=cfg,
+           results=["summary.json", "response.nc"])
     return 0
