@@ -15,10 +15,9 @@ de/dg and d2e/dg2 come from ``_nonlinear_generated`` (sympy, ``_derive_nonlinear
 stored sparsely: row k of B acts on the four local DOFs ``STRAIN_DOFS[k]`` (padded with a
 zero column for u' and theta_x').
 
-The ``*_kernel`` functions are ``@njit(cache=True)`` and take only arrays and scalars, so an
-integrator can call them from its own numba kernels; the Python functions below them wrap them
-over a whole string.  Global vectors are ordered as in :mod:`drillstring.assembly`
-(6 DOFs per node, u v theta_z w theta_y theta_x), SI units throughout (m, rad, N, N m, J).
+The ``*_kernel`` functions are ``@njit(cache=True)`` on plain arrays (callable from numba);
+the Python functions wrap them.  Global vectors as in :mod:`drillstring.assembly` (6 DOFs per
+node, u v theta_z w theta_y theta_x); SI units.
 """
 
 from __future__ import annotations
@@ -34,39 +33,18 @@ from drillstring.elements.timoshenko import gauss, shape_functions
 from drillstring.geometry import Mesh
 
 __all__ = [
-    "STRAIN_DOFS",
-    "NonlinearData",
-    "Prestressed",
-    "element_hessians",
-    "kinetic_cubic_energy",
-    "kinetic_energy_kernel",
-    "kinetic_force",
-    "kinetic_force_kernel",
-    "kinetic_jacobians",
-    "kinetic_jacobians_kernel",
-    "literal_strain_energy",
-    "nonlinear_data",
-    "prestressed",
-    "prestressed_kernel",
-    "remainder_force",
-    "remainder_force_kernel",
-    "strain_energy",
-    "strain_energy_kernel",
-    "strain_gradient",
-    "strain_gradient_kernel",
-    "strain_hessian",
+    "STRAIN_DOFS", "NonlinearData", "Prestressed", "element_hessians", "kinetic_cubic_energy",
+    "kinetic_energy_kernel", "kinetic_force", "kinetic_force_kernel", "kinetic_jacobians",
+    "kinetic_jacobians_kernel", "literal_strain_energy", "nonlinear_data", "prestressed",
+    "prestressed_kernel", "remainder_force", "remainder_force_kernel", "strain_energy",
+    "strain_energy_kernel", "strain_gradient", "strain_gradient_kernel", "strain_hessian",
     "strain_hessians_kernel",
 ]
 
-# Local DOFs (of the 12) on which each generalized strain depends.
-STRAIN_DOFS = np.array([[0, 6, 0, 6],      # u'
-                        [1, 2, 7, 8],      # v'
-                        [3, 4, 9, 10],     # w'
-                        [5, 11, 5, 11],    # theta_x'
-                        [3, 4, 9, 10],     # theta_y
-                        [1, 2, 7, 8],      # theta_z
-                        [3, 4, 9, 10],     # theta_y'
-                        [1, 2, 7, 8]])     # theta_z'
+# Local DOFs (of the 12) on which each generalized strain depends, rows in the order
+# u', v', w', theta_x', theta_y, theta_z, theta_y', theta_z' (u', theta_x' padded).
+STRAIN_DOFS = np.array([[0, 6, 0, 6], [1, 2, 7, 8], [3, 4, 9, 10], [5, 11, 5, 11],
+                        [3, 4, 9, 10], [1, 2, 7, 8], [3, 4, 9, 10], [1, 2, 7, 8]])
 
 
 class NonlinearData(NamedTuple):
@@ -99,11 +77,9 @@ class NonlinearData(NamedTuple):
 
 
 class Prestressed(NamedTuple):
-    """The prestressed state u_S at the element level (:func:`prestressed`).
-
-    g : strains at the Gauss points (n_el, n_q, 8); grad : element gradients of U (n_el, 12),
-    N; hess : element Hessians of U (n_el, 12, 12), N/m, whose assembly is [K] + [K_g(u_S)].
-    """
+    """u_S at the element level (:func:`prestressed`): g, strains at the Gauss points
+    (n_el, n_q, 8); grad, element gradients of U (n_el, 12), N; hess, element Hessians
+    (n_el, 12, 12), N/m, whose assembly is [K] + [K_g(u_S)]."""
 
     g: np.ndarray
     grad: np.ndarray
@@ -132,8 +108,7 @@ def nonlinear_data(mesh: Mesh, n_gauss: int = 5, n_gauss_kinetic: int = 3) -> No
     d = le[:, None, None]
     b = np.stack([dN.u / d, dN.v / d, dN.w / d, dN.theta_x / d, N.theta_y, N.theta_z,
                   dN.theta_y / d, dN.theta_z / d], axis=2)
-    vals = np.take_along_axis(b, np.broadcast_to(STRAIN_DOFS, (*b.shape[:2], 8, 4)), axis=3)
-    vals = vals.copy()
+    vals = np.take_along_axis(b, np.broadcast_to(STRAIN_DOFS, (*b.shape[:2], 8, 4)), 3).copy()
     vals[:, :, [0, 3], 2:] = 0.0                      # padding of u' and theta_x'
     xk, wk = gauss(n_gauss_kinetic)
     Nk, _ = shape_functions(xk, le, mesh.shear_parameter)
@@ -315,9 +290,8 @@ def kinetic_force_kernel(u, u_dot, u_ddot, nk, wlk, rho_ip, out):
 @njit(cache=True)
 def kinetic_jacobians_kernel(u, u_dot, u_ddot, nk, wlk, rho_ip, d_u, d_v, d_a):
     """Element Jacobians of f_ke: d_u = df/du, d_v = df/du_dot, d_a = df/du_ddot, (n_el,12,12)."""
-    d_u[:] = 0.0
-    d_v[:] = 0.0
-    d_a[:] = 0.0
+    for m in (d_u, d_v, d_a):
+        m[:] = 0.0
     for e in range(nk.shape[0]):
         for q in range(nk.shape[1]):
             _, ty, _ = _rotations(u, e, q, nk)
@@ -339,31 +313,33 @@ def _args(data: NonlinearData):
     return data.b_dofs, data.b_vals, data.wl, data.section
 
 
+def _f(*arrays):
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
+
+
 def strain_energy(data: NonlinearData, u: np.ndarray) -> float:
     """Strain energy U(u) of the whole string (3-22), J; u is the total displacement."""
-    return float(strain_energy_kernel(np.ascontiguousarray(u, dtype=float), *_args(data)))
+    return float(strain_energy_kernel(*_f(u), *_args(data)))
 
 
 def strain_gradient(data: NonlinearData, u: np.ndarray) -> np.ndarray:
     """grad U(u), global vector of internal forces, N (N m)."""
     out = np.zeros(6 * data.n_nodes)
-    strain_gradient_kernel(np.ascontiguousarray(u, dtype=float), *_args(data), out)
+    strain_gradient_kernel(*_f(u), *_args(data), out)
     return out
 
 
 def element_hessians(data: NonlinearData, u: np.ndarray) -> np.ndarray:
     """Element Hessians of U at u, (n_el, 12, 12), N/m."""
     out = np.zeros((data.b_vals.shape[0], 12, 12))
-    strain_hessians_kernel(np.ascontiguousarray(u, dtype=float), *_args(data), out)
+    strain_hessians_kernel(*_f(u), *_args(data), out)
     return out
 
 
 def assemble(element_matrices: np.ndarray, n_nodes: int) -> sp.csr_matrix:
     """Sum (n_el, 12, 12) element matrices into a global CSR matrix (6 DOFs per node)."""
-    n_el = element_matrices.shape[0]
-    idx = 6 * np.arange(n_el)[:, None] + np.arange(12)[None, :]
-    rows = np.repeat(idx, 12, axis=1).ravel()
-    cols = np.tile(idx, (1, 12)).ravel()
+    idx = 6 * np.arange(element_matrices.shape[0])[:, None] + np.arange(12)[None, :]
+    rows, cols = np.repeat(idx, 12, axis=1).ravel(), np.tile(idx, (1, 12)).ravel()
     n = 6 * n_nodes
     return sp.coo_matrix((element_matrices.ravel(), (rows, cols)), shape=(n, n)).tocsr()
 
@@ -374,41 +350,37 @@ def strain_hessian(data: NonlinearData, u: np.ndarray) -> sp.csr_matrix:
 
 
 def prestressed(data: NonlinearData, u_s: np.ndarray) -> Prestressed:
-    """Precompute the density derivatives at u_S (e.g. ``DrillString.prestress().displacement``,
+    """Strains, element gradients and Hessians at u_S (``DrillString.prestress().displacement``,
     a full global vector whose only non-zero entries are axial)."""
     n_el, n_q = data.wl.shape
     st = Prestressed(np.zeros((n_el, n_q, 8)), np.zeros((n_el, 12)), np.zeros((n_el, 12, 12)))
-    prestressed_kernel(np.ascontiguousarray(u_s, dtype=float), *_args(data), *st)
+    prestressed_kernel(*_f(u_s), *_args(data), *st)
     return st
 
 
 def remainder_force(data: NonlinearData, state: Prestressed, u: np.ndarray) -> np.ndarray:
     """f_se(u) = grad U(u_S + u) - grad U(u_S) - (K + K_g(u_S)) u, N; u about u_S."""
     out = np.zeros(6 * data.n_nodes)
-    remainder_force_kernel(np.ascontiguousarray(u, dtype=float), *state, *_args(data), out)
+    remainder_force_kernel(*_f(u), *state, *_args(data), out)
     return out
 
 
 def kinetic_cubic_energy(data: NonlinearData, u: np.ndarray, u_dot: np.ndarray) -> float:
     """T3 = int rho I_p theta_x_dot theta_y theta_z_dot dx, the cubic part of (3-9), J."""
-    return float(kinetic_energy_kernel(np.asarray(u, float), np.asarray(u_dot, float),
-                                       data.nk, data.wlk, data.rho_ip))
+    return float(kinetic_energy_kernel(*_f(u, u_dot), data.nk, data.wlk, data.rho_ip))
 
 
 def kinetic_force(data: NonlinearData, u, u_dot, u_ddot) -> np.ndarray:
     """f_ke of (3-11), global vector, N (N m)."""
     out = np.zeros(6 * data.n_nodes)
-    kinetic_force_kernel(np.asarray(u, float), np.asarray(u_dot, float),
-                         np.asarray(u_ddot, float), data.nk, data.wlk, data.rho_ip, out)
+    kinetic_force_kernel(*_f(u, u_dot, u_ddot), data.nk, data.wlk, data.rho_ip, out)
     return out
 
 
 def kinetic_jacobians(data: NonlinearData, u, u_dot, u_ddot):
     """Global sparse (df_ke/du, df_ke/du_dot, df_ke/du_ddot), N/m, N s/m, kg."""
-    n_el = data.nk.shape[0]
-    mats = [np.zeros((n_el, 12, 12)) for _ in range(3)]
-    kinetic_jacobians_kernel(np.asarray(u, float), np.asarray(u_dot, float),
-                             np.asarray(u_ddot, float), data.nk, data.wlk, data.rho_ip, *mats)
+    mats = [np.zeros((data.nk.shape[0], 12, 12)) for _ in range(3)]
+    kinetic_jacobians_kernel(*_f(u, u_dot, u_ddot), data.nk, data.wlk, data.rho_ip, *mats)
     return tuple(assemble(m, data.n_nodes) for m in mats)
 
 
