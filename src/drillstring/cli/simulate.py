@@ -12,6 +12,7 @@ from drillstring.cli.common import (
     add_operating_args,
     add_report_arg,
     finish,
+    info,
     load,
     operating_overrides,
     positive_float,
@@ -49,8 +50,8 @@ def simulation_config(args) -> Config:
         over.append(f"simulation.t_end={args.t_end!r}")
         if args.t_end < sim.window[1]:  # keep a window inside the shorter run
             over.append(f"simulation.window=[{0.6 * args.t_end!r}, {args.t_end!r}]")
-            print(f"note: window set to [{0.6 * args.t_end:g}, {args.t_end:g}] s to fit "
-                  "--t-end", file=sys.stderr)
+            info(args, f"note: window set to [{0.6 * args.t_end:g}, {args.t_end:g}] s to fit "
+                       "--t-end")
     if args.dt is not None:
         over.append(f"simulation.time_step={args.dt!r}")
         if args.dt > sim.output_interval:
