@@ -15,8 +15,8 @@ from typing import Annotated, Any, Literal
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-__all__ = ["Config", "ConfigError", "axial_torsional_config", "default_config", "load_config",
-           "with_overrides"]
+__all__ = ["MATERIAL_PRESETS", "Config", "ConfigError", "axial_torsional_config", "default_config",
+           "load_config", "with_overrides"]
 
 
 class ConfigError(ValueError):
@@ -64,6 +64,15 @@ class Material(_Model):
         return self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
 
+# Table 3.9 (Section 3.7.3): E in Pa, rho in kg/m^3, nu; the shear factor k_s is kept.
+# Steel here is Table 3.9's 7805 kg/m^3, not Appendix F's 7850 (the Material default).
+MATERIAL_PRESETS: dict[str, dict[str, float]] = {
+    "steel": {"young_modulus": 210e9, "density": 7805.0, "poisson_ratio": 0.29},
+    "aluminium": {"young_modulus": 70e9, "density": 2700.0, "poisson_ratio": 0.35},
+    "kevlar": {"young_modulus": 112e9, "density": 1440.0, "poisson_ratio": 0.36},
+}
+
+
 class Stabilizer(_Model):
     position: NonNegative = Field(description="distance x_stab from the top, m")
     stiffness: Positive = Field(description="lateral spring stiffness k_stab, N/m (Eq. 3-29)")
@@ -96,6 +105,9 @@ class BitRock(_Model):
     a4: Positive = Field(9.537e6, description="a4, N rad")
     a5: Positive = Field(1.475e3, description="a5, N m")
     regularization: Positive = Field(2.0, description="regularisation parameter e, rad/s (3-32)")
+    torque_multiplier: Positive = Field(
+        1.0, description="factor on the bit torque t_bit of (3-31) (a4 and a5 scaled), -: "
+                         "the parameter study of Section 3.7.3 (Fig. 3.27) uses 4 and 8")
 
 
 class Damping(_Model):
@@ -346,7 +358,8 @@ def axial_torsional_config() -> Config:
 def with_overrides(cfg: Config, assignments: list[str]) -> Config:
     """Apply ``KEY=VALUE`` assignments (dotted keys, list indices as numbers; VALUE in TOML
     syntax, bare words taken as strings), e.g. ``fluid.inlet_flow_velocity=10.0`` or
-    ``sections.1.elements=48``, and validate the result."""
+    ``sections.1.elements=48``, and validate the result.  ``material=NAME`` sets E, rho and
+    nu to a preset of Table 3.9 (``MATERIAL_PRESETS``: steel, aluminium, kevlar)."""
     data: dict[str, Any] = cfg.model_dump()
     for item in assignments:
         key, sep, raw = item.partition("=")
@@ -368,7 +381,18 @@ def with_overrides(cfg: Config, assignments: list[str]) -> Config:
             elif not isinstance(node, dict) or part not in node:
                 raise ConfigError(f"config: {where}: unknown key")
             if last:
+                if parts == ["material"] and isinstance(value, str):
+                    value = _material_preset(value, node[part])
                 node[part] = value
             else:
                 node = node[part]
     return Config.from_dict(data)
+
+
+def _material_preset(name: str, current: dict[str, Any]) -> dict[str, Any]:
+    """The material ``current`` with E, rho, nu of the Table 3.9 preset ``name``."""
+    key = name.strip().lower()
+    if key not in MATERIAL_PRESETS:
+        raise ConfigError(f"config: material: unknown preset {name!r} (choose from "
+                          f"{', '.join(MATERIAL_PRESETS)})")
+    return {**current, **MATERIAL_PRESETS[key]}

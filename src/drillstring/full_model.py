@@ -30,6 +30,7 @@ from drillstring.config import Config
 from drillstring.elements import nonlinear
 from drillstring.elements.fluid import FluidTerms
 from drillstring.elements.timoshenko import shape_functions
+from drillstring.forces.bitrock import law_parameters
 from drillstring.integrate import IntegrationError, Response
 from drillstring.kernels import full as kernel
 from drillstring.model import DrillString
@@ -160,9 +161,7 @@ class FullString:
         if n_steps < 1:
             raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
         out_every = max(1, round(sim.output_interval / dt))
-        g = np.eye(2) if bitrock_germ is None else np.asarray(bitrock_germ, dtype=float)
-        p = np.array([br.a1, br.a2, br.a3, br.a4, br.a5, br.regularization,
-                      g[0, 0], g[0, 1], g[1, 1]])
+        p = law_parameters(br, bitrock_germ)
         flags = np.array([sim.scheme == "newton", sim.lift_off == "bounce", fm.bit_rock,
                           fm.wall_contact, fm.geometric_nonlinearity], dtype=np.int64)
         k_ip, mu_ip = cfg.contact.impact_stiffness, cfg.contact.rubbing_friction

@@ -17,6 +17,7 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from drillstring.config import BitRock, Simulation
+from drillstring.forces.bitrock import law_parameters
 from drillstring.kernels import newmark
 from drillstring.reduced import ReducedModel
 
@@ -60,9 +61,7 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     out_every = max(1, round(sim.output_interval / dt))
     if n_steps < 1:
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
-    g = np.eye(2) if bitrock_germ is None else np.asarray(bitrock_germ, dtype=float)
-    p = np.array([bitrock.a1, bitrock.a2, bitrock.a3, bitrock.a4, bitrock.a5,
-                  bitrock.regularization, g[0, 0], g[0, 1], g[1, 1]])
+    p = law_parameters(bitrock, bitrock_germ)
     args = (model.mass, model.damping, model.stiffness, model.source, model.bit_axial,
             model.bit_rotation, model.top_speed, model.static_bit_force, p)
     q = np.zeros(model.size)

@@ -20,7 +20,21 @@ from drillstring.config import BitRock
 from drillstring.kernels.bitrock import bit_force_torque as _law
 from drillstring.kernels.bitrock import regularization as _z
 
-__all__ = ["bit_force", "bit_torque", "rate_of_penetration", "regularization"]
+__all__ = ["bit_force", "bit_torque", "law_parameters", "rate_of_penetration", "regularization"]
+
+
+def law_parameters(p: BitRock, germ: np.ndarray | None = None) -> np.ndarray:
+    """The constant vector of the compiled law, (a1, a2, a3, m a4, m a5, e, G11, G12, G22).
+
+    m = ``p.torque_multiplier`` scales t_bit of (3-31) (Section 3.7.3, Fig. 3.27: x4, x8); the
+    force f_bit does not involve a4, a5.  ``germ`` is the 2x2 random germ [G_b] of (4-15)
+    (default the identity: the deterministic law).  With a germ the multiplier scales the
+    mean law's torque, from which the random law is built.
+    """
+    g = np.eye(2) if germ is None else np.asarray(germ, dtype=float)
+    m = p.torque_multiplier
+    return np.array([p.a1, p.a2, p.a3, m * p.a4, m * p.a5, p.regularization,
+                     g[0, 0], g[0, 1], g[1, 1]])
 
 
 def regularization(omega, e: float):
@@ -29,8 +43,8 @@ def regularization(omega, e: float):
 
 
 def _apply(rop, omega, p: BitRock, k: int):
-    fn = np.vectorize(lambda r, w: _law(r, w, p.a1, p.a2, p.a3, p.a4, p.a5,
-                                        p.regularization)[k], otypes=[float])
+    c = law_parameters(p)
+    fn = np.vectorize(lambda r, w: _law(r, w, *c[:6])[k], otypes=[float])
     return fn(rop, omega)
 
 
@@ -40,7 +54,7 @@ def bit_force(rop, omega, p: BitRock):
 
 
 def bit_torque(rop, omega, p: BitRock):
-    """Torque of the rock on the bit t_bit (N m), Eq. (3-31)."""
+    """Torque of the rock on the bit t_bit (N m), Eq. (3-31), times ``p.torque_multiplier``."""
     return _apply(rop, omega, p, 1)
 
 
