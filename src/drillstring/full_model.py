@@ -129,7 +129,9 @@ class FullString:
                                  "simulation.modes")
             k = lateral[0]                # lowest lateral mode: the x-y member of its pair
             v, w = phi[assembly.dof(nodes, "v"), k], phi[assembly.dof(nodes, "w"), k]
-            q0[k] = amp / np.sqrt(v**2 + w**2).max()
+            r = np.hypot(v, w)
+            big = int(np.argmax(r))   # deflected towards +y where it is largest, whatever the
+            q0[k] = np.copysign(amp / r[big], v[big])   # eigensolver's sign (same on any mesh)
         nl = nonlinear.nonlinear_data(mesh)
         state = nonlinear.prestressed(nl, ps.displacement)
         nl_data = (*state, nl.b_dofs, nl.b_vals, nl.wl, nl.section, nl.nk, nl.wlk, nl.rho_ip)
