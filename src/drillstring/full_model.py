@@ -167,7 +167,8 @@ class FullString:
         flags = np.array([sim.scheme == "newton", sim.lift_off == "bounce", fm.bit_rock,
                           fm.wall_contact, fm.geometric_nonlinearity], dtype=np.int64)
         k_ip, mu_ip = cfg.contact.impact_stiffness, cfg.contact.rubbing_friction
-        common = (red.mass, red.damping, red.stiffness, fr.interface, red.basis, fr.lift_rows,
+        common = (red.mass, red.damping, red.stiffness, fr.interface, red.basis,
+                  np.ascontiguousarray(red.basis.T), fr.lift_rows,
                   red.source, red.top_speed, red.static_bit_force, p, fr.clearance,
                   fr.outer_radius, k_ip, mu_ip)
         q = fr.initial_q.copy()

@@ -87,12 +87,15 @@ def structural_force(u, u_dot, u_ddot, nl_data):
 
 
 @njit(cache=True)
-def nonlinear_force(phi, lift_rows, omega_top, q, v, a, nl_data):
+def nonlinear_force(phi, phi_t, lift_rows, omega_top, q, v, a, nl_data):
     """Reduced -Phi^T f_NL at (q, q', q'') with u = Phi q, u' = Phi q' + Omega r (the lifting
-    spins every theta_x), u'' = Phi q''."""
-    ud = phi @ v
+    spins every theta_x), u'' = Phi q''.  ``phi_t`` is [Phi]^T stored contiguously."""
+    X = np.empty((q.size, 3))
+    X[:, 0], X[:, 1], X[:, 2] = q, v, a
+    U = phi @ X                                   # one matrix product for u, u', u''
+    ud = U[:, 1].copy()
     ud[lift_rows] += omega_top
-    return -(phi.T @ structural_force(phi @ q, ud, phi @ a, nl_data))
+    return -(phi_t @ structural_force(U[:, 0].copy(), ud, U[:, 2].copy(), nl_data))
 
 
 @njit(cache=True)
@@ -212,8 +215,8 @@ def _interface(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, cl
 
 
 @njit(cache=True)
-def _step(kinv, km, kc, c0, kwt, G, Wt, phi, lift_rows, omega_top, p, clearance, r_out,
-          k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter, flags, bit_contact, nl_data):
+def _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p, clearance,
+          r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter, flags, bit_contact, nl_data):
     """One Newmark step of size h from (q, v, a).  ``fnl`` (reduced -Phi^T f_NL) is the value
     at the start of the step; the step returns it at its end.  Returns (converged, q1, v1, a1,
     fnl1, f_bit, t_bit, iterations, outer iterations, nodes on the wall, largest normal wall
@@ -266,11 +269,12 @@ def _step(kinv, km, kc, c0, kwt, G, Wt, phi, lift_rows, omega_top, p, clearance,
         v_est = v1
         if not nonlinear_on:
             break
-        f_new = nonlinear_force(phi, lift_rows, omega_top, q1, v1, a1, nl_data)
+        f_new = nonlinear_force(phi, phi_t, lift_rows, omega_top, q1, v1, a1, nl_data)
         q_new = kinv @ f_new
         change = np.abs(q_new - q_nl).max()
         f_now, q_nl = f_new, q_new
-        if change <= tol * np.abs(q1).max() + 1e-300:
+        # converged when the update would move q1 by less than tol of the step's increment
+        if change <= tol * np.abs(q1 - q).max() + 1e-300:
             break
         if outer == MAX_OUTER:
             return (False, q, v, a, fnl, 0.0, 0.0, iters, outer, 0, 0.0)
@@ -286,8 +290,8 @@ def _step(kinv, km, kc, c0, kwt, G, Wt, phi, lift_rows, omega_top, p, clearance,
 
 
 @njit(cache=True)
-def initial_state(M, C, K, Wt, phi, lift_rows, g, omega_top, f_c, p, clearance, r_out, k_ip,
-                  mu_ip, q, v, flags, nl_data):
+def initial_state(M, C, K, Wt, phi, phi_t, lift_rows, g, omega_top, f_c, p, clearance, r_out,
+                  k_ip, mu_ip, q, v, flags, nl_data):
     """Acceleration at t = 0 from the equation of motion (f_ke's dependence on q'' resolved
     by a few fixed-point passes), the reduced f_NL and the state vector (bit on the rock,
     hole bottom at the bit)."""
@@ -306,7 +310,7 @@ def initial_state(M, C, K, Wt, phi, lift_rows, g, omega_top, f_c, p, clearance, 
     fnl = np.zeros(q.size)
     if flags[NONLINEAR_ON] > 0:
         for _ in range(5):
-            fnl = nonlinear_force(phi, lift_rows, omega_top, q, v, a, nl_data)
+            fnl = nonlinear_force(phi, phi_t, lift_rows, omega_top, q, v, a, nl_data)
             a = np.linalg.solve(M, rhs + fnl)
     st = np.zeros(STATE_SIZE)
     st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, Wt[0] @ q, -1.0
@@ -314,8 +318,8 @@ def initial_state(M, C, K, Wt, phi, lift_rows, g, omega_top, f_c, p, clearance, 
 
 
 @njit(cache=True)
-def advance(M, C, K, Wt, phi, lift_rows, g, omega_top, f_c, p, clearance, r_out, k_ip, mu_ip,
-            q, v, a, fnl, st, dt, n_steps, out_every, tol, max_iter, flags, nl_data,
+def advance(M, C, K, Wt, phi, phi_t, lift_rows, g, omega_top, f_c, p, clearance, r_out, k_ip,
+            mu_ip, q, v, a, fnl, st, dt, n_steps, out_every, tol, max_iter, flags, nl_data,
             qs, vs, fs, ts, cs, ws, fw, stored):
     """Advance (q, v, a, fnl, st updated in place) by n_steps steps of dt, storing every
     out_every steps from row ``stored`` on: q, q', f_bit, t_bit, bit contact (qs, vs, fs, ts,
@@ -354,9 +358,9 @@ def advance(M, C, K, Wt, phi, lift_rows, g, omega_top, f_c, p, clearance, r_out,
             h = dt * units / full
             mats = mats_dt if units == full else effective_inverse(M, C, K, W, g, f_c_on, h)
             kinv, km, kc, c0, kwt, G = mats
-            res = _step(kinv, km, kc, c0, kwt, G, Wt, phi, lift_rows, omega_top, p, clearance,
-                        r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter, flags, contact,
-                        nl_data)
+            res = _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p,
+                        clearance, r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter, flags,
+                        contact, nl_data)
             ok = res[0]
             st[ITERATIONS] += res[7]
             st[OUTER] += res[8]
@@ -378,7 +382,7 @@ def advance(M, C, K, Wt, phi, lift_rows, g, omega_top, f_c, p, clearance, r_out,
                 elif not contact and Wt[0] @ res[1] >= st[HOLE]:    # back on the rock
                     contact, switch = True, True
                 if switch:
-                    res = _step(kinv, km, kc, c0, kwt, G, Wt, phi, lift_rows, omega_top, p,
+                    res = _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p,
                                 clearance, r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter,
                                 flags, contact, nl_data)
                     ok = res[0]
