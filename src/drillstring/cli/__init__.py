@@ -22,13 +22,24 @@ import traceback
 import numpy as np
 
 from drillstring import __version__
-from drillstring.cli import config, identify, modes, montecarlo, optimize, report, simulate
+from drillstring.cli import (
+    config,
+    convergence,
+    identify,
+    modes,
+    montecarlo,
+    optimize,
+    report,
+    simulate,
+    sweep,
+)
 from drillstring.cli.common import Parser, add_output_args
 from drillstring.config import ConfigError
 from drillstring.integrate import IntegrationError
 
 # In the order of ``drillstring --help``.
-COMMAND_MODULES = [config, modes, simulate, optimize, montecarlo, identify, report]
+COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,
+                   report]
 
 EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
           "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "

@@ -1,0 +1,115 @@
+"""``drillstring convergence``: mesh and reduced-basis convergence of the full model
+(Appendix E, Eqs. E-1 to E-8)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from drillstring.cli.common import (
+    add_config_args,
+    add_report_arg,
+    finish,
+    info,
+    load,
+    positive_float,
+    positive_int,
+    progress,
+)
+
+HELP = """H1 (Sobolev) relative errors ER_r (E-3 to E-8) of the fields u, v, w, theta_x,
+theta_y, theta_z along the string, averaged over the stored instants of [0, --t-end], for a
+sequence of meshes (--elements) or of reduced bases (--modes), against the finest case and
+(meshes) between consecutive meshes; criterion ER < 1e-3. Each variant is one full-model run
+in its own process. The defaults (20 s, 2 workers) take about 1-3 minutes on 2 cores for
+--elements 28,40,56,80 or --modes 50,100,167; each added variant or 20 s adds roughly 20-60 s
+per core."""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("convergence", help="mesh / reduced-basis convergence of the full 3D "
+                                           "model (Appendix E)", description=HELP)
+    add_config_args(p)
+    what = p.add_mutually_exclusive_group(required=True)
+    what.add_argument("--elements", metavar="SPEC",
+                      help="meshes: START:STOP:STEP (inclusive), a list of totals such as "
+                           "28,40,56,80 (split over the sections in the configuration's "
+                           "proportion, 32:24 for the thesis) or per-section counts 16+12,32+24; "
+                           "basis: every mode below --max-frequency")
+    what.add_argument("--modes", metavar="SPEC",
+                      help="bases of n modes counted as the thesis does (167 = 158 lateral + 4 "
+                           "torsional + 3 axial + 2 rigid-body), e.g. 50,100,167, on the "
+                           "configured mesh; 'all' adds the unreduced finite-element response")
+    p.add_argument("--t-end", type=positive_float, default=20.0, metavar="S",
+                   help="simulated window [0, S], s")
+    p.add_argument("--quantity", choices=["displacement", "velocity"], default="displacement",
+                   help="compare the displacements [Phi] q (Appendix E) or the velocities "
+                        "[Phi] q_dot")
+    p.add_argument("--max-frequency", type=positive_float, default=2.5, metavar="HZ",
+                   help="with --elements: keep every mode below this frequency, Hz (Appendix "
+                        "E: 3 x the 0.83 Hz excitation)")
+    p.add_argument("--workers", type=positive_int, default=2, metavar="N",
+                   help="parallel worker processes (1: in-process)")
+    p.add_argument("--out", metavar="DIR", type=Path, default=Path("out/convergence"),
+                   help="folder for convergence.json and convergence.png")
+    p.add_argument("--json", action="store_true",
+                   help="print convergence.json on stdout instead of the table")
+    add_report_arg(p)
+    p.set_defaults(func=run)
+
+
+def table(study: dict) -> str:
+    """Text table: one row per variant, ER_r against the reference (and the previous mesh)."""
+    fields = study["fields"]
+    kind = study["kind"]
+    head = f"{'case':>10} {'n_el':>5} {'modes':>5} " + " ".join(f"{f:>9}" for f in fields) \
+        + f" {'max':>9} {'ok':>3} {'wall s':>7}"
+    lines = [f"ER_r of the {study['quantity']} vs {study['reference']} (E-4/E-7), "
+             f"0-{study['t_end']:g} s, {study['n_instants']} instants, "
+             f"{study['n_points']} points", head]
+    for r in study["records"]:
+        errs = " ".join(f"{r['reference'][f]:9.2e}" for f in fields)
+        lines.append(f"{r['label']:>10} {r['total_elements']:5d} {r['n_modes']:5d} {errs} "
+                     f"{r['max_reference']:9.2e} {'yes' if r['converged'] else 'no':>3} "
+                     f"{r['wall_time_s']:7.1f}")
+    if kind == "elements":
+        lines.append("ER_r vs the next coarser mesh (E-3/E-4, normalised by the finer):")
+        for r in study["records"][1:]:
+            errs = " ".join(f"{r['previous'][f]:9.2e}" for f in fields)
+            lines.append(f"{r['label']:>10} {r['total_elements']:5d} {r['n_modes']:5d} {errs} "
+                         f"{r['max_previous']:9.2e} "
+                         f"{'yes' if r['max_previous'] < study['criterion'] else 'no':>3}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    from drillstring import convergence as cv
+    from drillstring.plots_studies import plot_convergence
+
+    cfg = load(args)
+    if args.elements is not None:
+        kind = "elements"
+        variants = cv.mesh_variants(cfg, cv.parse_elements(args.elements, cfg),
+                                    args.max_frequency)
+    else:
+        kind = "modes"
+        variants = cv.mode_variants(cfg, cv.parse_modes(args.modes))
+    info(args, f"convergence ({kind}): {len(variants)} runs of {args.t_end:g} s on "
+               f"{min(args.workers, len(variants))} worker(s)")
+    study = cv.run_study(cfg, variants, kind, t_end=args.t_end, quantity=args.quantity,
+                         workers=min(args.workers, len(variants)),
+                         progress=progress(args, "runs", "run"))
+    data = study.to_dict()
+    args.out.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(data, indent=2) + "\n"
+    (args.out / "convergence.json").write_text(text)
+    fig = plot_convergence(data, args.out / "convergence.png")
+    if args.json:
+        sys.stdout.write(text)
+    elif not getattr(args, "quiet", False):
+        print(table(data))
+        print(f"results in {args.out}/ (convergence.json, {fig.name})")
+    finish(args, args.out, model="3d", defaults="thesis", config=cfg,
+           results=["convergence.json"], extra={"kind": kind, "t_end_s": args.t_end})
+    return 0

@@ -1,0 +1,139 @@
+"""``drillstring sweep``: parameter studies of Section 3.7.3 (Figs 3.25-3.28)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from drillstring.cli.common import (
+    add_report_arg,
+    finish,
+    info,
+    pair,
+    positive_float,
+    positive_int,
+    progress,
+)
+
+HELP = """One simulation per variant, in parallel processes; per variant the dimensionless
+mean ROP, mean(ROP)/ROP_ref with ROP_ref = 10 m/h (3-53), and the spectrum of the dimensionless
+bit speed omega_bit/mean(omega_bit) over the steady window. Several --set options combine as
+their cartesian product (--combine product, default) or element-wise (--combine zip). The
+thesis studies: --set sections.0.length=500,1400,1800 (drill-pipe length, Fig. 3.25),
+--set material=steel,aluminium,kevlar (Table 3.9, Fig. 3.26), --set
+bitrock.torque_multiplier=1,4,8 (Fig. 3.27), --set borehole_diameter=0.25,0.27,0.312
+(Fig. 3.28). With the defaults (full model, 60 s) three variants take about 2-4 minutes on 2
+cores."""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="parameter study: ROP and bit-speed spectrum per variant "
+                                     "(Section 3.7.3)", description=HELP)
+    p.add_argument("--config", metavar="FILE", type=Path,
+                   help="TOML configuration (default: the model's thesis case)")
+    p.add_argument("--set", metavar="KEY=V1,V2,...", action="append", default=[],
+                   dest="sets", required=True,
+                   help="a setting and its values (SI units; repeatable; one value: held "
+                        "fixed), e.g. --set borehole_diameter=0.25,0.3,0.35")
+    p.add_argument("--combine", choices=["product", "zip"], default="product",
+                   help="how several --set lists combine")
+    p.add_argument("--model", choices=["full", "axial-torsional"], default="full",
+                   help="full 3D model (Chapter 3, Appendix F) or the axial-torsional model "
+                        "(Table 4.1)")
+    p.add_argument("--t-end", type=positive_float, metavar="S",
+                   help="simulated time, s (default 60 for full, 100 for axial-torsional)")
+    p.add_argument("--window", metavar="T0:T1",
+                   help="steady window of the measures, s (default the second half of the "
+                        "run)")
+    p.add_argument("--workers", type=positive_int, default=2, metavar="N",
+                   help="parallel worker processes (1: in-process)")
+    p.add_argument("--out", metavar="DIR", type=Path, default=Path("out/sweep"),
+                   help="folder for sweep.json, sweep.nc and the figures")
+    p.add_argument("--json", action="store_true",
+                   help="print sweep.json on stdout instead of the table")
+    add_report_arg(p)
+    p.set_defaults(func=run)
+
+
+def table(result: dict) -> str:
+    lines = [f"{result['model']} model, window {result['window'][0]:g}-"
+             f"{result['window'][1]:g} s, ROP_ref = 10 m/h, t_bit,ref of "
+             f"{result['reference_variant']!r}",
+             f"{'variant':>34} {'ROP/ROP_ref':>11} {'ROP m/h':>8} {'f0 Hz':>7} "
+             f"{'w_bit rad/s':>11} {'t/t_ref':>7} {'WOB kN':>7} {'wall s':>7}"]
+    for r in result["records"]:
+        if r["status"] != "ok":
+            lines.append(f"{r['label']:>34} failed: {r.get('error', r['status'])}")
+            continue
+        tr = r["torque_ratio"]
+        lines.append(f"{r['label']:>34} {r['dimensionless_rop']:11.4f} "
+                     f"{r['mean_rop_m_s'] * 3600:8.3f} {r['fundamental_frequency_hz']:7.4f} "
+                     f"{r['mean_bit_speed_rad_s']:11.3f} "
+                     f"{'-' if tr is None else f'{tr:.3f}':>7} "
+                     f"{r['mean_weight_on_bit_n'] / 1e3:7.1f} {r['wall_time_s']:7.1f}")
+    return "\n".join(lines)
+
+
+def _netcdf(result: dict, path: Path) -> None:
+    import numpy as np
+    import xarray as xr
+
+    ok = [i for i, r in enumerate(result["records"]) if r["status"] == "ok"]
+    if not ok:
+        return
+    s = [result["series"][i] for i in ok]
+    n_t = min(x["time"].size for x in s)
+    ds = xr.Dataset(
+        {"bit_speed": (("variant", "time"), np.stack([x["bit_speed"][:n_t] for x in s]),
+                       {"units": "rad/s"}),
+         "rop": (("variant", "time"), np.stack([x["rop"][:n_t] for x in s]), {"units": "m/s"}),
+         "spectrum": (("variant", "frequency"), np.stack([x["spectrum"] for x in s]),
+                      {"units": "s", "long_name": "|FT of omega_bit / mean(omega_bit)|"})},
+        coords={"variant": [result["records"][i]["label"] for i in ok],
+                "time": ("time", s[0]["time"][:n_t], {"units": "s"}),
+                "frequency": ("frequency", s[0]["frequency"], {"units": "Hz"})})
+    ds.to_netcdf(path)
+
+
+def run(args) -> int:
+    from drillstring import sweep as sw
+    from drillstring.config import axial_torsional_config, load_config
+    from drillstring.plots_studies import plot_sweep
+
+    full = args.model == "full"
+    base = load_config(args.config) if args.config else (
+        load_config(None) if full else axial_torsional_config())
+    t_end = args.t_end if args.t_end is not None else (60.0 if full else 100.0)
+    window = pair(args.window, "window") if args.window else None
+    sets = [sw.parse_set(s) for s in args.sets]
+    variants = sw.build_variants(sets, args.combine)
+    workers = min(args.workers, len(variants))
+    info(args, f"sweep: {len(variants)} variants of {t_end:g} s ({args.model}) on {workers} "
+               "worker(s)")
+    result = sw.run_sweep(base, variants, model=args.model, t_end=t_end, window=window,
+                          workers=workers, progress=progress(args, "variants", "run"))
+    x_key, x_label = sw.abscissa(sets)
+    result["abscissa"] = {"key": x_key, "label": x_label}
+    args.out.mkdir(parents=True, exist_ok=True)
+    data = {k: v for k, v in result.items() if k != "series"}
+    text = json.dumps(data, indent=2, default=float) + "\n"
+    (args.out / "sweep.json").write_text(text)
+    _netcdf(result, args.out / "sweep.nc")
+    figs = plot_sweep(result, x_key, x_label, args.out)
+    if args.json:
+        sys.stdout.write(text)
+    elif not getattr(args, "quiet", False):
+        print(table(result))
+        print(f"results in {args.out}/ (sweep.json, sweep.nc, "
+              f"{', '.join(f.name for f in figs)})")
+    finish(args, args.out, model="3d" if full else "axial-torsional",
+           defaults="thesis" if full else "axial-torsional", config=base,
+           results=["sweep.json"], extra={"sets": args.sets, "combine": args.combine,
+                                          "t_end_s": t_end})
+    failed = [r for r in result["records"] if r["status"] != "ok"]
+    if failed and len(failed) == len(result["records"]):
+        print(f"drillstring: error: every variant failed ({failed[0].get('error')})",
+              file=sys.stderr)
+        return 1
+    return 0
