@@ -201,15 +201,17 @@ def parse_modes(text: str) -> list[int | str]:
 
 
 def mesh_variants(cfg: Config, meshes: list[tuple[int, ...]],
-                  max_frequency_hz: float) -> list[Variant]:
+                  max_frequency_hz: float | None) -> list[Variant]:
     """Meshes with the basis of every mode below ``max_frequency_hz`` (the same physical
-    modes on every mesh; Appendix E: about 3 x the excitation frequency)."""
+    modes on every mesh; Appendix E: about 3 x the excitation frequency), or, when it is
+    None or 0, the mode counts of ``cfg.simulation.modes`` on every mesh."""
     if len(meshes[0]) != len(cfg.sections):
         raise ConfigError(f"--elements: {len(cfg.sections)} sections, got {meshes[0]}")
-    return [Variant(label="+".join(map(str, m)),
+    basis = (f"simulation.modes.max_frequency_hz={max_frequency_hz!r}",) \
+        if max_frequency_hz else ()
+    return [Variant(label="+".join(map(str, m)), elements=m,
                     overrides=(*(f"sections.{i}.elements={n}" for i, n in enumerate(m)),
-                               f"simulation.modes.max_frequency_hz={max_frequency_hz!r}"),
-                    elements=m) for m in meshes]
+                               *basis)) for m in meshes]
 
 
 def mode_variants(cfg: Config, counts: list[int | str]) -> list[Variant]:
@@ -259,13 +261,17 @@ class ConvergenceStudy:
         columns, status, wall_time_s, reference (ER_r against the finest case, E-4/E-7),
         previous (ER_r against the next coarser case, normalised by this one, E-3/E-4;
         absent for the first), converged (max_r ER_r < 1e-3 against the reference)
+    reference_norm[r] : time mean of ||u_r^ref||_{1,2} (the size of each field: a small field,
+        such as w without an initial deflection in x-z, has large relative errors)
     """
 
     kind: str
     quantity: str
     t_end: float
     reference: str
+    t_from: float = 0.0
     records: list[dict] = field(default_factory=list)
+    reference_norm: dict = field(default_factory=dict)
     n_instants: int = 0
     n_points: int = 0
     wall_time_s: float = 0.0
@@ -275,11 +281,11 @@ class ConvergenceStudy:
 
 
 def run_study(cfg: Config, variants: list[Variant], kind: str, t_end: float = 20.0,
-              quantity: str = "displacement", workers: int = 1,
+              quantity: str = "displacement", workers: int = 1, t_from: float = 0.0,
               progress=None) -> ConvergenceStudy:
     """Run every variant (in ``workers`` processes) over [0, t_end] s and compute the
     H1 errors (E-3 to E-8) of the fields against the last (finest) variant and between
-    consecutive variants.
+    consecutive variants, averaged over the stored instants t_i >= t_from.
 
     Raises
     ------
@@ -310,18 +316,24 @@ def run_study(cfg: Config, variants: list[Variant], kind: str, t_end: float = 20
     if any(not np.allclose(r["time"][:n_t], t) for r in res):
         raise ValueError("the variants were not stored at the same instants (same "
                          "simulation.time_step and output_interval needed)")
+    keep = np.flatnonzero(t >= t_from - 1e-9)
+    if keep.size == 0:
+        raise ConfigError(f"--from {t_from} s: no stored instant after it (the runs end at "
+                          f"{t[-1]:g} s)")
     meshes = [Mesh.from_config(c) for c in cfgs]
     x, w = common_grid(meshes)
     study = ConvergenceStudy(kind=kind, quantity=quantity, t_end=float(t_end),
-                             reference=variants[-1].label, n_instants=int(n_t),
+                             t_from=float(t_from), reference=variants[-1].label,
+                             n_instants=int(keep.size),
                              n_points=int(x.size))
     ops = [field_operators(m, r["basis"], x) for m, r in zip(meshes, res, strict=True)]
     errs_ref: list[dict] = [{} for _ in variants]
     errs_prev: list[dict] = [{} for _ in variants]
     for r in FIELDS:
-        vals = [(s["state"][:n_t] @ o[r][0].T, s["state"][:n_t] @ o[r][1].T)
+        vals = [(s["state"][keep] @ o[r][0].T, s["state"][keep] @ o[r][1].T)
                 for s, o in zip(res, ops, strict=True)]
         f_ref, d_ref = vals[-1]
+        study.reference_norm[r] = float(np.mean(h1_norm(f_ref, d_ref, w)))
         for i, (f, d) in enumerate(vals):
             errs_ref[i][r] = mean_error(relative_h1_error(f_ref, d_ref, f, d, w))
             if i > 0:

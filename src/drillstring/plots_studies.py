@@ -38,7 +38,7 @@ def plot_convergence(study: dict, path: str | Path) -> Path:
                   "number of modes (rigid-body modes included)")
     ax.set_ylabel(f"ER of the {study['quantity']} (H1 norm)")
     what = "mesh (E-3, E-4)" if kind == "elements" else "reduced basis (E-6, E-7)"
-    ax.set_title(f"convergence with the {what}, 0-{study['t_end']:g} s"
+    ax.set_title(f"convergence with the {what}, {study.get('t_from', 0):g}-{study['t_end']:g} s"
                  + ("; dashed: vs the next coarser mesh" if kind == "elements" else ""),
                  fontsize=9)
     ax.grid(alpha=0.3, which="both")

@@ -27,7 +27,7 @@ import numpy as np
 from drillstring.config import MATERIAL_PRESETS, Config, ConfigError, with_overrides
 
 __all__ = ["ROP_REF", "Variant", "abscissa", "build_variants", "parse_set", "run_sweep",
-           "split_values"]
+           "split_values", "variant_configs"]
 
 ROP_REF = 10.0 / 3600.0  # m/s (10 m/h, Section 3.7.3)
 RHO_STEEL = MATERIAL_PRESETS["steel"]["density"]  # kg/m^3, Table 3.9
@@ -180,6 +180,17 @@ def _simulate(cfg: Config, model: str, t_end: float, window: tuple[float, float]
     return out
 
 
+def variant_configs(base: Config, variants: list[Variant]) -> list[Config]:
+    """The validated configuration of each variant (ConfigError names the variant)."""
+    out = []
+    for v in variants:
+        try:
+            out.append(with_overrides(base, list(v.overrides)))
+        except ConfigError as err:
+            raise ConfigError(f"variant {v.label}: {err}") from None
+    return out
+
+
 def run_sweep(base: Config, variants: list[Variant], model: str = "full",
               t_end: float = 60.0, window: tuple[float, float] | None = None,
               workers: int = 1, progress=None) -> dict:
@@ -198,12 +209,7 @@ def run_sweep(base: Config, variants: list[Variant], model: str = "full",
     if not 0.0 <= window[0] < window[1] <= t_end:
         raise ConfigError(f"--window: need 0 <= t0 < t1 <= t_end ({t_end} s), got {window}")
     start = time.perf_counter()
-    cfgs = []
-    for v in variants:
-        try:
-            cfgs.append(with_overrides(base, list(v.overrides)))
-        except ConfigError as err:
-            raise ConfigError(f"variant {v.label}: {err}") from None
+    cfgs = variant_configs(base, variants)
     res: list[dict] = [{}] * len(cfgs)
     if progress:
         progress(0, len(cfgs))

@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -27,6 +29,16 @@ in its own process. The defaults (20 s, 2 workers) take about 1-3 minutes on 2 c
 per core."""
 
 
+def non_negative_float(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not math.isfinite(x) or x < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text}")
+    return x
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("convergence", help="mesh / reduced-basis convergence of the full 3D "
                                            "model (Appendix E)", description=HELP)
@@ -46,9 +58,13 @@ def add_parser(sub) -> None:
     p.add_argument("--quantity", choices=["displacement", "velocity"], default="displacement",
                    help="compare the displacements [Phi] q (Appendix E) or the velocities "
                         "[Phi] q_dot")
-    p.add_argument("--max-frequency", type=positive_float, default=2.5, metavar="HZ",
+    p.add_argument("--from", type=non_negative_float, default=0.0, metavar="S", dest="t_from",
+                   help="average the errors over the instants t >= S only, s (E-4 takes every "
+                        "instant; the start, where the fields are still small, weighs much)")
+    p.add_argument("--max-frequency", type=non_negative_float, default=2.5, metavar="HZ",
                    help="with --elements: keep every mode below this frequency, Hz (Appendix "
-                        "E: 3 x the 0.83 Hz excitation)")
+                        "E: 3 x the 0.83 Hz excitation); 0: the counts of simulation.modes "
+                        "on every mesh")
     p.add_argument("--workers", type=positive_int, default=2, metavar="N",
                    help="parallel worker processes (1: in-process)")
     p.add_argument("--out", metavar="DIR", type=Path, default=Path("out/convergence"),
@@ -66,7 +82,7 @@ def table(study: dict) -> str:
     head = f"{'case':>10} {'n_el':>5} {'modes':>5} " + " ".join(f"{f:>9}" for f in fields) \
         + f" {'max':>9} {'ok':>3} {'wall s':>7}"
     lines = [f"ER_r of the {study['quantity']} vs {study['reference']} (E-4/E-7), "
-             f"0-{study['t_end']:g} s, {study['n_instants']} instants, "
+             f"{study['t_from']:g}-{study['t_end']:g} s, {study['n_instants']} instants, "
              f"{study['n_points']} points", head]
     for r in study["records"]:
         errs = " ".join(f"{r['reference'][f]:9.2e}" for f in fields)
@@ -80,11 +96,15 @@ def table(study: dict) -> str:
             lines.append(f"{r['label']:>10} {r['total_elements']:5d} {r['n_modes']:5d} {errs} "
                          f"{r['max_previous']:9.2e} "
                          f"{'yes' if r['max_previous'] < study['criterion'] else 'no':>3}")
+    lines.append("time mean of ||u_r^ref||_{1,2}: " + ", ".join(
+        f"{f} {study['reference_norm'][f]:.3g}" for f in fields)
+        + " (E-2 as printed, x in m)")
     return "\n".join(lines)
 
 
 def run(args) -> int:
     from drillstring import convergence as cv
+    from drillstring.config import ConfigError, with_overrides
     from drillstring.plots_studies import plot_convergence
 
     cfg = load(args)
@@ -95,9 +115,14 @@ def run(args) -> int:
     else:
         kind = "modes"
         variants = cv.mode_variants(cfg, cv.parse_modes(args.modes))
+    for v in variants:  # every variant valid before anything runs
+        with_overrides(cfg, list(v.overrides))
     info(args, f"convergence ({kind}): {len(variants)} runs of {args.t_end:g} s on "
                f"{min(args.workers, len(variants))} worker(s)")
+    if args.t_from >= args.t_end:
+        raise ConfigError(f"--from ({args.t_from} s) must be below --t-end ({args.t_end} s)")
     study = cv.run_study(cfg, variants, kind, t_end=args.t_end, quantity=args.quantity,
+                         t_from=args.t_from,
                          workers=min(args.workers, len(variants)),
                          progress=progress(args, "runs", "run"))
     data = study.to_dict()
@@ -107,9 +132,9 @@ def run(args) -> int:
     fig = plot_convergence(data, args.out / "convergence.png")
     if args.json:
         sys.stdout.write(text)
-    elif not getattr(args, "quiet", False):
+    else:
         print(table(data))
-        print(f"results in {args.out}/ (convergence.json, {fig.name})")
+        info(args, f"results in {args.out}/ (convergence.json, {fig.name})")
     finish(args, args.out, model="3d", defaults="thesis", config=cfg,
            results=["convergence.json"], extra={"kind": kind, "t_end_s": args.t_end})
     return 0

@@ -108,6 +108,7 @@ def run(args) -> int:
     window = pair(args.window, "window") if args.window else None
     sets = [sw.parse_set(s) for s in args.sets]
     variants = sw.build_variants(sets, args.combine)
+    sw.variant_configs(base, variants)  # every variant valid before anything runs
     workers = min(args.workers, len(variants))
     info(args, f"sweep: {len(variants)} variants of {t_end:g} s ({args.model}) on {workers} "
                "worker(s)")
@@ -123,10 +124,10 @@ def run(args) -> int:
     figs = plot_sweep(result, x_key, x_label, args.out)
     if args.json:
         sys.stdout.write(text)
-    elif not getattr(args, "quiet", False):
+    else:
         print(table(result))
-        print(f"results in {args.out}/ (sweep.json, sweep.nc, "
-              f"{', '.join(f.name for f in figs)})")
+        info(args, f"results in {args.out}/ (sweep.json, sweep.nc, "
+                   f"{', '.join(f.name for f in figs)})")
     finish(args, args.out, model="3d" if full else "axial-torsional",
            defaults="thesis" if full else "axial-torsional", config=base,
            results=["sweep.json"], extra={"sets": args.sets, "combine": args.combine,
