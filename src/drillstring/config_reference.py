@@ -22,7 +22,10 @@ from drillstring.config import Config, axial_torsional_config
 
 __all__ = ["Field", "fields", "markdown", "unit_of"]
 
-_UNIT = re.compile(r"^(?P<text>.*), (?P<unit>[-\w^/ ·]{1,14}?)(?P<ref>\s*\([^()]*\))?$")
+# "text, UNIT", "text, UNIT (3-36)", "text, UNIT (a (b))", "text, UNIT: more"
+_UNIT = re.compile(r"^(?P<text>.*?), (?P<unit>[-\w^/ ·]{1,14}?)"
+                   r"(?P<ref>\s*\((?:[^()]|\([^()]*\))*\)|:\s.*)?$")
+_UNIT_INSIDE = re.compile(r", (?P<unit>[-\w^/]{1,8}), ")  # "text, Hz, more text"
 
 
 @dataclass(frozen=True)
@@ -39,10 +42,17 @@ class Field:
 
 def _split_unit(description: str | None, numeric: bool) -> tuple[str, str]:
     text = (description or "").strip()
-    m = _UNIT.match(text) if numeric else None
-    if m is None:
+    if not numeric:
         return "", text
-    return m["unit"].strip(), (m["text"] + (m["ref"] or "")).strip()
+    m = _UNIT.match(text)
+    if m is not None:
+        unit, ref = m["unit"].strip(), m["ref"] or ""
+        if unit.endswith("/") and ref.startswith("("):  # "m/(N s)"
+            unit, ref = unit + ref, ""
+        return unit, (m["text"] + (ref if ref.lstrip().startswith("(")
+                                               else ref.replace(":", ";", 1))).strip()
+    m = _UNIT_INSIDE.search(text)
+    return (m["unit"], text) if m else ("", text)
 
 
 def _range(annotation: Any, metadata: list) -> str:
