@@ -156,3 +156,42 @@ def test_reference_case_self_excited_frequency_and_lateral_response():
     # bounded: never beyond the clearance by more than the impact penetration
     assert bool((ds.radial <= ds.clearance + 2e-3).all())
     assert np.isfinite(ds.bit_speed).all() and float(ds.bit_speed.max()) < 50.0
+
+
+# --- command line -------------------------------------------------------------------------
+def _cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "drillstring", *args], capture_output=True,
+                          text=True, timeout=600)
+
+
+def test_simulate_full_writes_response_summary_figures_and_comparison(tmp_path):
+    import json
+
+    import xarray as xr
+
+    small = [a for o in SMALL for a in ("--set", o)]
+    p = _cli("simulate", "--model", "full", "--t-end", "4", *small, "--compare",
+             "linear-structure", "--out", str(tmp_path), "--quiet")
+    assert p.returncode == 0, p.stderr
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["model"] == "full" and s["n_steps"] == 4000 and s["mean_rop_m_s"] > 0
+    assert [q["x_m"] for q in s["positions"]] == [700.0, 1520.0, 1560.0]
+    assert "compare_linear-structure" in s
+    ds = xr.open_dataset(tmp_path / "response.nc")
+    for name in ("axial_speed", "rotation_speed", "v", "w", "radial", "theta_z",
+                 "wall_contact", "wall_force"):
+        assert ds[name].dims == ("time", "position") and "units" in ds[name].attrs
+    for name in ("rop", "weight_on_bit", "torque_on_bit", "bit_speed", "nodes_on_wall"):
+        assert name in ds
+    for png in ("radial_response.png", "axial_speed_700m.png", "rotation_speed_700m.png",
+                "theta_z_700m.png", "v_700m.png", "bit.png", "comparison.png"):
+        assert (tmp_path / png).stat().st_size > 1000
+
+
+def test_full_only_options_need_the_full_model():
+    p = _cli("simulate", "--no-fluid", "--t-end", "1")
+    assert p.returncode == 2
+    assert p.stderr.count("\n") == 1 and "--model full" in p.stderr

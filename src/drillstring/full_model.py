@@ -179,6 +179,7 @@ class FullString:
         cs, ws, fw = np.zeros(n_out, np.int8), np.zeros(n_out, np.int64), np.zeros(n_out)
         start = _time.perf_counter()
         a, fnl, st = kernel.initial_state(*common, q, v, flags, fr.nl_data)
+        fnl_rate = np.zeros_like(fnl)
         qs[0], vs[0], cs[0] = q, v, 1
         stored, status, event = 1, kernel.OK, -1.0
         n_chunks = min(200, max(1, n_steps // (out_every * 10)))
@@ -190,7 +191,7 @@ class FullString:
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
         for k0, k1 in itertools.pairwise(bounds):
             status, stored, event = kernel.advance(
-                *common, q, v, a, fnl, st, dt, int(k1 - k0), out_every, sim.tolerance,
+                *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every, sim.tolerance,
                 sim.max_iterations, flags, fr.nl_data, qs, vs, fs, ts, cs, ws, fw,
                 stored)
             bar.update(round((k1 - k0) * dt, 6))

@@ -1,4 +1,5 @@
-"""``drillstring simulate``: nonlinear dynamics at one operating point (Section 4.7.1)."""
+"""``drillstring simulate``: nonlinear dynamics at one operating point, of the axial-torsional
+model (Section 4.7.1) or of the full 3D model (Section 3.7.2, ``--model full``)."""
 
 from __future__ import annotations
 
@@ -17,18 +18,20 @@ from drillstring.cli.common import (
     operating_overrides,
     positive_float,
 )
-from drillstring.config import Config, axial_torsional_config, with_overrides
+from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 
 
 def add_parser(sub) -> None:
-    pd = sub.add_parser("simulate", help="nonlinear dynamics of the axial-torsional model "
-                                         "(Section 4.7.1) at one operating point")
+    pd = sub.add_parser("simulate", help="nonlinear dynamics at one operating point: the "
+                                         "axial-torsional model (Section 4.7.1) or the full "
+                                         "3D model (--model full, Section 3.7.2)")
     add_config_args(pd)
-    pd.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
-                    help="model (default axial-torsional; its default case is Table 4.1)")
+    pd.add_argument("--model", choices=["axial-torsional", "full"], default="axial-torsional",
+                    help="model (default axial-torsional, Table 4.1 case; full: the 3D model "
+                         "of Chapter 3, Appendix F case, 250 s)")
     add_operating_args(pd)
     pd.add_argument("--t-end", type=positive_float, metavar="S",
-                    help="simulated time, s (default 100)")
+                    help="simulated time, s (default 100; full model 250)")
     pd.add_argument("--dt", type=positive_float, metavar="S", help="time step, s (default 1e-3)")
     pd.add_argument("--scheme", choices=["newton", "fixed-point"],
                     help="iterations of the implicit Newmark step (default newton)")
@@ -37,14 +40,30 @@ def add_parser(sub) -> None:
     pd.add_argument("--out", metavar="DIR", type=Path, default=Path("out/simulate"),
                     help="folder for response.nc, summary.json and figures (default "
                          "out/simulate)")
+    full = pd.add_argument_group("full 3D model (--model full)")
+    full.add_argument("--no-fluid", action="store_true",
+                      help="without the drilling fluid (M_f, C_f, K_f and its axial force)")
+    full.add_argument("--linear-structure", action="store_true",
+                      help="without the geometric nonlinearity f_se, f_ke (bit-rock law and "
+                           "wall contact stay nonlinear)")
+    full.add_argument("--compare", metavar="VARIANTS",
+                      help="also run these variants and overlay them (Figs 3.22-3.24): "
+                           "comma-separated from no-fluid, linear-structure")
     add_report_arg(pd)
     pd.set_defaults(func=run)
 
 
 def simulation_config(args) -> Config:
-    """The axial-torsional case with ``--config``/``--set`` and the simulate options."""
-    cfg = load(args, axial_torsional_config())
+    """The case of ``--model`` with ``--config``/``--set`` and the simulate options."""
+    full = args.model == "full"
+    cfg = load(args, Config() if full else axial_torsional_config())
     over = operating_overrides(args)
+    if full and args.no_fluid:
+        over.append("full_model.fluid=false")
+    if full and args.linear_structure:
+        over.append("full_model.geometric_nonlinearity=false")
+    if not full and (args.no_fluid or args.linear_structure or args.compare):
+        raise ConfigError("--no-fluid, --linear-structure and --compare need --model full")
     sim = cfg.simulation
     if args.t_end is not None:
         over.append(f"simulation.t_end={args.t_end!r}")
@@ -64,6 +83,10 @@ def simulation_config(args) -> Config:
 
 
 def run(args) -> int:
+    if args.model == "full":
+        from drillstring.cli.simulate_full import run_full
+
+        return run_full(args, simulation_config(args))
     from drillstring import plots
     from drillstring.axial_torsional import AxialTorsionalString
     from drillstring.integrate import integrate

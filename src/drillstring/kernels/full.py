@@ -216,11 +216,14 @@ def _interface(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, cl
 
 @njit(cache=True)
 def _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p, clearance,
-          r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter, flags, bit_contact, nl_data):
+          r_out, k_ip, mu_ip, q, v, a, fnl, fnl_rate, h, tol, max_iter, flags, bit_contact,
+          nl_data):
     """One Newmark step of size h from (q, v, a).  ``fnl`` (reduced -Phi^T f_NL) is the value
-    at the start of the step; the step returns it at its end.  Returns (converged, q1, v1, a1,
-    fnl1, f_bit, t_bit, iterations, outer iterations, nodes on the wall, largest normal wall
-    force)."""
+    at the start of the step and ``fnl_rate`` its rate over the last step: the outer
+    iterations start from the extrapolation fnl + h fnl_rate, which usually converges at
+    once (one evaluation of f_NL per step).  The step returns f_NL at its end.
+    Returns (converged, q1, v1, a1, fnl1, f_bit, t_bit, iterations, outer iterations, nodes on
+    the wall, largest normal wall force)."""
     b0, b1, b2, b3, b4, b5, b6, b7 = coefficients(h)
     newton = flags[NEWTON] > 0
     bit_on = flags[BIT_ON] > 0 and bit_contact
@@ -235,8 +238,8 @@ def _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p, cle
         active = np.zeros(0, dtype=np.int64)
     v_est = v + h * a
     iters = 0
-    f_now = fnl
-    q_nl = kinv @ fnl if nonlinear_on else np.zeros(q.size)
+    f_now = fnl + h * fnl_rate       # f_NL extrapolated to the end of the step
+    q_nl = kinv @ f_now if nonlinear_on else np.zeros(q.size)
     q1 = q.copy()
     v1 = v.copy()
     a1 = a.copy()
@@ -319,10 +322,10 @@ def initial_state(M, C, K, Wt, phi, phi_t, lift_rows, g, omega_top, f_c, p, clea
 
 @njit(cache=True)
 def advance(M, C, K, Wt, phi, phi_t, lift_rows, g, omega_top, f_c, p, clearance, r_out, k_ip,
-            mu_ip, q, v, a, fnl, st, dt, n_steps, out_every, tol, max_iter, flags, nl_data,
-            qs, vs, fs, ts, cs, ws, fw, stored):
-    """Advance (q, v, a, fnl, st updated in place) by n_steps steps of dt, storing every
-    out_every steps from row ``stored`` on: q, q', f_bit, t_bit, bit contact (qs, vs, fs, ts,
+            mu_ip, q, v, a, fnl, fnl_rate, st, dt, n_steps, out_every, tol, max_iter, flags,
+            nl_data, qs, vs, fs, ts, cs, ws, fw, stored):
+    """Advance (q, v, a, fnl, fnl_rate, st updated in place) by n_steps steps of dt, storing
+    every out_every steps from row ``stored`` on: q, q', f_bit, t_bit, bit contact (qs, vs, fs, ts,
     cs) and, over the output interval, the largest number of nodes touching the wall (ws) and
     the largest normal wall force, N (fw).
 
@@ -359,8 +362,8 @@ def advance(M, C, K, Wt, phi, phi_t, lift_rows, g, omega_top, f_c, p, clearance,
             mats = mats_dt if units == full else effective_inverse(M, C, K, W, g, f_c_on, h)
             kinv, km, kc, c0, kwt, G = mats
             res = _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p,
-                        clearance, r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter, flags,
-                        contact, nl_data)
+                        clearance, r_out, k_ip, mu_ip, q, v, a, fnl, fnl_rate, h, tol,
+                        max_iter, flags, contact, nl_data)
             ok = res[0]
             st[ITERATIONS] += res[7]
             st[OUTER] += res[8]
@@ -383,14 +386,15 @@ def advance(M, C, K, Wt, phi, phi_t, lift_rows, g, omega_top, f_c, p, clearance,
                     contact, switch = True, True
                 if switch:
                     res = _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p,
-                                clearance, r_out, k_ip, mu_ip, q, v, a, fnl, h, tol, max_iter,
-                                flags, contact, nl_data)
+                                clearance, r_out, k_ip, mu_ip, q, v, a, fnl, fnl_rate, h, tol,
+                                max_iter, flags, contact, nl_data)
                     ok = res[0]
                     st[ITERATIONS] += res[7]
                     st[OUTER] += res[8]
                     if not ok:
                         contact = not contact
             if ok:
+                fnl_rate[:] = (res[4] - fnl) / h
                 q[:], v[:], a[:], fnl[:] = res[1], res[2], res[3], res[4]
                 f, t = res[5], res[6]
                 if res[9] > 0:
