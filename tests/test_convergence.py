@@ -84,6 +84,13 @@ def test_error_decreases_with_mesh_refinement_on_a_small_case():
     assert all(v == 0.0 for v in er[2].values())
 
 
+def test_a_lateral_field_far_below_its_partner_is_negligible():
+    norms = {"u": 1.0, "v": 0.16, "w": 2.9e-6, "theta_x": 149.0, "theta_y": 3.5e-8,
+             "theta_z": 3.6e-4}                       # the thesis case, 20 s, 80 elements
+    assert cv.negligible_fields(norms) == ["w", "theta_y"]
+    assert cv.negligible_fields({**norms, "w": 0.1, "theta_y": 2e-4}) == []
+
+
 def test_element_and_mode_specifications():
     cfg = Config()
     assert cv.parse_elements("28,56", cfg) == [(16, 12), (32, 24)]       # 4:3 as 32 + 24

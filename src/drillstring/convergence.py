@@ -24,7 +24,9 @@ element shape functions (Appendix A), so different meshes are compared at the sa
 points: Gauss points (4 per interval, exact for the squared cubics) on the union of all the
 meshes' nodes.  x is in m, so ||f|| is in [f] m^(1/2) and ||df/dx|| in [f] m^(-1/2); E-2 adds
 them as printed.  Instants where the reference norm vanishes (t = 0 for fields at rest) are
-left out of the mean.
+left out of the mean.  A lateral field whose size is below 1e-3 of its partner's (w beside v
+when the initial deflection lies in x-y and the x-z motion stays at round-off level) is
+reported but left out of the maxima and of the criterion.
 """
 
 from __future__ import annotations
@@ -41,12 +43,13 @@ from drillstring.elements.timoshenko import gauss, shape_functions
 from drillstring.geometry import Mesh
 
 __all__ = ["CRITERION", "FIELDS", "ConvergenceStudy", "Variant", "common_grid", "field_operators",
-           "h1_norm", "mean_error", "mesh_variants", "mode_variants", "parse_elements",
-           "parse_modes", "relative_h1_error", "run_study"]
+           "h1_norm", "mean_error", "mesh_variants", "mode_variants", "negligible_fields",
+           "parse_elements", "parse_modes", "relative_h1_error", "run_study"]
 
 FIELDS = ("u", "v", "w", "theta_x", "theta_y", "theta_z")
 CRITERION = 1e-3  # (E-5), (E-8)
 ALL_MODES = "all"
+NEGLIGIBLE = 1e-3  # a lateral field below 1e-3 of its partner's size is left out of the maxima
 
 
 # --- the measures (E-1 to E-8) -------------------------------------------------------------
@@ -111,6 +114,18 @@ def field_operators(mesh: Mesh, basis: np.ndarray, x: np.ndarray) -> dict:
             ops[r][0][sel] = getattr(N, r)[0] @ block
             ops[r][1][sel] = getattr(dN, r)[0] @ block / mesh.length[k]
     return ops
+
+
+def negligible_fields(norms: dict, ratio: float = NEGLIGIBLE) -> list[str]:
+    """Fields of a lateral pair, (v, w) or (theta_z, theta_y), whose mean reference norm is
+    below ``ratio`` times its partner's: e.g. w when the string is deflected in x-y only and
+    the x-z motion stays at round-off level; its relative error measures noise."""
+    out = []
+    for a, b in (("v", "w"), ("theta_z", "theta_y")):
+        for f, g in ((a, b), (b, a)):
+            if norms.get(f, 0.0) < ratio * norms.get(g, 0.0):
+                out.append(f)
+    return out
 
 
 # --- the variants --------------------------------------------------------------------------
@@ -260,9 +275,10 @@ class ConvergenceStudy:
     records[i] : label, elements, n_modes (thesis count: basis columns + the lifting),
         columns, status, wall_time_s, reference (ER_r against the finest case, E-4/E-7),
         previous (ER_r against the next coarser case, normalised by this one, E-3/E-4;
-        absent for the first), converged (max_r ER_r < 1e-3 against the reference)
-    reference_norm[r] : time mean of ||u_r^ref||_{1,2} (the size of each field: a small field,
-        such as w without an initial deflection in x-z, has large relative errors)
+        absent for the first), max_reference / max_previous (the largest ER_r over the
+        fields that are not negligible), converged (max_reference < 1e-3, E-5 / E-8)
+    reference_norm[r] : time mean of ||u_r^ref||_{1,2} (the size of each field)
+    negligible : the fields left out of the maxima (:func:`negligible_fields`)
     """
 
     kind: str
@@ -272,6 +288,7 @@ class ConvergenceStudy:
     t_from: float = 0.0
     records: list[dict] = field(default_factory=list)
     reference_norm: dict = field(default_factory=dict)
+    negligible: list = field(default_factory=list)
     n_instants: int = 0
     n_points: int = 0
     wall_time_s: float = 0.0
@@ -339,8 +356,10 @@ def run_study(cfg: Config, variants: list[Variant], kind: str, t_end: float = 20
             if i > 0:
                 errs_prev[i][r] = mean_error(relative_h1_error(f, d, *vals[i - 1], w))
         del vals
+    study.negligible = negligible_fields(study.reference_norm)
+    judged = [f for f in FIELDS if f not in study.negligible]
     for i, (v, r) in enumerate(zip(variants, res, strict=True)):
-        worst = max(errs_ref[i].values())
+        worst = max(errs_ref[i][f] for f in judged)
         rec = {"label": v.label, "elements": list(v.elements),
                "total_elements": int(sum(v.elements)), "columns": r["columns"],
                "n_modes": r["columns"] + 1, "status": r["status"],
@@ -349,7 +368,7 @@ def run_study(cfg: Config, variants: list[Variant], kind: str, t_end: float = 20
                "converged": bool(worst < CRITERION)}
         if i > 0:
             rec["previous"] = errs_prev[i]
-            rec["max_previous"] = max(errs_prev[i].values())
+            rec["max_previous"] = max(errs_prev[i][f] for f in judged)
         study.records.append(rec)
     study.wall_time_s = round(time.perf_counter() - start, 3)
     return study

@@ -79,7 +79,9 @@ def table(study: dict) -> str:
     """Text table: one row per variant, ER_r against the reference (and the previous mesh)."""
     fields = study["fields"]
     kind = study["kind"]
-    head = f"{'case':>10} {'n_el':>5} {'modes':>5} " + " ".join(f"{f:>9}" for f in fields) \
+    neg = study.get("negligible", [])
+    head = f"{'case':>10} {'n_el':>5} {'modes':>5} " + " ".join(
+        f"{f + ('*' if f in neg else ''):>9}" for f in fields) \
         + f" {'max':>9} {'ok':>3} {'wall s':>7}"
     lines = [f"ER_r of the {study['quantity']} vs {study['reference']} (E-4/E-7), "
              f"{study['t_from']:g}-{study['t_end']:g} s, {study['n_instants']} instants, "
@@ -99,6 +101,9 @@ def table(study: dict) -> str:
     lines.append("time mean of ||u_r^ref||_{1,2}: " + ", ".join(
         f"{f} {study['reference_norm'][f]:.3g}" for f in fields)
         + " (E-2 as printed, x in m)")
+    if neg:
+        lines.append(f"* negligible (below 1e-3 of its lateral partner): {', '.join(neg)}; "
+                     "left out of max and the criterion")
     return "\n".join(lines)
 
 
