@@ -18,8 +18,9 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        if "default" in text or action.default in (None, False, True, [], argparse.SUPPRESS) \
-                or not action.option_strings:
+        d = action.default
+        if "default" in text or not action.option_strings or d is None or d is argparse.SUPPRESS \
+                or isinstance(d, bool) or d == []:
             return text
         return text + " (default: %(default)s)"
 
