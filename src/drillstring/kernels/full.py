@@ -100,13 +100,12 @@ def nonlinear_force(phi, phi_t, lift_rows, omega_top, q, v, a, nl_data):
 
 @njit(cache=True)
 def _radial(Wt, q, nc):
-    """Radial displacement sqrt(v^2 + w^2) of every candidate contact node at q."""
+    """Radial displacement sqrt(v^2 + w^2) of every candidate contact node at q (one
+    matrix-vector product over all interface rows)."""
+    y = Wt @ q
     r = np.empty(nc)
     for k in range(nc):
-        c = 2 + 3 * k
-        vv = Wt[c] @ q
-        ww = Wt[c + 1] @ q
-        r[k] = math.sqrt(vv * vv + ww * ww)
+        r[k] = math.sqrt(y[2 + 3 * k] ** 2 + y[3 + 3 * k] ** 2)
     return r
 
 

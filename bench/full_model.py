@@ -1,0 +1,199 @@
+"""Benchmark of the full 3D model (issue 4): cost, accuracy, profile and scaling.
+
+    python bench/full_model.py [--t-end 250] [--short 30] [--skip-scaling] [--out bench/out]
+
+1. The reference case of Section 3.7.2 (56 elements, 166 modes, dt = 1e-3 s, Newton) over
+   ``--t-end`` seconds: wall time per simulated second.
+2. Accuracy on a shorter run (``--short`` s): our default step and half of it, and the
+   thesis' fixed-point scheme at dt = 5e-5 s, against a fine Newton reference at 2e-5 s:
+   errors in mean ROP and in the fundamental frequency of the bit speed over the second half,
+   with the cost ratio measured in the same run.
+3. Profile: time per step of each part of a step (linear update, interface solve,
+   f_NL = f_se + f_ke with its projections), measured in isolation.
+4. Scaling: cost per simulated second against the number of elements (28, 56, 112, 224; 100
+   modes) and of modes (50, 100, 166, 300; 56 elements), as a table and a log-log plot.
+
+Everything runs on one core (BLAS and numba threads limited to 1).  Ratios are measured in
+the same run; absolute times depend on the machine.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from threadpoolctl import threadpool_limits  # noqa: E402
+
+from drillstring.config import Config, with_overrides  # noqa: E402
+from drillstring.full_model import FullString  # noqa: E402
+from drillstring.kernels import full as kernel  # noqa: E402
+from drillstring.post.spectra import dominant_frequency  # noqa: E402
+
+
+def run(overrides: list[str], t_end: float):
+    fs = FullString(with_overrides(Config(), overrides))
+    _ = fs.reduced_model                               # build outside the timing
+    fs.simulate(t_end=0.01)                            # compile (or load the cache)
+    resp = fs.simulate(t_end=t_end)
+    return fs, resp
+
+
+def measures(resp, t_end: float) -> tuple[float, float]:
+    ds = resp.dataset
+    t = ds.time.values
+    half = t >= t_end / 2
+    rop = float(ds.rop.values[half].mean())
+    f = dominant_frequency(t, ds.bit_speed.values, t_end / 2, t_end, f_max=3.0)
+    return rop, f
+
+
+def accuracy(short: float) -> list[dict]:
+    cases = [("Newton, dt = 1e-3 (default)", ["simulation.time_step=1e-3"]),
+             ("Newton, dt = 5e-4", ["simulation.time_step=5e-4"]),
+             ("fixed point, dt = 5e-5 (thesis)", ["simulation.time_step=5e-5",
+                                                  'simulation.scheme="fixed-point"'])]
+    _, ref = run(["simulation.time_step=2e-5"], short)
+    rop_ref, f_ref = measures(ref, short)
+    rows = []
+    for label, ov in cases:
+        _, r = run(ov, short)
+        rop, f = measures(r, short)
+        rows.append({"solver": label, "wall_s": r.wall_time_s,
+                     "rop_error": abs(rop / rop_ref - 1), "freq_error": abs(f / f_ref - 1)})
+    base = rows[0]["wall_s"]
+    for row in rows:
+        row["cost_ratio"] = row["wall_s"] / base
+    rows.append({"solver": "reference Newton, dt = 2e-5", "wall_s": ref.wall_time_s,
+                 "rop_error": 0.0, "freq_error": 0.0, "cost_ratio": ref.wall_time_s / base,
+                 "rop_m_s": rop_ref, "frequency_hz": f_ref})
+    return rows
+
+
+def _per_call(fn, n: int = 300) -> float:
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n
+
+
+def profile(fs: FullString) -> dict:
+    """Seconds per call of each part of a step, on the model's own arrays."""
+    fr = fs.reduced_model
+    red = fr.reduced
+    n = red.size
+    rng = np.random.default_rng(0)
+    q, v, a = (rng.normal(scale=1e-3, size=n) for _ in range(3))
+    W = np.ascontiguousarray(fr.interface.T)
+    _, km, kc, c0, kwt, G = kernel.effective_inverse(red.mass, red.damping, red.stiffness,
+                                                     W, red.source, 0.0, 1e-3)
+    phi_t = np.ascontiguousarray(red.basis.T)
+    p = np.array([3.429e-3, 5.672e-8, 1.374e-4, 9.537e6, 1.475e3, 2.0, 1.0, 0.0, 1.0])
+    active = np.zeros(0, dtype=np.int64)
+    u = red.basis @ q
+    out = {
+        "linear update (2 n x n products)": _per_call(lambda: km @ q + kc @ v + c0),
+        "interface solve (bit, no wall contact)": _per_call(lambda: kernel._interface(
+            kwt, G, fr.interface, q, v, v, active, True, 5.2, p, fr.clearance,
+            fr.outer_radius, 1e8, 5e-4, 2000.0, 1e-9, 30, True)),
+        "contact scan (radial at every node)": _per_call(
+            lambda: kernel._radial(fr.interface, q, fr.clearance.size)),
+        "f_se + f_ke over the elements": _per_call(
+            lambda: kernel.structural_force(u, u, u, fr.nl_data)),
+        "f_NL with the projections Phi q, Phi^T f": _per_call(
+            lambda: kernel.nonlinear_force(red.basis, phi_t, fr.lift_rows, 5.2, q, v, a,
+                                           fr.nl_data)),
+    }
+    return {k: v * 1e6 for k, v in out.items()}      # microseconds
+
+
+def scaling(seconds: float) -> list[dict]:
+    rows = []
+    for n_el in (28, 56, 112, 224):
+        pipe, collar = round(n_el * 4 / 7), n_el - round(n_el * 4 / 7)
+        ov = [f"sections.0.elements={pipe}", f"sections.1.elements={collar}",
+              "simulation.modes.max_frequency_hz=0", "simulation.modes.lateral=92"]
+        _, r = run(ov, seconds)
+        rows.append({"elements": n_el, "modes": r.dataset.sizes["mode"],
+                     "s_per_simulated_s": r.wall_time_s / seconds})
+    # (axial, torsional, lateral) + the rigid mode = 50, 100, 166, 300 modes; 56 elements
+    # have 222 lateral modes, so the 300-mode basis adds axial and torsional ones
+    for axial, torsional, lateral in ((3, 4, 42), (3, 4, 92), (3, 4, 158), (39, 38, 222)):
+        ov = [f"simulation.modes.axial={axial}", f"simulation.modes.torsional={torsional}",
+              f"simulation.modes.lateral={lateral}"]
+        _, r = run(ov, seconds)
+        rows.append({"elements": 56, "modes": r.dataset.sizes["mode"],
+                     "s_per_simulated_s": r.wall_time_s / seconds})
+    return rows
+
+
+def plot_scaling(rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    el, md = rows[:4], rows[4:]
+    a.loglog([r["elements"] for r in el], [r["s_per_simulated_s"] for r in el], "o-")
+    a.set(xlabel="elements", ylabel="wall s per simulated s", title="modes fixed")
+    b.loglog([r["modes"] for r in md], [r["s_per_simulated_s"] for r in md], "o-")
+    b.set(xlabel="modes", ylabel="wall s per simulated s", title="56 elements")
+    for ax in (a, b):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--t-end", type=float, default=250.0)
+    ap.add_argument("--short", type=float, default=30.0)
+    ap.add_argument("--scaling-seconds", type=float, default=5.0)
+    ap.add_argument("--skip-scaling", action="store_true")
+    ap.add_argument("--out", type=Path, default=Path("bench/out"))
+    args = ap.parse_args()
+    result: dict = {}
+    with threadpool_limits(limits=1):
+        fs, ref = run([], args.t_end)
+        rop, f = measures(ref, args.t_end)
+        result["reference"] = {"t_end_s": args.t_end, "wall_s": ref.wall_time_s,
+                               "s_per_simulated_s": ref.wall_time_s / args.t_end,
+                               "n_steps": ref.n_steps, "mean_rop_m_s": rop,
+                               "fundamental_hz": f, "target_wall_s": 120.0}
+        print(f"reference case: {args.t_end:g} s in {ref.wall_time_s:.1f} s "
+              f"({ref.wall_time_s / args.t_end:.3f} s per simulated s; target: 250 s < 120 s)")
+        result["profile_us"] = profile(fs)
+        print("\nprofile (microseconds per call):")
+        for k, v in result["profile_us"].items():
+            print(f"  {k:45s} {v:8.1f}")
+        result["accuracy"] = accuracy(args.short)
+        print(f"\naccuracy over {args.short:g} s (errors against Newton at dt = 2e-5 s, "
+              "second half):")
+        print(f"  {'solver':36s} {'wall s':>8s} {'cost':>7s} {'ROP err':>9s} {'f err':>9s}")
+        for r in result["accuracy"]:
+            print(f"  {r['solver']:36s} {r['wall_s']:8.2f} {r['cost_ratio']:7.2f} "
+                  f"{r['rop_error']:9.2e} {r['freq_error']:9.2e}")
+        if not args.skip_scaling:
+            result["scaling"] = scaling(args.scaling_seconds)
+            print("\nscaling (wall s per simulated s):")
+            for r in result["scaling"]:
+                print(f"  elements {r['elements']:4d}  modes {r['modes']:4d}  "
+                      f"{r['s_per_simulated_s']:.4f}")
+            plot_scaling(result["scaling"], args.out / "full_model_scaling.png")
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "full_model.json").write_text(json.dumps(result, indent=2) + "\n")
+    print(f"\nwritten {args.out / 'full_model.json'}")
+
+
+if __name__ == "__main__":
+    main()
