@@ -35,6 +35,7 @@ nav:
   - Analyses:
       - Modal analysis: modal-analysis.md
       - Nonlinear internal forces (3D): nonlinear-forces.md
+      - Full 3D dynamics: full-dynamics.md
       - Axial-torsional dynamics: dynamics.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md

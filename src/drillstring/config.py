@@ -205,8 +205,11 @@ class FullModelOptions(_Model):
 
     initial_deflection: NonNegative = Field(
         0.01, description="largest radial displacement of the initial lateral deflection, m: "
-                          "the lowest lateral mode in the x-y plane scaled to this amplitude "
+                          "a lateral mode in the x-y plane scaled to this amplitude "
                           "(3.7.2 does not give the deflection)")
+    initial_deflection_mode: Annotated[int, Field(ge=1)] = Field(
+        1, description="which lateral pair (1 = the lowest) gives the shape of the initial "
+                       "deflection")
     geometric_nonlinearity: bool = Field(
         True, description="include the nonlinear forces f_se and f_ke (3-11, 3-26); false: "
                           "linear structure with the nonlinear bit-rock law and contact")
@@ -216,7 +219,8 @@ class FullModelOptions(_Model):
     wall_contact: bool = Field(
         True, description="impact (3-27) and rubbing (3-28) against the borehole wall")
     bit_rock: bool = Field(
-        True, description="bit-rock interaction (3-31); false: the bit is free (no force)")
+        True, description="bit-rock interaction (3-31); false: no law, the bit keeps the "
+                          "static reaction f_c of the prestress")
     positions: Annotated[list[NonNegative], Field(min_length=1)] = Field(
         default_factory=lambda: [700.0, 1520.0, 1560.0],
         description="depths where the response is written, m")

@@ -127,7 +127,13 @@ class FullString:
             if not lateral:
                 raise ValueError("full_model.initial_deflection > 0 needs lateral modes in "
                                  "simulation.modes")
-            k = lateral[0]                # lowest lateral mode: the x-y member of its pair
+            rank = cfg.full_model.initial_deflection_mode
+            pairs = [i for i in lateral if red.modes.pair[i] < 0 or i == lateral[0]
+                     or red.modes.pair[i - 1] != red.modes.pair[i]]   # x-y member of a pair
+            if rank > len(pairs):
+                raise ValueError(f"full_model.initial_deflection_mode: {rank} asked, the basis "
+                                 f"has {len(pairs)} lateral pairs")
+            k = pairs[rank - 1]
             v, w = phi[assembly.dof(nodes, "v"), k], phi[assembly.dof(nodes, "w"), k]
             r = np.hypot(v, w)
             big = int(np.argmax(r))   # deflected towards +y where it is largest, whatever the

@@ -28,6 +28,8 @@ def _time_and_spectrum(ds, values, window, ylabel, unit, title, path, log=False)
     a.set(xlabel="time (s)", ylabel=f"{ylabel} ({unit})", title=title)
     f, m = _spectrum(ds, values, window)
     (b.semilogy if log else b.plot)(f, m, lw=0.8)
+    if log:    # the removed mean leaves a meaningless dip at 0 Hz
+        b.set_ylim(m.max() * 1e-5, m.max() * 2.0)
     b.set(xlabel="frequency (Hz)", ylabel=f"|FT| ({unit} s)",
           title=f"spectrum over [{window[0]:g}, {window[1]:g}] s")
     return _save(fig, path)
