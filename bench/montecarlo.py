@@ -23,10 +23,11 @@ the fastest round is the closest to the code's own cost.  Every round is printed
    deterministic ``integrate`` + ``summarize`` of the same model, in percent, two ways:
    (a) 1 / steady rate of the best 1-worker round against the best round's mean of
    ``--bare-runs`` bare runs; (b) paired: a separate instrumented 1-worker run of
-   ``--breakdown-runs`` rows that times one bare run before each realisation (taken out of
+   ``--breakdown-runs`` rows that times one bare run after each realisation (taken out of
    the driver's time), so that both see the same state of the machine; the target uses (b).
    The instrumented run also splits the driver's time: random sampling, the integration of
-   the random model, the Zarr region writes, the rest of the loop.
+   the random model, the Zarr row writes (in a background thread, overlapped with the
+   next realisation), the rest of the loop.
 3. Peak memory: the RSS high-water mark of a fresh subprocess per measurement that runs the
    1-worker driver for each of ``--memory-samples`` realisations with a shortened simulation
    (``--memory-t-end``, default 10 s).  The high-water mark is the kernel's VmHWM
@@ -173,9 +174,10 @@ def driver_breakdown(model: AxialTorsionalString, unc: Uncertainty, seed: int, s
                      samples: int) -> dict:
     """Paired measurement of the in-process driver against the bare run, and where its time
     goes: a separate 1-worker run on a fresh store with ``realisation`` (random sampling +
-    integration of the random model + summarize) and ``_write`` (the Zarr region writes) of
+    integration of the random model + summarize) and ``_write`` (the Zarr row writes, in the
+    driver's writer thread) of
     drillstring.montecarlo wrapped in timers (the driver looks both up as module globals;
-    they are restored afterwards).  Before each realisation the wrapper also times one bare
+    they are restored afterwards).  After each realisation the wrapper also times one bare
     deterministic integrate + summarize, which is then taken out of the interval between two
     rows: driver and bare reference are measured side by side, so a slow spell of a shared
     machine affects both alike."""
@@ -185,11 +187,13 @@ def driver_breakdown(model: AxialTorsionalString, unc: Uncertainty, seed: int, s
     realisation, write = mc.realisation, mc._write
 
     def timed_realisation(*a, **kw):
-        bare_s.append(bare_once(model))
+        # the realisation first: the previous row's write (background thread) overlaps it, as
+        # in a real run, and is over before the bare run, which then runs undisturbed
         t0 = time.perf_counter()
         res = realisation(*a, **kw)
         real_s.append(time.perf_counter() - t0)
         inner_s.append(res.get("wall_time_s", np.nan))
+        bare_s.append(bare_once(model))
         return res
 
     def timed_write(*a, **kw):
@@ -210,6 +214,26 @@ def driver_breakdown(model: AxialTorsionalString, unc: Uncertainty, seed: int, s
             "realisation_s": float(np.mean(real_s[1:])),
             "integrate_summarize_s": float(np.nanmean(inner_s[1:])),
             "write_s": float(np.mean(write_s[1:]))}
+
+
+def store_creation(cfg: Config, store: Path, samples: int, nt: int) -> dict:
+    """Wall time, traced peak memory and files of _create_store for a large ensemble."""
+    import tracemalloc
+
+    import xarray as xr
+
+    from drillstring.montecarlo import _create_store
+
+    t = np.arange(nt) * cfg.simulation.output_interval
+    det = xr.Dataset({q: ("time", np.zeros(nt)) for q in QUANTITIES}, coords={"time": t})
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    _create_store(store, cfg, Uncertainty(), 1, samples, det)
+    wall = time.perf_counter() - t0
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return {"wall_s": wall, "peak": peak, "dense": 8 * len(QUANTITIES) * samples * nt,
+            "files": sum(1 for p in store.rglob("*") if p.is_file())}
 
 
 def _status_kib(field: str) -> int | None:
@@ -307,6 +331,8 @@ def main() -> None:
                     help="realisations of the instrumented run of the overhead breakdown")
     ap.add_argument("--memory-samples", type=int, nargs="+", default=[50, 500],
                     help="realisations of each peak-memory run (fresh process each)")
+    ap.add_argument("--create-samples", type=int, default=10000,
+                    help="ensemble size of the store-creation memory probe")
     ap.add_argument("--memory-t-end", type=float, default=10.0,
                     help="simulated time of the memory runs, s")
     ap.add_argument("--memory-tolerance", type=float, default=0.05,
@@ -421,9 +447,9 @@ def run(args, work: Path) -> None:
              parts["integrate_summarize_s"], b1),
             ("        sampling [G_b], M_r, C_r, K_r + set-up",
              parts["realisation_s"] - parts["integrate_summarize_s"], b1),
-            ("      _write(): 2 Zarr region writes (to_zarr)", parts["write_s"], b1),
-            ("      rest of the loop (generator, progress)",
-             parts["per_real_s"] - parts["realisation_s"] - parts["write_s"], b1)]
+            ("      row writes (background thread, overlapped)", parts["write_s"], b1),
+            ("      rest of the loop (waiting for a write, progress)",
+             parts["per_real_s"] - parts["realisation_s"], b1)]
     for name, t, ref in rows:
         print(f"{name:50} {t:>16.4f} {100 * t / ref:>8.1f}%")
     print(f"   overhead (a) {100 * overhead_rounds:+.1f} % (separate runs, exposed to drift of "
@@ -458,6 +484,12 @@ def run(args, work: Path) -> None:
     loop_growth = hi["rss_last"] - hi["rss_first"]
     print(f"   RSS growth within the {hi['samples']}-realisation loop (first -> last row): "
           f"{loop_growth / MIB:+.1f} MiB")
+
+    big = store_creation(cfg, work / f"create-{stamp}.zarr", args.create_samples, nt)
+    print(f"   store creation alone for {args.create_samples} realisations x {nt} instants: "
+          f"{big['wall_s']:.2f} s, Python-heap peak {big['peak'] / MIB:.1f} MiB (tracemalloc; "
+          f"dense, the 4 series would take {big['dense'] / MIB:.0f} MiB), "
+          f"{big['files']} files on disk")
 
     mem_ok = growth <= args.memory_tolerance * lo["peak"]
     print(f"\nload average at the end {_load()} (1, 5, 15 min; the benchmark itself keeps "

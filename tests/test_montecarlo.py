@@ -182,3 +182,46 @@ def test_stats_json_counts_and_convergence(reference):
     assert np.all(conv > 0)
     assert set(s["measures"]) >= {"mean_rop_m_s", "stick_slip_factor", "fatigue_damage"}
     assert s["measures"]["mean_rop_m_s"]["cov"] > 0
+
+
+def test_store_creation_does_not_allocate_the_ensemble(cfg, tmp_path):
+    """_create_store declares the samples x time arrays lazily: creating a store for 20000
+    realisations of 10001 instants (4 x 1.6 GB dense) allocates a few MiB and writes no row;
+    unwritten rows read as NaN and pending.  20 MiB bounds the metadata, the coordinates and
+    the per-sample flags (tracemalloc sees numpy's allocations)."""
+    import tracemalloc
+
+    from drillstring.montecarlo import SUMMARY, _create_store
+
+    t = np.arange(10001) * 0.01
+    det = xr.Dataset({q: ("time", np.zeros(t.size)) for q in QUANTITIES}, coords={"time": t})
+    tracemalloc.start()
+    try:
+        _create_store(tmp_path / "big.zarr", cfg, UNC, 1, 20000, det)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 20 * 2**20, f"{peak / 2**20:.1f} MiB"
+    rows = sum(1 for _ in (tmp_path / "big.zarr" / "rop").rglob("c/*"))
+    assert rows == 0
+    ds = open_store(tmp_path / "big.zarr")
+    assert ds["status"].dtype == np.int8 and not ds["status"][:100].values.any()
+    assert np.isnan(ds["rop"][19999].values).all()
+    assert np.isnan(ds[next(iter(SUMMARY))][:10].values).all()
+    np.testing.assert_array_equal(ds["deterministic_rop"].values, det["rop"].values)
+
+
+def test_statistics_state_what_they_exclude(reference):
+    """Envelopes and summaries say how many realisations they cover, exclude and keep."""
+    from drillstring.statistics import envelopes, spectrum_envelopes, summary_statistics
+
+    ds = open_store(reference)
+    s = summary_statistics(ds)
+    env = envelopes(ds, "rop")
+    spec = spectrum_envelopes(ds)
+    for attrs in (env.attrs, spec.attrs):
+        assert attrs["n_realisations"] == s["n_done"]
+        assert attrs["n_excluded_failed"] == s["n_failed"]
+        assert attrs["n_pending"] == 0
+    kept = int((ds["lift_off_count"].values[ds["status"].values == 1] > 0).sum())
+    assert s["n_lifted_off_kept"] == kept

@@ -14,6 +14,7 @@ recorded with its reason.
 
 from __future__ import annotations
 
+import asyncio
 import dataclasses
 import json
 import os
@@ -122,50 +123,90 @@ def open_store(path: str | Path) -> xr.Dataset:
 
 def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples: int,
                   deterministic: xr.Dataset) -> None:
+    """Create the store: metadata, the deterministic response and the per-sample flags.  The
+    samples x time arrays are declared lazily (a never-computed dask array; Zarr's fill value
+    NaN stands for the rows not yet written), so neither memory nor disk grows with the
+    ensemble before rows are computed."""
+    import dask.array
+
     t = deterministic["time"].values
     n, nt = samples, t.size
-    nan2 = np.full((n, nt), np.nan)
+    nan2 = dask.array.full((n, nt), np.nan, chunks=(n, nt))
     data = {q: (("sample", "time"), nan2, {"units": u}) for q, u in QUANTITIES.items()}
     data |= {f"deterministic_{q}": ("time", deterministic[q].values, {"units": u})
              for q, u in QUANTITIES.items()}
-    data |= {s: ("sample", np.full(n, np.nan), {"units": u}) for s, u in SUMMARY.items()}
-    data["bitrock_germ"] = (("sample", "row", "col"), np.full((n, 2, 2), np.nan),
+    nan1 = dask.array.full(n, np.nan, chunks=n)
+    data |= {s: ("sample", nan1, {"units": u}) for s, u in SUMMARY.items()}
+    data["bitrock_germ"] = (("sample", "row", "col"),
+                            dask.array.full((n, 2, 2), np.nan, chunks=(n, 2, 2)),
                             {"long_name": "[G_b] of the random bit-rock law (4-15)"})
-    data["status"] = ("sample", np.zeros(n, np.int8),
-                      {"flag_values": "0 pending, 1 done, 2 failed"})
-    data["failure"] = ("sample", np.zeros(n, np.int8),
-                       {"codes": json.dumps(FAILURES)})
+    zeros = dask.array.zeros(n, dtype=np.int8, chunks=n)    # Zarr's fill value 0 = PENDING
+    data["status"] = ("sample", zeros, {"flag_values": "0 pending, 1 done, 2 failed"})
+    data["failure"] = ("sample", zeros, {"codes": json.dumps(FAILURES)})
     attrs = {**_identity(cfg, unc, seed, samples), "drillstring_version": __version__,
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
              "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))"}
     ds = xr.Dataset(data, coords={"sample": np.arange(n), "time": ("time", t, {"units": "s"})},
                     attrs=attrs)
-    encoding = {q: {"chunks": (1, nt)} for q in QUANTITIES}
-    encoding |= {v: {"chunks": (1,)} for v in (*SUMMARY, "status", "failure")}
-    encoding["bitrock_germ"] = {"chunks": (1, 2, 2)}
-    ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False)
+    encoding = {q: {"chunks": (1, nt), "_FillValue": np.nan} for q in QUANTITIES}
+    encoding |= {v: {"chunks": (1,), "_FillValue": np.nan} for v in SUMMARY}
+    encoding |= {v: {"chunks": (1,)} for v in ("status", "failure")}
+    encoding["bitrock_germ"] = {"chunks": (1, 2, 2), "_FillValue": np.nan}
+    # compute=False writes the metadata and the in-memory variables, never the lazy rows
+    ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False, compute=False)
 
 
-def _write(group, res: dict, nt: int) -> None:
-    """Write one realisation's row straight into the open Zarr group (arrays created by
-    :func:`_create_store`), then its status flag last."""
-    i = res["index"]
-    for q in QUANTITIES:
-        row = np.full(nt, np.nan)
-        if "series" in res:
-            v = res["series"][q][:nt]
-            row[:v.size] = v
-        group[q][i, :] = row
-    for s in SUMMARY:
-        group[s][i] = res.get("summary", {}).get(s, np.nan)
-    group["bitrock_germ"][i] = np.asarray(res["germ"])
-    if res["status"] == FAILED:
-        failures = json.loads(group.attrs.get("failures", "{}"))
-        failures[str(i)] = res["reason"]
-        group.attrs["failures"] = json.dumps(failures)
-    group["failure"][i] = res["failure"]
-    # the status flag last: a row is done only once everything else is on disk
-    group["status"][i] = res["status"]
+class _RowWriter:
+    """Writes realisations' rows straight into the open Zarr arrays of a store.
+
+    The arrays are opened once, and a row's 17 writes (4 series, 11 summary measures, the germ,
+    the failure code) go to Zarr's event loop as one batch, then the status flag as a second
+    one: a row is done only once everything else is on disk.  Issued one by one, each write
+    costs a round trip to that loop (~1 ms) plus a metadata read when the array is looked up,
+    which was most of the driver's time per row."""
+
+    def __init__(self, path: Path, nt: int):
+        import zarr
+
+        self.group = zarr.open_group(str(path), mode="r+")
+        self.nt = nt
+        self.arrays = {name: self.group[name].async_array
+                       for name in (*QUANTITIES, *SUMMARY, "bitrock_germ", "failure", "status")}
+
+    def _batch(self, writes) -> None:
+        from zarr.core.sync import sync  # runs a coroutine on Zarr's own event loop
+
+        async def run():
+            await asyncio.gather(*(self.arrays[name].setitem(sel, value)
+                                   for name, sel, value in writes))
+
+        sync(run())
+
+    def __call__(self, res: dict) -> None:
+        i = res["index"]
+        writes = []
+        for q in QUANTITIES:
+            row = np.full(self.nt, np.nan)
+            if "series" in res:
+                v = res["series"][q][:self.nt]
+                row[:v.size] = v
+            writes.append((q, (slice(i, i + 1), slice(None)), row[None, :]))
+        summary = res.get("summary", {})
+        writes += [(s, slice(i, i + 1), np.array([summary.get(s, np.nan)])) for s in SUMMARY]
+        writes.append(("bitrock_germ", slice(i, i + 1), np.asarray(res["germ"])[None]))
+        writes.append(("failure", slice(i, i + 1), np.array([res["failure"]], np.int8)))
+        if res["status"] == FAILED:
+            failures = json.loads(self.group.attrs.get("failures", "{}"))
+            failures[str(i)] = res["reason"]
+            self.group.attrs["failures"] = json.dumps(failures)
+        self._batch(writes)
+        # the status flag last: a row is done only once everything else is on disk
+        self._batch([("status", slice(i, i + 1), np.array([res["status"]], np.int8))])
+
+
+def _write(writer: _RowWriter, res: dict) -> None:
+    """Write one realisation (a seam for bench/montecarlo.py's timers)."""
+    writer(res)
 
 
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
@@ -214,14 +255,28 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
 
 
 def _compute(path, model, unc, seed, missing, nt, client, progress, done_before, samples):
-    import zarr
+    """Stream the realisations into the store.  Row k is written by one background thread
+    while realisation k + 1 is computed (the integration kernel releases the GIL), one row in
+    flight at most, in order; the progress callback follows the rows on disk.  A SIGKILL loses
+    at most the row in flight, which a rerun recomputes."""
+    from concurrent.futures import ThreadPoolExecutor
 
-    group = zarr.open_group(str(path), mode="r+")
+    writer = _RowWriter(path, nt)
     start = time.perf_counter()
-    for k, res in enumerate(_results(model, unc, seed, missing, client)):
-        _write(group, res, nt)
+
+    def written(pending, k):
+        pending.result()   # re-raises a failed write here
         if progress:
             progress(done_before + k + 1, samples, (k + 1) / (time.perf_counter() - start))
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="zarr-rows") as pool:
+        pending = None
+        for k, res in enumerate(_results(model, unc, seed, missing, client)):
+            if pending is not None:
+                written(pending, k - 1)
+            pending = pool.submit(_write, writer, res)
+        if pending is not None:
+            written(pending, len(missing) - 1)
 
 
 @contextmanager

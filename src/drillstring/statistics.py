@@ -21,6 +21,14 @@ def _done(ds: xr.Dataset) -> np.ndarray:
     return np.flatnonzero(ds["status"].values == DONE)
 
 
+def _counts(ds: xr.Dataset) -> dict:
+    """Attributes that say which realisations a statistic covers and which it leaves out."""
+    status = ds["status"].values
+    return {"n_realisations": int((status == DONE).sum()),
+            "n_excluded_failed": int((status == FAILED).sum()),
+            "n_pending": int((status == 0).sum())}
+
+
 def convergence(ds: xr.Dataset, quantity: str = "bit_speed") -> np.ndarray:
     """conv(n_s) = (1/n_s) sum_j int_{t0}^{t1} ||U(t, s_j)||^2 dt, Eq. (4-19), for
     n_s = 1..n_done, over the steady window, with U the chosen response (default: bit speed,
@@ -46,7 +54,7 @@ def envelopes(ds: xr.Dataset, quantity: str, level: float = 0.95) -> xr.Dataset:
                                    where=np.abs(mean) > 0), {"units": "1"}),
          "lower": ("time", lo, {"units": units}), "upper": ("time", hi, {"units": units}),
          "deterministic": ("time", ds[f"deterministic_{quantity}"].values, {"units": units})},
-        coords={"time": ds["time"]}, attrs={"level": level, "n_realisations": x.shape[0]})
+        coords={"time": ds["time"]}, attrs={"level": level, **_counts(ds)})
 
 
 def spectrum_envelopes(ds: xr.Dataset, quantity: str = "bit_speed", level: float = 0.95,
@@ -62,7 +70,8 @@ def spectrum_envelopes(ds: xr.Dataset, quantity: str = "bit_speed", level: float
     lo, hi = np.quantile(mods, [(1 - level) / 2, (1 + level) / 2], axis=0)
     return xr.Dataset({"mean": ("frequency", mods.mean(axis=0)), "lower": ("frequency", lo),
                        "upper": ("frequency", hi), "deterministic": ("frequency", det)},
-                      coords={"frequency": ("frequency", f, {"units": "Hz"})})
+                      coords={"frequency": ("frequency", f, {"units": "Hz"})},
+                      attrs={"level": level, **_counts(ds)})
 
 
 def _finite_or_none(x) -> float | None:
@@ -82,6 +91,9 @@ def summary_statistics(ds: xr.Dataset) -> dict:
            "n_failed": int((status == FAILED).sum()),
            "n_pending": int((status == 0).sum()), "excluded": excluded,
            "failure_reasons": failures,
+           # kept, not excluded: with lift_off = 'bounce' a bit that leaves the rock and comes
+           # back is a valid realisation (dropping those would bias the statistics)
+           "n_lifted_off_kept": int((ds["lift_off_count"].values[done] > 0).sum()),
            "uncertainty": json.loads(ds.attrs["uncertainty"]), "seed": ds.attrs["seed"],
            "conv": convergence(ds).tolist() if done.size else [], "measures": {}}
     for key, unit in SUMMARY.items():

@@ -148,7 +148,7 @@ def initial_state(M, C, K, g, bu, bt, omega_top, f_c, p, q, v):
     return a, st, f, t
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out_every, tol,
             max_iter, newton, bounce, qs, vs, fs, ts, cs, stored):
     """Advance the state (q, v, a and st, updated in place) by n_steps steps of dt, storing
