@@ -195,3 +195,16 @@ def test_full_only_options_need_the_full_model():
     p = _cli("simulate", "--no-fluid", "--t-end", "1")
     assert p.returncode == 2
     assert p.stderr.count("\n") == 1 and "--model full" in p.stderr
+
+
+def test_random_matrices_and_germ_enter_the_solver():
+    # the stochastic layer's hooks: identity germ and the deterministic matrices reproduce
+    # the deterministic run; a perturbed stiffness changes it
+    fs = _model()
+    red = fs.reduced_model.reduced
+    a = fs.simulate(t_end=1.0).dataset
+    b = fs.simulate(t_end=1.0, bitrock_germ=np.eye(2),
+                    matrices=(red.mass, red.damping, red.stiffness)).dataset
+    np.testing.assert_array_equal(a.bit_speed.values, b.bit_speed.values)
+    c = fs.simulate(t_end=1.0, matrices=(red.mass, red.damping, 1.05 * red.stiffness)).dataset
+    assert np.abs(c.bit_speed.values - a.bit_speed.values).max() > 1e-6

@@ -149,10 +149,15 @@ class FullString:
 
     # --- time response ------------------------------------------------------------------
     def simulate(self, t_end: float | None = None, progress: bool = False,
-                 bitrock_germ: np.ndarray | None = None) -> Response:
+                 bitrock_germ: np.ndarray | None = None,
+                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Response:
         """Integrate (3-49) from the initial conditions of 3.7.2 over [0, t_end] (default
         ``simulation.t_end``): every point moving down at the initial axial speed and turning
         at the top speed, the string deflected laterally (``full_model.initial_deflection``).
+
+        ``bitrock_germ`` is the 2 x 2 germ [G_b] of the random bit-rock law (4-15) and
+        ``matrices`` random reduced (M_r, C_r, K_r) (4-2) replacing the deterministic ones:
+        the stochastic layer wraps this solver through these two arguments.
 
         Raises
         ------
@@ -173,7 +178,9 @@ class FullString:
         flags = np.array([sim.scheme == "newton", sim.lift_off == "bounce", fm.bit_rock,
                           fm.wall_contact, fm.geometric_nonlinearity], dtype=np.int64)
         k_ip, mu_ip = cfg.contact.impact_stiffness, cfg.contact.rubbing_friction
-        common = (red.mass, red.damping, red.stiffness, fr.interface, red.basis,
+        mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
+            else (np.ascontiguousarray(m, dtype=float) for m in matrices)
+        common = (mass, damping, stiffness, fr.interface, red.basis,
                   np.ascontiguousarray(red.basis.T), fr.lift_rows,
                   red.source, red.top_speed, red.static_bit_force, p, fr.clearance,
                   fr.outer_radius, k_ip, mu_ip)
