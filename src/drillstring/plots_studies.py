@@ -27,13 +27,16 @@ def plot_convergence(study: dict, path: str | Path) -> Path:
         c = f"C{k}"
         xs = [s for s, r in zip(size[:-1], recs[:-1], strict=True) if r["reference"][f] > 0]
         ys = [r["reference"][f] for r in recs[:-1] if r["reference"][f] > 0]
-        ax.semilogy(xs, ys, "o-", color=c, label=f"{_FIELD_LABEL[f]} vs {study['reference']}")
+        faint = f in study.get("negligible", [])
+        ax.semilogy(xs, ys, "o-", color=c, alpha=0.35 if faint else 1.0,
+                    label=f"{_FIELD_LABEL[f]} vs {study['reference']}"
+                          + (" (negligible field)" if faint else ""))
         if kind == "elements":
             prev = [(s, r["previous"][f]) for s, r in zip(size, recs, strict=True)
                     if "previous" in r and r["previous"][f] > 0]
             if prev:
                 ax.semilogy(*zip(*prev, strict=True), "s--", color=c, ms=3, lw=0.8, alpha=0.7)
-    ax.axhline(study["criterion"], color="k", ls=":", lw=1, label="ER = 1e-3 (E-5)")
+    ax.axhline(study["criterion"], color="k", ls=":", lw=1, label="ER = 1e-3 (E-5, E-8)")
     ax.set_xlabel("number of elements" if kind == "elements" else
                   "number of modes (rigid-body modes included)")
     ax.set_ylabel(f"ER of the {study['quantity']} (H1 norm)")

@@ -57,17 +57,18 @@ def add_parser(sub) -> None:
 
 
 def table(result: dict) -> str:
+    n = max([7, *(len(r["label"]) for r in result["records"])])
     lines = [f"{result['model']} model, window {result['window'][0]:g}-"
              f"{result['window'][1]:g} s, ROP_ref = 10 m/h, t_bit,ref of "
              f"{result['reference_variant']!r}",
-             f"{'variant':>34} {'ROP/ROP_ref':>11} {'ROP m/h':>8} {'f0 Hz':>7} "
+             f"{'variant':<{n}} {'ROP/ROP_ref':>11} {'ROP m/h':>8} {'f0 Hz':>7} "
              f"{'w_bit rad/s':>11} {'t/t_ref':>7} {'WOB kN':>7} {'wall s':>7}"]
     for r in result["records"]:
         if r["status"] != "ok":
-            lines.append(f"{r['label']:>34} failed: {r.get('error', r['status'])}")
+            lines.append(f"{r['label']:<{n}} failed: {r.get('error', r['status'])}")
             continue
         tr = r["torque_ratio"]
-        lines.append(f"{r['label']:>34} {r['dimensionless_rop']:11.4f} "
+        lines.append(f"{r['label']:<{n}} {r['dimensionless_rop']:11.4f} "
                      f"{r['mean_rop_m_s'] * 3600:8.3f} {r['fundamental_frequency_hz']:7.4f} "
                      f"{r['mean_bit_speed_rad_s']:11.3f} "
                      f"{'-' if tr is None else f'{tr:.3f}':>7} "
