@@ -24,9 +24,9 @@ HELP = """H1 (Sobolev) relative errors ER_r (E-3 to E-8) of the fields u, v, w, 
 theta_y, theta_z along the string, averaged over the stored instants of [0, --t-end], for a
 sequence of meshes (--elements) or of reduced bases (--modes), against the finest case and
 (meshes) between consecutive meshes; criterion ER < 1e-3. Each variant is one full-model run
-in its own process. The defaults (20 s, 2 workers) take about 1-3 minutes on 2 cores for
---elements 28,40,56,80 or --modes 50,100,167; each added variant or 20 s adds roughly 20-60 s
-per core."""
+in its own process. The defaults (20 s, 2 workers) take about 20 s to 1 minute on 2 cores
+for --elements 28,40,56,80 or --modes 50,100,167,all (measured: 19 s and 28 s on an idle
+machine); a 20 s run takes 3-8 s (14-19 s with 'all' modes)."""
 
 
 def non_negative_float(text: str) -> float:

@@ -23,8 +23,8 @@ their cartesian product (--combine product, default) or element-wise (--combine 
 thesis studies: --set sections.0.length=500,1400,1800 (drill-pipe length, Fig. 3.25),
 --set material=steel,aluminium,kevlar (Table 3.9, Fig. 3.26), --set
 bitrock.torque_multiplier=1,4,8 (Fig. 3.27), --set borehole_diameter=0.25,0.27,0.312
-(Fig. 3.28). With the defaults (full model, 60 s) three variants take about 2-4 minutes on 2
-cores."""
+(Fig. 3.28). With the defaults (full model, 60 s, 2 workers) three variants take about
+0.5-2.5 minutes on 2 cores (a 60 s run takes 6-25 s on an idle core)."""
 
 
 def add_parser(sub) -> None:
