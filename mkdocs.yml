@@ -36,6 +36,7 @@ nav:
       - Modal analysis: modal-analysis.md
       - Nonlinear internal forces (3D): nonlinear-forces.md
       - Full 3D dynamics: full-dynamics.md
+      - Convergence and parameter studies: convergence-and-studies.md
       - Axial-torsional dynamics: dynamics.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
