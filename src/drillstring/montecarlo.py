@@ -1,4 +1,7 @@
-"""Monte Carlo simulation of the stochastic axial-torsional model (Sections 4.1-4.4, 4-48).
+"""Monte Carlo simulation of the stochastic models (Sections 4.1-4.4, 4-48): the
+axial-torsional model and the full 3D model (``model="full"``), through the adapters of
+:mod:`drillstring.stochastic_models` (each runs its model's own solver on the random germ and
+matrices, and says what to store).
 
 A realisation is a pure function (model, uncertainty levels, seed, index) -> response:
 its generator is ``SeedSequence(seed, spawn_key=(index,))`` (the index-th child of
@@ -28,14 +31,21 @@ import numpy as np
 import xarray as xr
 
 from drillstring import __version__
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import Config, ConfigError
-from drillstring.integrate import IntegrationError, integrate
-from drillstring.post.measures import summarize
+from drillstring.integrate import IntegrationError
 from drillstring.random_matrices import dispersion_bound, random_reduced_matrices, se_plus
+from drillstring.stochastic_models import (
+    AXIAL_TORSIONAL,
+    MODELS,
+    StoreSpec,
+    adapter_for,
+    make_adapter,
+    spec_of,
+)
 
 __all__ = [
     "FAILURES",
+    "MODELS",
     "QUANTITIES",
     "SUMMARY",
     "Uncertainty",
@@ -44,11 +54,8 @@ __all__ = [
     "run_montecarlo",
 ]
 
-QUANTITIES = {"rop": "m/s", "bit_speed": "rad/s", "weight_on_bit": "N", "torque_on_bit": "N m"}
-SUMMARY = {"mean_rop_m_s": "m/s", "stick_slip_factor": "1", "max_von_mises_pa": "Pa",
-           "fatigue_damage": "1", "fundamental_frequency_hz": "Hz", "lift_off_count": "1",
-           "stick_slip_thesis": "1", "stick_slip_field": "1", "fatigue_damage_rainflow": "1",
-           "fatigue_damage_revolutions": "1", "fatigue_damage_oscillations": "1"}
+QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
+SUMMARY = AXIAL_TORSIONAL.summary
 PENDING, DONE, FAILED = 0, 1, 2
 FAILURES = {1: "bit lifted off (simulation.lift_off = 'stop')", 2: "integration failed",
             3: "measures undefined in the window (e.g. the bit does not advance)"}
@@ -74,36 +81,36 @@ class Uncertainty:
                                   f"(SE+ of dimension {n}: delta < sqrt((n+1)/(n+5)))")
 
 
-def realisation(model: AxialTorsionalString, uncertainty: Uncertainty, seed: int,
-                index: int) -> dict:
+def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     """Simulate realisation ``index``: random [G_b] (4-15) and random M_r, C_r, K_r (4-2),
-    drawn in that order from the index's own generator."""
-    cfg = model.config
-    red = model.reduced()
+    drawn in that order from the index's own generator.
+
+    ``model`` is an :class:`~drillstring.axial_torsional.AxialTorsionalString`, a
+    :class:`~drillstring.full_model.FullString` or their adapter
+    (:mod:`drillstring.stochastic_models`), which runs the solver and gives the rows."""
+    adapter = adapter_for(model)
+    spec = adapter.spec
+    mass, damping, stiffness = adapter.matrices()
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
     germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
-    m, c, k = random_reduced_matrices(red.mass, red.damping, red.stiffness,
+    m, c, k = random_reduced_matrices(mass, damping, stiffness,
                                       (uncertainty.mass, uncertainty.damping,
                                        uncertainty.stiffness), rng)
-    random_model = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
     out = {"index": index, "status": DONE, "failure": 0, "reason": "", "germ": germ}
     start = time.perf_counter()
     try:
-        response = integrate(random_model, cfg.simulation, cfg.bitrock, bitrock_germ=germ)
+        response = adapter.simulate(germ, (m, c, k))
     except IntegrationError as err:
         return {**out, "status": FAILED, "failure": 2, "reason": str(err)}
     ds = response.dataset
-    out["series"] = {q: ds[q].values for q in QUANTITIES}
+    out["series"] = {q: ds[q].values for q in (*spec.series, *spec.fields)}
     if response.status != "ok":
         return {**out, "status": FAILED, "failure": 1,
                 "reason": f"bit lifted off at t = {response.lift_off_time:.4g} s"}
-    try:  # U = [Phi] Q: the stress uses the deterministic basis with the random coordinates
-        s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
+    try:
+        out["summary"] = adapter.summarize(response)
     except ValueError as err:
         return {**out, "status": FAILED, "failure": 3, "reason": str(err)}
-    s |= {f"stick_slip_{d}": v for d, v in s["stick_slip_by_definition"].items()}
-    s |= {f"fatigue_damage_{c}": v for c, v in s["fatigue_damage_by_cycles"].items()}
-    out["summary"] = {key: float(s[key]) for key in SUMMARY}
     out["wall_time_s"] = time.perf_counter() - start
     return out
 
@@ -122,21 +129,37 @@ def open_store(path: str | Path) -> xr.Dataset:
 
 
 def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples: int,
-                  deterministic: xr.Dataset) -> None:
+                  deterministic: xr.Dataset, spec: StoreSpec = AXIAL_TORSIONAL) -> None:
     """Create the store: metadata, the deterministic response and the per-sample flags.  The
     samples x time arrays are declared lazily (a never-computed dask array; Zarr's fill value
     NaN stands for the rows not yet written), so neither memory nor disk grows with the
-    ensemble before rows are computed."""
+    ensemble before rows are computed.  ``spec`` is the model's layout; the (time, position)
+    fields and per-position measures of the full model get a ``position`` dimension."""
     import dask.array
 
     t = deterministic["time"].values
     n, nt = samples, t.size
     nan2 = dask.array.full((n, nt), np.nan, chunks=(n, nt))
-    data = {q: (("sample", "time"), nan2, {"units": u}) for q, u in QUANTITIES.items()}
+    data = {q: (("sample", "time"), nan2, {"units": u}) for q, u in spec.series.items()}
     data |= {f"deterministic_{q}": ("time", deterministic[q].values, {"units": u})
-             for q, u in QUANTITIES.items()}
+             for q, u in spec.series.items()}
     nan1 = dask.array.full(n, np.nan, chunks=n)
-    data |= {s: ("sample", nan1, {"units": u}) for s, u in SUMMARY.items()}
+    data |= {s: ("sample", nan1, {"units": u}) for s, u in spec.summary.items()}
+    coords = {"sample": np.arange(n), "time": ("time", t, {"units": "s"})}
+    if spec.fields or spec.summary_fields:
+        pos = deterministic["position"].values
+        npos = pos.size
+        nan3 = dask.array.full((n, nt, npos), np.nan, chunks=(n, nt, npos))
+        data |= {q: (("sample", "time", "position"), nan3, {"units": u})
+                 for q, u in spec.fields.items()}
+        data |= {f"deterministic_{q}": (("time", "position"), deterministic[q].values,
+                                        {"units": u}) for q, u in spec.fields.items()}
+        nanp = dask.array.full((n, npos), np.nan, chunks=(n, npos))
+        data |= {s: (("sample", "position"), nanp, {"units": u})
+                 for s, u in spec.summary_fields.items()}
+        coords["position"] = ("position", pos, {"units": "m", "long_name": "depth from the top"})
+        if "clearance" in deterministic.coords:   # R_ch - R_o at each position
+            coords["clearance"] = ("position", deterministic["clearance"].values, {"units": "m"})
     data["bitrock_germ"] = (("sample", "row", "col"),
                             dask.array.full((n, 2, 2), np.nan, chunks=(n, 2, 2)),
                             {"long_name": "[G_b] of the random bit-rock law (4-15)"})
@@ -145,11 +168,14 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
     data["failure"] = ("sample", zeros, {"codes": json.dumps(FAILURES)})
     attrs = {**_identity(cfg, unc, seed, samples), "drillstring_version": __version__,
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
-             "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))"}
-    ds = xr.Dataset(data, coords={"sample": np.arange(n), "time": ("time", t, {"units": "s"})},
-                    attrs=attrs)
-    encoding = {q: {"chunks": (1, nt), "_FillValue": np.nan} for q in QUANTITIES}
-    encoding |= {v: {"chunks": (1,), "_FillValue": np.nan} for v in SUMMARY}
+             "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))", "model": spec.name}
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    encoding = {q: {"chunks": (1, nt), "_FillValue": np.nan} for q in spec.series}
+    encoding |= {v: {"chunks": (1,), "_FillValue": np.nan} for v in spec.summary}
+    encoding |= {q: {"chunks": (1, nt, data[q][1].shape[2]), "_FillValue": np.nan}
+                 for q in spec.fields}
+    encoding |= {v: {"chunks": (1, data[v][1].shape[1]), "_FillValue": np.nan}
+                 for v in spec.summary_fields}
     encoding |= {v: {"chunks": (1,)} for v in ("status", "failure")}
     encoding["bitrock_germ"] = {"chunks": (1, 2, 2), "_FillValue": np.nan}
     # compute=False writes the metadata and the in-memory variables, never the lazy rows
@@ -165,13 +191,16 @@ class _RowWriter:
     costs a round trip to that loop (~1 ms) plus a metadata read when the array is looked up,
     which was most of the driver's time per row."""
 
-    def __init__(self, path: Path, nt: int):
+    def __init__(self, path: Path, nt: int, spec: StoreSpec = AXIAL_TORSIONAL):
         import zarr
 
         self.group = zarr.open_group(str(path), mode="r+")
         self.nt = nt
+        self.spec = spec
+        names = (*spec.series, *spec.fields, *spec.summary, *spec.summary_fields)
         self.arrays = {name: self.group[name].async_array
-                       for name in (*QUANTITIES, *SUMMARY, "bitrock_germ", "failure", "status")}
+                       for name in (*names, "bitrock_germ", "failure", "status")}
+        self.npos = self.group["position"].shape[0] if "position" in self.group else 0
 
     def _batch(self, writes) -> None:
         from zarr.core.sync import sync  # runs a coroutine on Zarr's own event loop
@@ -185,14 +214,24 @@ class _RowWriter:
     def __call__(self, res: dict) -> None:
         i = res["index"]
         writes = []
-        for q in QUANTITIES:
+        for q in self.spec.series:
             row = np.full(self.nt, np.nan)
             if "series" in res:
                 v = res["series"][q][:self.nt]
                 row[:v.size] = v
             writes.append((q, (slice(i, i + 1), slice(None)), row[None, :]))
         summary = res.get("summary", {})
-        writes += [(s, slice(i, i + 1), np.array([summary.get(s, np.nan)])) for s in SUMMARY]
+        for q in self.spec.fields:
+            row = np.full((self.nt, self.npos), np.nan)
+            if "series" in res:
+                v = res["series"][q][:self.nt]
+                row[:v.shape[0]] = v
+            writes.append((q, (slice(i, i + 1), slice(None), slice(None)), row[None]))
+        writes += [(s, slice(i, i + 1), np.array([summary.get(s, np.nan)]))
+                   for s in self.spec.summary]
+        writes += [(s, (slice(i, i + 1), slice(None)),
+                    np.asarray(summary.get(s, np.full(self.npos, np.nan)), float)[None])
+                   for s in self.spec.summary_fields]
         writes.append(("bitrock_germ", slice(i, i + 1), np.asarray(res["germ"])[None]))
         writes.append(("failure", slice(i, i + 1), np.array([res["failure"]], np.int8)))
         if res["status"] == FAILED:
@@ -212,9 +251,12 @@ def _write(writer: _RowWriter, res: dict) -> None:
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
                    workers: int | None = None, scheduler: str | None = None,
                    progress: Callable[[int, int, float], None] | None = None,
-                   client=None) -> dict:
+                   client=None, model: str = "axial-torsional") -> dict:
     """Compute the missing realisations of ``store`` (created if absent).
 
+    model : 'axial-torsional' (default) or 'full' (the 3D model of Section 3.7 built on
+        ``cfg``: the same germ and random matrices drawn in the same order, its own layout,
+        see :mod:`drillstring.stochastic_models`).
     workers : local processes (default: one per core); 1 runs in this process.
     scheduler : address of an existing Dask scheduler (tcp://host:port) instead.
     client : an open :func:`dask_client` to reuse (e.g. across the points of an optimisation);
@@ -224,8 +266,16 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     if samples < 1:
         raise ConfigError(f"--samples: must be at least 1 (got {samples})")
     path = Path(store)
-    model = AxialTorsionalString(cfg)
-    unc.check(model.reduced().size)
+    if model not in MODELS:
+        raise ConfigError(f"--model: unknown model {model!r}; expected one of "
+                          f"{', '.join(MODELS)}")
+    if path.exists():   # refuse another model's store before building this one
+        got = spec_of(open_store(path)).name
+        if got != model:
+            raise ConfigError(f"store {path} holds the {got} model, not {model}; refusing to "
+                              "mix realisations (use a new --out, or the same --model)")
+    adapter = make_adapter(model, cfg)
+    unc.check(adapter.n_modes)
     if path.exists():
         ds = open_store(path)
         want = _identity(cfg, unc, seed, samples)
@@ -234,8 +284,8 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
                 raise ConfigError(f"store {path} was created with another {key}; refusing to "
                                   "mix realisations (use a new --out, or the same settings)")
     else:
-        det = integrate(model.reduced(), cfg.simulation, cfg.bitrock).dataset
-        _create_store(path, cfg, unc, seed, samples, det)
+        det = adapter.simulate().dataset
+        _create_store(path, cfg, unc, seed, samples, det, adapter.spec)
         ds = open_store(path)
     nt = ds.sizes["time"]
     status = ds["status"].values
@@ -244,10 +294,10 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     if missing:
         if client is None:
             with dask_client(workers, scheduler) as own:
-                _compute(path, model, unc, seed, missing, nt, own, progress, done_before,
+                _compute(path, adapter, unc, seed, missing, nt, own, progress, done_before,
                          samples)
         else:
-            _compute(path, model, unc, seed, missing, nt, client, progress, done_before,
+            _compute(path, adapter, unc, seed, missing, nt, client, progress, done_before,
                      samples)
     status = open_store(path)["status"].values
     return {"requested": samples, "done": int((status == DONE).sum()),
@@ -261,7 +311,7 @@ def _compute(path, model, unc, seed, missing, nt, client, progress, done_before,
     at most the row in flight, which a rerun recomputes."""
     from concurrent.futures import ThreadPoolExecutor
 
-    writer = _RowWriter(path, nt)
+    writer = _RowWriter(path, nt, model.spec)
     start = time.perf_counter()
 
     def written(pending, k):
@@ -306,8 +356,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             cluster.close()
 
 
-def _results(model: AxialTorsionalString, unc: Uncertainty, seed: int, indices: list[int],
-             client):
+def _results(model, unc: Uncertainty, seed: int, indices: list[int], client):
     """Realisations as they complete: in this process (client None), or on Dask."""
     if client is None:
         for i in indices:

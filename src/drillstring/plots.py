@@ -245,7 +245,9 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
                     n_realisations: int = 5) -> list[Path]:
     """Figures of a Monte Carlo store like Figs 4.2-4.11: convergence of conv(n_s) (4-19),
     the envelope, mean and deterministic response of every stored quantity over the window, a
-    few realisations of the bit speed, and the envelope of the bit-speed spectrum."""
+    few realisations of the bit speed, and the envelope of the bit-speed spectrum; for a
+    full-model store also the radial displacement at each position
+    (:func:`drillstring.plots_full.plot_radial_envelopes`)."""
     import json
 
     from drillstring.statistics import convergence, envelopes, spectrum_envelopes
@@ -303,6 +305,10 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     paths.append(_save(fig, out_dir / "spectrum_bit_speed.png"))
+    if "radial" in ds:   # a full-model store: the radial displacement at each position
+        from drillstring.plots_full import plot_radial_envelopes
+
+        paths += plot_radial_envelopes(ds, out_dir, level)
     return paths
 
 

@@ -10,7 +10,7 @@ import xarray as xr
 from drillstring.plots import _save, plt
 from drillstring.post.spectra import fourier_modulus
 
-__all__ = ["plot_full_comparison", "plot_full_simulation"]
+__all__ = ["plot_full_comparison", "plot_full_simulation", "plot_radial_envelopes"]
 
 BAND_HZ = 2.0
 
@@ -98,3 +98,41 @@ def plot_full_comparison(runs: dict[str, xr.Dataset], window, out_dir: str | Pat
     for ax in axes:
         ax.legend(fontsize=8)
     return [_save(fig, out / "comparison.png")]
+
+
+def plot_radial_envelopes(ds: xr.Dataset, out_dir: str | Path, level: float = 0.95,
+                          n_realisations: int = 3) -> list[Path]:
+    """Figures of a full-model Monte Carlo store (Section 4.4, like Figs 4.10-4.11): at each
+    output position, the ``level`` envelope, mean and deterministic radial displacement
+    r = sqrt(v^2 + w^2) (mm) over the window with a few realisations, against the clearance."""
+    import json
+
+    from drillstring.statistics import envelopes
+
+    out_dir = Path(out_dir)
+    t0, t1 = json.loads(ds.attrs["window"])
+    t = ds["time"].values
+    w = (t >= t0) & (t <= t1)
+    env = envelopes(ds, "radial", level)
+    done = np.flatnonzero(ds["status"].values == 1)[:n_realisations]
+    clearance = ds["clearance"].values if "clearance" in ds.coords else None
+    paths = []
+    for j, x in enumerate(ds["position"].values):
+        fig, ax = plt.subplots(figsize=(8, 3.8))
+        e = env.isel(position=j)
+        ax.fill_between(t[w], e["lower"].values[w] * 1e3, e["upper"].values[w] * 1e3,
+                        color="C0", alpha=0.25, label=f"{level:.0%} envelope")
+        ax.plot(t[w], e["mean"].values[w] * 1e3, "C0", lw=1, label="mean")
+        ax.plot(t[w], e["deterministic"].values[w] * 1e3, "k--", lw=0.8, label="deterministic")
+        for i in done:
+            ax.plot(t[w], ds["radial"].values[i, w, j] * 1e3, lw=0.4, alpha=0.7)
+        if clearance is not None:
+            ax.axhline(clearance[j] * 1e3, color="C3", lw=0.8, label="clearance")
+        ax.set(xlabel="time (s)", ylabel="radial displacement r (mm)")
+        ax.set_title(f"stochastic radial displacement at x = {x:g} m "
+                     f"({env.attrs['n_realisations']} realisations)", fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+        paths.append(_save(fig, out_dir / f"envelope_radial_{x:g}m.png"))
+    return paths
+

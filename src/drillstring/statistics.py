@@ -1,7 +1,10 @@
 """Statistics of a Monte Carlo store (Section 4.4): envelopes, CoV, convergence (4-19).
 
 Only realisations with status 'done' enter the statistics; every result says how many were
-excluded and why (the failure reasons recorded in the store).
+excluded and why (the failure reasons recorded in the store).  Works on the stores of both
+models (:mod:`drillstring.stochastic_models`): the (time, position) fields of the full model
+(radial displacement) get envelopes at every position, its per-position measures are reported
+as ``name@<x>m``.
 """
 
 from __future__ import annotations
@@ -11,8 +14,9 @@ import json
 import numpy as np
 import xarray as xr
 
-from drillstring.montecarlo import DONE, FAILED, FAILURES, QUANTITIES, SUMMARY
+from drillstring.montecarlo import DONE, FAILED, FAILURES
 from drillstring.post.spectra import fourier_modulus
+from drillstring.stochastic_models import spec_of
 
 __all__ = ["convergence", "envelopes", "spectrum_envelopes", "summary_statistics"]
 
@@ -43,18 +47,20 @@ def convergence(ds: xr.Dataset, quantity: str = "bit_speed") -> np.ndarray:
 
 def envelopes(ds: xr.Dataset, quantity: str, level: float = 0.95) -> xr.Dataset:
     """Mean, standard deviation, CoV and the central ``level`` quantile envelope over the
-    realisations, at each instant, with the deterministic response."""
+    realisations, at each instant (and position, for a field of the full model), with the
+    deterministic response."""
     x = ds[quantity].values[_done(ds)]
+    dims = ds[quantity].dims[1:]
     lo, hi = np.quantile(x, [(1 - level) / 2, (1 + level) / 2], axis=0)
     mean, std = x.mean(axis=0), x.std(axis=0, ddof=1) if x.shape[0] > 1 else 0 * x[0]
-    units = QUANTITIES.get(quantity, "")
+    units = spec_of(ds).units(quantity)
     return xr.Dataset(
-        {"mean": ("time", mean, {"units": units}), "std": ("time", std, {"units": units}),
-         "cov": ("time", np.divide(std, np.abs(mean), out=np.full_like(mean, np.nan),
-                                   where=np.abs(mean) > 0), {"units": "1"}),
-         "lower": ("time", lo, {"units": units}), "upper": ("time", hi, {"units": units}),
-         "deterministic": ("time", ds[f"deterministic_{quantity}"].values, {"units": units})},
-        coords={"time": ds["time"]}, attrs={"level": level, **_counts(ds)})
+        {"mean": (dims, mean, {"units": units}), "std": (dims, std, {"units": units}),
+         "cov": (dims, np.divide(std, np.abs(mean), out=np.full_like(mean, np.nan),
+                                 where=np.abs(mean) > 0), {"units": "1"}),
+         "lower": (dims, lo, {"units": units}), "upper": (dims, hi, {"units": units}),
+         "deterministic": (dims, ds[f"deterministic_{quantity}"].values, {"units": units})},
+        coords={d: ds[d] for d in dims}, attrs={"level": level, **_counts(ds)})
 
 
 def spectrum_envelopes(ds: xr.Dataset, quantity: str = "bit_speed", level: float = 0.95,
@@ -84,10 +90,11 @@ def summary_statistics(ds: xr.Dataset) -> dict:
     status = ds["status"].values
     done = _done(ds)
     failures = json.loads(ds.attrs.get("failures", "{}"))
+    spec = spec_of(ds)
     codes = ds["failure"].values
     excluded = {FAILURES[c]: int((codes[status == FAILED] == c).sum())
                 for c in FAILURES if (codes[status == FAILED] == c).any()}
-    out = {"n_requested": int(status.size), "n_done": int(done.size),
+    out = {"model": spec.name, "n_requested": int(status.size), "n_done": int(done.size),
            "n_failed": int((status == FAILED).sum()),
            "n_pending": int((status == 0).sum()), "excluded": excluded,
            "failure_reasons": failures,
@@ -96,8 +103,14 @@ def summary_statistics(ds: xr.Dataset) -> dict:
            "n_lifted_off_kept": int((ds["lift_off_count"].values[done] > 0).sum()),
            "uncertainty": json.loads(ds.attrs["uncertainty"]), "seed": ds.attrs["seed"],
            "conv": convergence(ds).tolist() if done.size else [], "measures": {}}
-    for key, unit in SUMMARY.items():
+    columns = [(key, unit, ds[key].values[done]) for key, unit in spec.summary.items()]
+    for key, unit in spec.summary_fields.items():
         v = ds[key].values[done]
+        columns += [(f"{key}@{x:g}m", unit, v[:, j])
+                    for j, x in enumerate(ds["position"].values)]
+    for key, unit, v in columns:
+        n_undefined = int(np.isnan(v).sum())  # e.g. a frequency without a clear peak (full)
+        v = v[~np.isnan(v)]
         finite = v[np.isfinite(v)]  # an infinite damage: mean stress beyond the ultimate one
         if finite.size == 0:
             continue
@@ -110,4 +123,6 @@ def summary_statistics(ds: xr.Dataset) -> dict:
                                 "n_infinite": int((~np.isfinite(v)).sum())}
         if out["measures"][key]["n_infinite"]:
             out["measures"][key]["note"] = "mean, std and CoV over the finite values only"
+        if n_undefined:
+            out["measures"][key]["n_undefined"] = n_undefined
     return out

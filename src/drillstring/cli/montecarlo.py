@@ -18,13 +18,19 @@ from drillstring.cli.common import (
 )
 from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 
+# --model -> the configuration whose values count as defaults (run.json "defaults")
+_DEFAULTS = {"axial-torsional": "axial-torsional", "full": "thesis"}
+
 
 def add_parser(sub) -> None:
-    pm = sub.add_parser("montecarlo", help="Monte Carlo of the stochastic axial-torsional model "
-                                           "(Sections 4.1-4.4) into a resumable Zarr store")
+    pm = sub.add_parser("montecarlo", help="Monte Carlo of the stochastic axial-torsional or "
+                                           "full 3D model (Sections 4.1-4.4) into a resumable "
+                                           "Zarr store")
     add_config_args(pm)
-    pm.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
-                    help="model (the full 3D model is not available yet)")
+    pm.add_argument("--model", choices=["axial-torsional", "full"], default="axial-torsional",
+                    help="model (default axial-torsional, Table 4.1 case; full: the 3D model "
+                         "of Section 3.7.2, thesis case, 250 s, ~40-90 s per realisation on "
+                         "one core)")
     add_operating_args(pm)
     pm.add_argument("--samples", type=positive_int, required=True, metavar="N",
                     help="number of realisations")
@@ -59,7 +65,8 @@ def run_montecarlo(args) -> int:
     from drillstring.cli.common import progress_bar
     from drillstring.montecarlo import Uncertainty, run_montecarlo
 
-    cfg = with_overrides(load(args, axial_torsional_config()), operating_overrides(args))
+    base = Config() if args.model == "full" else axial_torsional_config()
+    cfg = with_overrides(load(args, base), operating_overrides(args))
     unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
                       damping=args.delta_damping, stiffness=args.delta_stiffness)
     bar = progress_bar(args, "monte carlo", args.samples, "realisation")
@@ -70,7 +77,7 @@ def run_montecarlo(args) -> int:
         bar.refresh()
 
     counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
-                            args.scheduler, progress)
+                            args.scheduler, progress, model=args.model)
     bar.close()
     _record_run(args, cfg)
     print(json.dumps(counts))
@@ -89,7 +96,7 @@ def _record_run(args, cfg: Config) -> None:
     from drillstring.runfolder import run_record
 
     rec = run_record(command="montecarlo", argv=args.argv, model=args.model,
-                     defaults="axial-torsional", started=args.started, seed=args.seed,
+                     defaults=_DEFAULTS[args.model], started=args.started, seed=args.seed,
                      extra={"samples": args.samples, "uncertainty": {
                          k: getattr(args, f"delta_{k}")
                          for k in ("bitrock", "mass", "damping", "stiffness")}})
@@ -108,22 +115,26 @@ def run_stats(args) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
     else:
-        print(f"{args.store}: {out['n_done']} done, {out['n_failed']} failed, "
-              f"{out['n_pending']} pending of {out['n_requested']}; "
+        print(f"{args.store} ({out['model']} model): {out['n_done']} done, "
+              f"{out['n_failed']} failed, {out['n_pending']} pending of {out['n_requested']}; "
               f"uncertainty {out['uncertainty']}, seed {out['seed']}")
+        print(f"  n_lifted_off_kept: {out['n_lifted_off_kept']} (the bit lifted off and came "
+              "back; kept in the statistics)")
         for reason, n in out["excluded"].items():
             print(f"  excluded from the statistics: {n} ({reason})")
+        width = max([26, *map(len, out["measures"])])
         for key, m in out["measures"].items():
             cov = "-" if m["cov"] is None else f"{m['cov']:.3g}"
             lo, hi = (("inf" if v is None else f"{v:.4g}") for v in (m["p05"], m["p95"]))
-            print(f"  {key:>26}: mean {m['mean']:.6g} {m['units']}, CoV {cov}, "
+            print(f"  {key:>{width}}: mean {m['mean']:.6g} {m['units']}, CoV {cov}, "
                   f"5-95 % [{lo}, {hi}]" + (f" ({m['n_infinite']} infinite)"
-                                            if m["n_infinite"] else ""))
+                                            if m["n_infinite"] else "")
+                  + (f" ({m['n_undefined']} undefined)" if m.get("n_undefined") else ""))
     if args.plot:
         written = plots.plot_montecarlo(ds, args.plot, args.level) if out["n_done"] > 0 else []
         (args.plot / "statistics.json").write_text(json.dumps(out, indent=2) + "\n")
         info(args, f"statistics.json and {len(written)} figures in {args.plot}/")
-        finish(args, args.plot, model="axial-torsional", defaults="axial-torsional",
+        finish(args, args.plot, model=out["model"], defaults=_DEFAULTS[out["model"]],
                config=Config.from_toml(ds.attrs["config"]), seed=int(ds.attrs["seed"]),
                results=["statistics.json"],
                extra={"store": str(args.store), "level": args.level,
