@@ -1,5 +1,5 @@
 """Identification of the bit-rock uncertainty level δ (Sections 4.5-4.6, Eqs. 4-20 to 4-34)
-for the axial-torsional model (the full 3D model does not exist yet).
+for the axial-torsional model and the full 3D model (``model="full"``, as in Section 4.6).
 
 Pipeline: one resumable Monte Carlo store per candidate δ (:mod:`drillstring.montecarlo`);
 the observation (4-20), the modulus of the Fourier transform of the bit speed over the window,
@@ -12,7 +12,10 @@ and its credible interval.  Experiments are synthetic (realisations of the model
 Defaults: window [60, 160] s of a 160 s run (100 s, 10 001 samples at 0.01 s: the thesis'
 window length and n_t = 10 000; resolution 0.01 Hz, against 0.025 Hz for the 40 s window of the
 default 100 s run, which smears the harmonics of the 0.37 Hz stick-slip cycle), band [0, 1.5] Hz,
-n_ω = 250, ε = 1e-4, δ ∈ {0.01, ..., 0.10}.
+n_ω = 250, ε = 1e-4, δ ∈ {0.01, ..., 0.10}.  Full 3D model: the thesis' window [150, 250] s of
+a 250 s run (5001 samples at 0.02 s), the same band, n_ω and grid (``RUN_DEFAULTS``); its
+ensembles are the full-model Monte Carlo stores (``full_delta...zarr``), the observation the
+same bit rotation speed.
 """
 
 from __future__ import annotations
@@ -30,13 +33,15 @@ from threadpoolctl import threadpool_limits
 from drillstring import likelihood as lk
 from drillstring.config import Config, ConfigError, with_overrides
 
-__all__ = ["DEFAULT_DELTAS", "EXPERIMENT_SEED_OFFSET", "Ensemble", "Experiment",
+__all__ = ["DEFAULT_DELTAS", "EXPERIMENT_SEED_OFFSET", "RUN_DEFAULTS", "Ensemble", "Experiment",
            "Identification", "compute_stores", "ensemble_store", "experiment_store",
            "frequency_grid", "identification_config", "identify", "load_ensemble",
            "observations", "observed_experiment", "run", "synthetic_experiments"]
 
 DEFAULT_DELTAS = tuple(round(0.01 * k, 12) for k in range(1, 11))
 T_END, WINDOW, BAND, N_OMEGA, EPSILON = 160.0, (60.0, 160.0), (0.0, 1.5), 250, 1e-4
+T_END_FULL, WINDOW_FULL = 250.0, (150.0, 250.0)   # Section 4.6 (full 3D model)
+RUN_DEFAULTS = {"axial-torsional": (T_END, WINDOW), "full": (T_END_FULL, WINDOW_FULL)}
 EXPERIMENT_SEED_OFFSET = 2**32  # experiment root seed = ensembles' seed + 2^32 by default
 
 
@@ -109,18 +114,28 @@ def observations(t: ArrayLike, signals: ArrayLike, window: tuple[float, float],
     return out[0] if single else out
 
 
-def ensemble_store(directory: str | Path, delta: float, samples: int, seed: int) -> Path:
-    return Path(directory) / f"delta{delta:.6g}_n{samples}_seed{seed}.zarr"
+def _prefix(model: str) -> str:
+    return "" if model == "axial-torsional" else f"{model}_"
 
 
-def experiment_store(directory: str | Path, delta: float, count: int, seed: int) -> Path:
-    return Path(directory) / f"experiment_delta{delta:.6g}_n{count}_seed{seed}.zarr"
+def ensemble_store(directory: str | Path, delta: float, samples: int, seed: int,
+                   model: str = "axial-torsional") -> Path:
+    """The Monte Carlo store of candidate δ (full model: prefixed ``full_``)."""
+    return Path(directory) / f"{_prefix(model)}delta{delta:.6g}_n{samples}_seed{seed}.zarr"
+
+
+def experiment_store(directory: str | Path, delta: float, count: int, seed: int,
+                     model: str = "axial-torsional") -> Path:
+    return Path(directory) / (f"{_prefix(model)}experiment_delta{delta:.6g}_n{count}"
+                              f"_seed{seed}.zarr")
 
 
 def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
                    workers: int | None = None, scheduler: str | None = None,
-                   progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
-    """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask client."""
+                   progress: Callable[[str, int, int], None] | None = None,
+                   model: str = "axial-torsional") -> list[dict]:
+    """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask client
+    (Monte Carlo stores of ``model``, :func:`drillstring.montecarlo.run_montecarlo`)."""
     from drillstring.montecarlo import Uncertainty, dask_client, run_montecarlo
 
     out = []
@@ -129,7 +144,7 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
             report = None if progress is None else (
                 lambda k, n, _r, p=path.name: progress(p, k, n))
             out.append(run_montecarlo(cfg, Uncertainty(bitrock=delta), samples, seed, path,
-                                      workers, scheduler, report, client=client))
+                                      workers, scheduler, report, client=client, model=model))
     return out
 
 
@@ -401,10 +416,14 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
         experiment_seed: int | None = None, observed: str | Path | None = None,
         observed_window: tuple[float, float] | None = None, band: tuple[float, float] = BAND,
         n_omega: int = N_OMEGA, workers: int | None = None, scheduler: str | None = None,
-        progress: Callable[[str, int, int], None] | None = None, **options) -> Identification:
+        progress: Callable[[str, int, int], None] | None = None,
+        model: str = "axial-torsional", **options) -> Identification:
     """End to end: the ensembles' stores under ``directory`` (created or resumed), the
     experiment(s), and :func:`identify` (``options``: its keyword arguments).  ``cfg`` already
-    holds the run length and window (:func:`identification_config`)."""
+    holds the run length and window (:func:`identification_config`; ``RUN_DEFAULTS[model]``
+    are the defaults).  ``model``: 'axial-torsional' or 'full' (the ensembles and synthetic
+    experiments are Monte Carlo stores of that model; a full 250 s realisation costs ~40-90 s
+    on one core, see docs/identification.md)."""
     grid = sorted({round(float(d), 12) for d in deltas})
     if len(grid) < 2 or grid[0] <= 0.0:
         raise ConfigError(f"--deltas: need at least two positive candidates, got {deltas}")
@@ -416,16 +435,17 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
                           f"needed (covariance (4-24) and KDE from >= {lk.MIN_SAMPLES} in each "
                           "cross-validation fold)")
     f = frequency_grid(band, n_omega)
-    jobs = [(d, samples, seed, ensemble_store(directory, d, samples, seed)) for d in grid]
+    jobs = [(d, samples, seed, ensemble_store(directory, d, samples, seed, model))
+            for d in grid]
     if synthetic_delta is not None:
         es = seed + EXPERIMENT_SEED_OFFSET if experiment_seed is None else int(experiment_seed)
         if es == seed:
             raise ConfigError("--experiment-seed: must differ from --seed (independent "
                               "experiments)")
         jobs.append((float(synthetic_delta), experiments, es,
-                     experiment_store(directory, synthetic_delta, experiments, es)))
+                     experiment_store(directory, synthetic_delta, experiments, es, model)))
     start = time.perf_counter()
-    compute_stores(cfg, jobs, workers, scheduler, progress)
+    compute_stores(cfg, jobs, workers, scheduler, progress, model)
     simulated = time.perf_counter() - start
     ens = [load_ensemble(p, d, f) for d, _, _, p in jobs[: len(grid)]]
     if synthetic_delta is not None:
@@ -435,6 +455,7 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     ident = identify(ens, exps, frequencies=f, seed=seed, **options)
     sim = cfg.simulation
     ident.summary.update({
+        "model": model,
         "observation": {"quantity": "bit_speed", "units": "rad s", "window_s": sim.window,
                         "t_end_s": sim.t_end, "sampling_s": sim.output_interval,
                         "band_hz": [float(f[0]), float(f[-1])], "n_omega": int(f.size),

@@ -19,15 +19,17 @@ from drillstring.cli.common import (
     positive_int,
 )
 from drillstring.cli.common import progress as progress_callback
-from drillstring.config import ConfigError, axial_torsional_config, with_overrides
+from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 
 
 def add_parser(sub) -> None:
     pid = sub.add_parser("identify", help="identify the bit-rock uncertainty level delta by "
                                           "maximum likelihood (Sections 4.5-4.6, 4-20 to 4-34)")
     add_config_args(pid)
-    pid.add_argument("--model", choices=["axial-torsional"], default="axial-torsional",
-                     help="model (the full 3D model is not available yet)")
+    pid.add_argument("--model", choices=["axial-torsional", "full"], default="axial-torsional",
+                     help="model (default axial-torsional, Table 4.1 case; full: the 3D model "
+                          "of Section 3.7.2 as in Section 4.6, ~40-90 s per 250 s realisation "
+                          "on one core: use --scheduler for the full study)")
     add_operating_args(pid)
     what = pid.add_mutually_exclusive_group(required=True)
     what.add_argument("--synthetic-delta", type=float, metavar="D",
@@ -52,10 +54,11 @@ def add_parser(sub) -> None:
     pid.add_argument("--ensembles", type=Path, metavar="DIR",
                      help="folder of the per-delta Zarr stores (default OUT/ensembles); reused "
                           "and resumed")
-    pid.add_argument("--t-end", type=positive_float, default=160.0, metavar="S",
-                     help="simulated time, s (default 160)")
-    pid.add_argument("--window", default="60:160", metavar="T0:T1",
-                     help="observation window [t_i, t_f], s (default 60:160)")
+    pid.add_argument("--t-end", type=positive_float, metavar="S",
+                     help="simulated time, s (default 160; 250 with --model full)")
+    pid.add_argument("--window", metavar="T0:T1",
+                     help="observation window [t_i, t_f], s (default 60:160; 150:250 with "
+                          "--model full)")
     pid.add_argument("--band", default="0:1.5", metavar="F0:F1",
                      help="frequency band B, Hz (default 0:1.5)")
     pid.add_argument("--n-omega", type=positive_int, default=250, metavar="N",
@@ -94,9 +97,12 @@ def run(args) -> int:
         raise ConfigError("identify: set the run length and window with --t-end and --window")
     if args.observed is not None and args.experiments != 1:
         raise ConfigError("--experiments: only with --synthetic-delta")
+    t_end, window = identify.RUN_DEFAULTS[args.model]
+    base = Config() if args.model == "full" else axial_torsional_config()
     cfg = identify.identification_config(
-        with_overrides(load(args, axial_torsional_config()), operating_overrides(args)),
-        args.t_end, pair(args.window, "window"))
+        with_overrides(load(args, base), operating_overrides(args)),
+        t_end if args.t_end is None else args.t_end,
+        window if args.window is None else pair(args.window, "window"))
     deltas = sorted({round(d, 12) for d in parse_grid(args.deltas, "deltas")})
     prior = None if args.prior == "uniform" else 1.0 / np.array(deltas)
 
@@ -114,12 +120,13 @@ def run(args) -> int:
         band=pair(args.band, "band"), n_omega=args.n_omega, workers=args.workers,
         scheduler=args.scheduler, progress=progress, epsilon=args.epsilon, n_red=args.n_red,
         cap=args.n_red_cap, kind=args.likelihood, bootstrap=args.bootstrap, level=args.level,
-        refine=args.refine, prior=prior)
+        refine=args.refine, prior=prior, model=args.model)
     ident.summary["prior"] = args.prior
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "identification.json").write_text(ident.to_json() + "\n")
     written = plots.plot_identification(ident, args.out)
-    finish(args, args.out, model=args.model, defaults="axial-torsional", config=cfg,
+    finish(args, args.out, model=args.model,
+           defaults="thesis" if args.model == "full" else "axial-torsional", config=cfg,
            seed=args.seed, results=["identification.json"],
            extra={"synthetic_delta": args.synthetic_delta, "experiment_seed":
                   args.experiment_seed, "observed": None if args.observed is None
@@ -128,7 +135,7 @@ def run(args) -> int:
     if args.json:
         print(ident.to_json())
         return 0
-    print(f"candidates {s['delta_grid']}; N_red = {s['n_red']} (N_epsilon = "
+    print(f"{s['model']} model; candidates {s['delta_grid']}; N_red = {s['n_red']} (N_epsilon = "
           f"{s['n_red_epsilon']} for epsilon = {s['epsilon']:g}, cap {s['n_red_cap']}); "
           f"likelihood {s['likelihood']}, tempering tau = {s['temperature']:g} (held-out "
           f"coverage {s['calibration']['coverage']:.2f})")
