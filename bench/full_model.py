@@ -1,6 +1,6 @@
 """Benchmark of the full 3D model (issue 4): cost, accuracy, profile and scaling.
 
-    python bench/full_model.py [--t-end 250] [--short 30] [--skip-scaling] [--out bench/out]
+    python bench/full_model.py [--t-end 250] [--short 30] [--skip-scaling] [--out bench/results]
 
 1. The reference case of Section 3.7.2 (56 elements, 166 modes, dt = 1e-3 s, Newton) over
    ``--t-end`` seconds: wall time per simulated second.
@@ -147,7 +147,9 @@ def plot_scaling(rows: list[dict], path: Path) -> None:
     a.set(xlabel="elements", ylabel="wall s per simulated s", title="modes fixed")
     b.loglog([r["modes"] for r in md], [r["s_per_simulated_s"] for r in md], "o-")
     b.set(xlabel="modes", ylabel="wall s per simulated s", title="56 elements")
-    for ax in (a, b):
+    for ax, rs, key in ((a, el, "elements"), (b, md, "modes")):
+        ax.set_xticks([r[key] for r in rs], [str(r[key]) for r in rs])
+        ax.minorticks_off()
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -160,7 +162,7 @@ def main() -> None:
     ap.add_argument("--short", type=float, default=30.0)
     ap.add_argument("--scaling-seconds", type=float, default=5.0)
     ap.add_argument("--skip-scaling", action="store_true")
-    ap.add_argument("--out", type=Path, default=Path("bench/out"))
+    ap.add_argument("--out", type=Path, default=Path("bench/results"))
     args = ap.parse_args()
     result: dict = {}
     with threadpool_limits(limits=1):
