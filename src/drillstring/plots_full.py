@@ -85,12 +85,16 @@ def plot_full_comparison(runs: dict[str, xr.Dataset], window, out_dir: str | Pat
     xr_ = float(first.position.values[-1]) if x_radial is None else x_radial
     x0 = float(first.position.values[0])
     fig, axes = plt.subplots(1, 3, figsize=(15, 3.8))
-    for label, ds in runs.items():
-        axes[0].plot(ds.time.values, ds.radial.sel(position=xr_).values, lw=0.6, label=label)
+    top = 0.0
+    for (label, ds), ls in zip(runs.items(), ("-", "--", ":", "-."), strict=False):
+        kw = {"lw": 0.8, "ls": ls, "label": label}   # dashed: overlapping variants stay visible
+        axes[0].plot(ds.time.values, ds.radial.sel(position=xr_).values, **kw)
         f, m = _spectrum(ds, ds.radial.sel(position=x0).values, window)
-        axes[1].semilogy(f, m, lw=0.8, label=label)
+        axes[1].semilogy(f, m, **kw)
+        top = max(top, m.max())
         f, m = _spectrum(ds, ds.rop.values, window)
-        axes[2].plot(f, m, lw=0.8, label=label)
+        axes[2].plot(f, m, **kw)
+    axes[1].set_ylim(top * 1e-6, top * 2.0)
     axes[0].set(xlabel="time (s)", ylabel="r (m)", title=f"radial displacement at {xr_:g} m")
     axes[1].set(xlabel="frequency (Hz)", ylabel="|FT| (m s)",
                 title=f"radial displacement at {x0:g} m")
