@@ -23,12 +23,13 @@ import json
 import os
 import time
 from collections.abc import Callable
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from drillstring import __version__
 from drillstring.config import Config, ConfigError
@@ -92,10 +93,13 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     spec = adapter.spec
     mass, damping, stiffness = adapter.matrices()
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
-    germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
-    m, c, k = random_reduced_matrices(mass, damping, stiffness,
-                                      (uncertainty.mass, uncertainty.damping,
-                                       uncertainty.stiffness), rng)
+    # the eigen-decompositions of large reduced matrices (full model: 166) depend on the BLAS
+    # thread count at round-off: one thread, as in the Dask workers
+    with threadpool_limits(limits=1) if adapter.single_blas_thread else nullcontext():
+        germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
+        m, c, k = random_reduced_matrices(mass, damping, stiffness,
+                                          (uncertainty.mass, uncertainty.damping,
+                                           uncertainty.stiffness), rng)
     out = {"index": index, "status": DONE, "failure": 0, "reason": "", "germ": germ}
     start = time.perf_counter()
     try:

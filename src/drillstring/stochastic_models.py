@@ -92,6 +92,7 @@ class AxialTorsionalAdapter:
     stress uses the deterministic basis with the random coordinates, U = [Phi] Q)."""
 
     spec = AXIAL_TORSIONAL
+    single_blas_thread = False   # 12 x 12 matrices: BLAS does not thread them
 
     def __init__(self, model):
         self.model = model
@@ -142,6 +143,7 @@ class FullAdapter:
     NaN).  Runs with one BLAS thread, so the numbers do not depend on where they run."""
 
     spec = FULL
+    single_blas_thread = True    # sampling of the 166 x 166 matrices too (montecarlo)
 
     def __init__(self, model):
         self.model = model
