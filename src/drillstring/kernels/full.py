@@ -32,6 +32,7 @@ from drillstring.elements.nonlinear import kinetic_force_kernel, remainder_force
 from drillstring.kernels.bitrock import random_bit_force_torque
 from drillstring.kernels.contact import wall_contact
 from drillstring.kernels.newmark import LIFTED_OFF, MAX_HALVINGS, NOT_CONVERGED, OK
+from drillstring.kernels.newmark import _constants as coefficients
 
 __all__ = ["LIFTED_OFF", "NOT_CONVERGED", "OK", "advance", "effective_inverse",
            "initial_state", "structural_force"]
@@ -42,16 +43,6 @@ __all__ = ["LIFTED_OFF", "NOT_CONVERGED", "OK", "advance", "effective_inverse",
 # layout of the flags vector
 NEWTON, BOUNCE, BIT_ON, WALL_ON, NONLINEAR_ON = range(5)
 MAX_OUTER = 20
-
-
-@njit(cache=True)
-def coefficients(h):
-    """Newmark constants b0..b7 of Appendix D, average acceleration (alpha = 1/4,
-    delta = 1/2); b3 = 1/(2 alpha) - 1 (the thesis prints 1/(2 + alpha) - 1, a typo)."""
-    alpha, delta = 0.25, 0.5
-    return (1.0 / (alpha * h * h), delta / (alpha * h), 1.0 / (alpha * h),
-            1.0 / (2.0 * alpha) - 1.0, delta / alpha - 1.0, h / 2.0 * (delta / alpha - 2.0),
-            h * (1.0 - delta), delta * h)
 
 
 @njit(cache=True)
