@@ -208,3 +208,10 @@ def test_random_matrices_and_germ_enter_the_solver():
     np.testing.assert_array_equal(a.bit_speed.values, b.bit_speed.values)
     c = fs.simulate(t_end=1.0, matrices=(red.mass, red.damping, 1.05 * red.stiffness)).dataset
     assert np.abs(c.bit_speed.values - a.bit_speed.values).max() > 1e-6
+
+
+def test_output_positions_outside_the_string_are_refused():
+    from drillstring.config import ConfigError
+
+    with pytest.raises(ConfigError, match="full_model.positions.0"):
+        FullString(with_overrides(Config(), ["full_model.positions=[2000.0]"]))

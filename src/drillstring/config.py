@@ -278,10 +278,6 @@ class Config(_Model):
             if st.position > self.length:
                 raise ValueError(f"stabilizers.{i}.position ({st.position} m) lies outside the "
                                  f"string (length {self.length} m)")
-        for i, x in enumerate(self.full_model.positions):
-            if x > self.length:
-                raise ValueError(f"full_model.positions.{i} ({x} m) lies outside the string "
-                                 f"(length {self.length} m)")
         return self
 
     # --- TOML -------------------------------------------------------------------------

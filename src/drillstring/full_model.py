@@ -26,7 +26,7 @@ from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from drillstring import assembly
-from drillstring.config import Config
+from drillstring.config import Config, ConfigError
 from drillstring.elements import nonlinear
 from drillstring.elements.fluid import FluidTerms
 from drillstring.elements.timoshenko import shape_functions
@@ -73,6 +73,13 @@ class FullString:
 
     def __init__(self, config: Config | None = None):
         self.config = config if config is not None else Config()
+        length = self.config.length
+        for i, x in enumerate(self.config.full_model.positions):
+            # checked here, not in Config: the positions matter for this model only, and the
+            # thesis' defaults must not forbid a shorter string in the other analyses
+            if x > length:
+                raise ConfigError(f"config: full_model.positions.{i}: {x} m lies outside the "
+                                  f"string (length {length} m)")
         self.string = DrillString(self.config)
         self.mesh = self.string.mesh
 
