@@ -213,5 +213,5 @@ def test_random_matrices_and_germ_enter_the_solver():
 def test_output_positions_outside_the_string_are_refused():
     from drillstring.config import ConfigError
 
-    with pytest.raises(ConfigError, match="full_model.positions.0"):
+    with pytest.raises(ConfigError, match=r"full_model\.positions\.0"):
         FullString(with_overrides(Config(), ["full_model.positions=[2000.0]"]))
