@@ -43,6 +43,16 @@ CAPTIONS = {
     "prestress.png": "Static prestressed configuration, Eq. (3-45)",
     "mac.png": "MAC matrix between the two variants, Eq. (3-52)",
     "log_likelihood.png": "Log-likelihood L(δ) and posterior (Fig. 4.14)",
+    # full 3D model (simulate --model full; the default first output position is 700 m)
+    "radial_response.png": "Radial displacement at the output positions (Fig. 3.17)",
+    "axial_speed_700m.png": "Axial speed at 700 m and its spectrum (Fig. 3.18)",
+    "rotation_speed_700m.png": "Rotation speed at 700 m and its spectrum (Fig. 3.19)",
+    "theta_z_700m.png": "Rotation θz at 700 m and its spectrum (Fig. 3.20)",
+    "v_700m.png": "Lateral displacement v at 700 m and its spectrum (Fig. 3.21)",
+    "comparison.png": "Model variants: radial response, its spectrum, ROP spectrum "
+                      "(Figs 3.22-3.24)",
+    "bit.png": "Rate of penetration, bit speed, weight and torque on bit",
+    "rop_spectrum.png": "Rate of penetration and its spectrum (Fig. 3.24)",
 }
 _UNIT_SUFFIXES = (("_m_s", "m/s"), ("_m_h", "m/h"), ("_rad_s", "rad/s"), ("_n_m", "N m"),
                   ("_pa", "Pa"), ("_hz", "Hz"), ("_percent", "%"), ("_s", "s"), ("_n", "N"),
