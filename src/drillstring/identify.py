@@ -3,7 +3,8 @@ for the axial-torsional model and the full 3D model (``model="full"``, as in Sec
 
 Pipeline: one resumable Monte Carlo store per candidate δ (:mod:`drillstring.montecarlo`);
 the observation (4-20), the modulus of the Fourier transform of the bit speed over the window,
-on n_ω frequencies of the band; per δ the PCA reduction (4-24 to 4-31) and the likelihood
+on n_ω frequencies of the band (or of several stored quantities, concatenated and scaled:
+:mod:`drillstring.observation`); per δ the PCA reduction (4-24 to 4-31) and the likelihood
 (4-33) of each experiment (:mod:`drillstring.likelihood`); the trial-method optimum (4-34), a
 bootstrap band, a posterior over the grid tempered as calibrated on held-out ensemble members,
 and its credible interval.  Experiments are synthetic (realisations of the model at a known
@@ -32,6 +33,13 @@ from threadpoolctl import threadpool_limits
 
 from drillstring import likelihood as lk
 from drillstring.config import Config, ConfigError, with_overrides
+from drillstring.observation import (
+    DEFAULT_QUANTITIES,
+    block_scales,
+    observation_units,
+    observations,
+    stacked_observations,
+)
 
 __all__ = ["DEFAULT_DELTAS", "EXPERIMENT_SEED_OFFSET", "RUN_DEFAULTS", "Ensemble", "Experiment",
            "Identification", "compute_stores", "ensemble_store", "experiment_store",
@@ -61,57 +69,6 @@ def frequency_grid(band: tuple[float, float] = BAND, n_omega: int = N_OMEGA) -> 
     if n_omega < 2:
         raise ConfigError(f"--n-omega: need at least 2 frequencies, got {n_omega}")
     return np.linspace(f0, f1, int(n_omega))
-
-
-def observations(t: ArrayLike, signals: ArrayLike, window: tuple[float, float],
-                 frequencies: ArrayLike) -> NDArray:
-    """Ŵ(ω_k) = |∫_{t_i}^{t_f} exp(-iωt) W(t) dt| (4-20) of every row, ω = 2π f.
-
-    The quadrature of :func:`drillstring.post.spectra.fourier_modulus` with ``remove_mean=True``
-    (trapezoidal rule on the samples inside the window, whose time mean is removed first: the
-    f = 0 line is the imposed mean speed, with no information on δ, and its side lobes would
-    swamp the lowest frequencies), for all rows at once.
-
-    Parameters
-    ----------
-    t : times, s, shape (n_t,), strictly increasing.
-    signals : W(t), shape (n, n_t) or (n_t,), e.g. bit speed in rad/s.
-    window : [t_i, t_f], s, inside the record.
-    frequencies : f_k, Hz.
-
-    Returns
-    -------
-    W : shape (n, n_ω) or (n_ω,), [signal] s.
-
-    Raises
-    ------
-    ConfigError : the window is reversed or outside the record; non-finite samples.
-    """
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(signals, dtype=float)
-    single = x.ndim == 1
-    x = np.atleast_2d(x)
-    t_i, t_f = (float(v) for v in window)
-    if x.shape[1] != t.size or t.size < 2 or np.any(np.diff(t) <= 0.0):
-        raise ConfigError("observation: the times must be strictly increasing and match the "
-                          "signals")
-    tol = 1e-9 * (t[-1] - t[0])
-    if not (t_i < t_f and t_i >= t[0] - tol and t_f <= t[-1] + tol):
-        raise ConfigError(f"observation: window [{t_i:g}, {t_f:g}] s is outside the record "
-                          f"[{t[0]:g}, {t[-1]:g}] s")
-    inside = (t >= t_i - tol) & (t <= t_f + tol)
-    tw, xw = t[inside], x[:, inside]
-    if tw.size < 2 or not np.all(np.isfinite(xw)):
-        raise ConfigError("observation: the window holds fewer than two samples or non-finite "
-                          "values")
-    w = np.zeros_like(tw)
-    w[:-1] += np.diff(tw) / 2.0
-    w[1:] += np.diff(tw) / 2.0
-    xw = xw - (xw @ w)[:, None] / (tw[-1] - tw[0])
-    phase = np.exp(-2j * np.pi * np.outer(tw, np.asarray(frequencies, dtype=float).ravel()))
-    with threadpool_limits(limits=1):  # BLAS threads on busy cores spin: 5-40x slower
-        out = np.abs((xw * w) @ phase)
-    return out[0] if single else out
 
 
 def _prefix(model: str) -> str:
@@ -149,7 +106,7 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
 
 
 def _usable(ds) -> NDArray:
-    """Realisations whose bit-speed record is complete: done, or failed only because the
+    """Realisations whose records are complete: done, or failed only because the
     measures were undefined (code 3: the bit does not advance; the random law can make steady
     drilling stable and pull the bit back, the record itself is valid)."""
     status, code = ds["status"].values, ds["failure"].values
@@ -158,34 +115,50 @@ def _usable(ds) -> NDArray:
 
 @dataclass
 class Ensemble:
-    """The observations (4-20) of one candidate δ's Monte Carlo store."""
+    """The observations (4-20) of one candidate δ's Monte Carlo store: per realisation the
+    vectors of ``quantities``, concatenated (unscaled as loaded; :func:`run` divides each block
+    by its scale, ``scales``)."""
 
     delta: float
     store: Path
-    observations: NDArray  # (n, n_ω)
-    deterministic: NDArray  # (n_ω,)
+    observations: NDArray  # (n, m n_ω)
+    deterministic: NDArray  # (m n_ω,)
     time: NDArray  # the model's output times in the window, s
     conv: NDArray  # conv(n_s) (4-19)
     n_requested: int
     n_not_advancing: int  # failed with code 3 but used
+    quantities: tuple[str, ...] = DEFAULT_QUANTITIES
+    scales: NDArray = field(default_factory=lambda: np.ones(1))
 
 
-def load_ensemble(store: str | Path, delta: float, frequencies: NDArray) -> Ensemble:
+def _missing(ds, store, quantities) -> None:
+    lost = [q for q in quantities if q not in ds.variables]
+    if lost:
+        raise ConfigError(f"{store}: the store holds no {', '.join(lost)} series; --observe "
+                          "needs them")
+
+
+def load_ensemble(store: str | Path, delta: float, frequencies: NDArray,
+                  quantities: tuple[str, ...] = DEFAULT_QUANTITIES) -> Ensemble:
     from drillstring.montecarlo import open_store
     from drillstring.statistics import convergence
 
     ds = open_store(store)
+    _missing(ds, store, quantities)
     window = tuple(json.loads(ds.attrs["window"]))
     t = ds["time"].values
     ok = _usable(ds)
-    x = ds["bit_speed"].values[ok]
+    x = {q: ds[q].values[ok] for q in quantities}
     inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
-    finite = np.all(np.isfinite(x[:, inside]), axis=1)
-    W = observations(t, x[finite], window, frequencies)
-    det = observations(t, ds["deterministic_bit_speed"].values, window, frequencies)
+    finite = np.all([np.all(np.isfinite(v[:, inside]), axis=1) for v in x.values()], axis=0)
+    W = stacked_observations(t, {q: v[finite] for q, v in x.items()}, quantities, window,
+                             frequencies)
+    det = stacked_observations(t, {q: ds[f"deterministic_{q}"].values for q in quantities},
+                               quantities, window, frequencies)
     n_nonadv = int(((ds["status"].values == 2) & ok).sum())
     return Ensemble(float(delta), Path(store), W, det, t[inside], convergence(ds),
-                    int(ds.sizes["sample"]), n_nonadv)
+                    int(ds.sizes["sample"]), n_nonadv, tuple(quantities),
+                    np.ones(len(quantities)))
 
 
 @dataclass
@@ -201,50 +174,60 @@ class Experiment:
     bit_speed: NDArray | None = None
 
 
-def synthetic_experiments(store: str | Path, delta_true: float, frequencies: NDArray
+def synthetic_experiments(store: str | Path, delta_true: float, frequencies: NDArray,
+                          quantities: tuple[str, ...] = DEFAULT_QUANTITIES
                           ) -> list[Experiment]:
-    """The usable realisations of an experiment store (model at δ_true, its own root seed)."""
+    """The usable realisations of an experiment store (model at δ_true, its own root seed);
+    observations unscaled, as :func:`load_ensemble`."""
     from drillstring.montecarlo import open_store
 
     ds = open_store(store)
+    _missing(ds, store, quantities)
     window = tuple(json.loads(ds.attrs["window"]))
     t = ds["time"].values
     inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    series = {q: ds[q].values for q in quantities}
+    bit = ds["bit_speed"].values
     out = []
     for i in np.flatnonzero(_usable(ds)):
-        x = ds["bit_speed"].values[i]
-        if np.all(np.isfinite(x[inside])):
-            out.append(Experiment(f"synthetic {i}", observations(t, x, window, frequencies),
-                                  float(delta_true), ds["bitrock_germ"].values[i],
-                                  {"store": str(store), "index": int(i),
-                                   "seed": int(ds.attrs["seed"])}, t[inside], x[inside]))
+        x = {q: v[i] for q, v in series.items()}
+        if all(np.all(np.isfinite(v[inside])) for v in x.values()):
+            out.append(Experiment(f"synthetic {i}", stacked_observations(
+                t, x, quantities, window, frequencies), float(delta_true),
+                ds["bitrock_germ"].values[i], {"store": str(store), "index": int(i),
+                                               "seed": int(ds.attrs["seed"])},
+                t[inside], bit[i][inside]))
     if not out:
         raise ConfigError(f"{store}: no usable synthetic experiment (every realisation failed)")
     return out
 
 
 def observed_experiment(path: str | Path, cfg: Config, t_model: NDArray,
-                        frequencies: NDArray, window: tuple[float, float] | None = None
-                        ) -> Experiment:
-    """A measured record as an experiment: read (CSV/NetCDF, units checked), cut to ``window``
-    of the record's time (default: the model's window) whose length must equal the model's,
-    resampled onto the model's output times ``t_model`` (the window's samples) and transformed
-    by (4-20) with the same quadrature as the ensembles."""
+                        frequencies: NDArray, window: tuple[float, float] | None = None,
+                        quantities: tuple[str, ...] = DEFAULT_QUANTITIES) -> Experiment:
+    """A measured record as an experiment: read (CSV/NetCDF, units checked, a column per
+    observed quantity), cut to ``window`` of the record's time (default: the model's window)
+    whose length must equal the model's, resampled onto the model's output times ``t_model``
+    (the window's samples) and transformed by (4-20) with the same quadrature as the
+    ensembles; unscaled, as :func:`load_ensemble`."""
     from drillstring.observed import check_mean_speed, on_model_grid, read_observed
 
-    rec = read_observed(path)
+    rec = read_observed(path, quantities)
     length = float(t_model[-1] - t_model[0])
     a, b = (float(t_model[0]), float(t_model[-1])) if window is None else window
     if abs((b - a) - length) > 1e-6 * length + 1e-9:
         raise ConfigError(f"--observed-window: [{a:g}, {b:g}] s lasts {b - a:g} s; the model's "
                           f"window lasts {length:g} s and the spectra (4-20) scale with it")
-    x = on_model_grid(rec, t_model - t_model[0] + a, float(frequencies.max()))
-    ratio = check_mean_speed(x, 2 * np.pi * cfg.operation.top_speed_hz)
+    x = {q: on_model_grid(rec, t_model - t_model[0] + a, float(frequencies.max()), q)
+         for q in quantities}
     info = {"file": rec.source, "units": rec.units, "assumed_units": rec.assumed_units,
-            "record_window_s": [a, b], "mean_speed_over_top_speed": ratio}
-    return Experiment(f"observed {Path(path).name}",
-                      observations(t_model, x, (t_model[0], t_model[-1]), frequencies),
-                      info=info, time=t_model - t_model[0] + a, bit_speed=x)
+            "record_window_s": [a, b]}
+    if "bit_speed" in x:
+        info["mean_speed_over_top_speed"] = check_mean_speed(
+            x["bit_speed"], 2 * np.pi * cfg.operation.top_speed_hz)
+    w = stacked_observations(t_model, x, quantities, (t_model[0], t_model[-1]), frequencies)
+    return Experiment(f"observed {Path(path).name}", w, info=info,
+                      time=t_model - t_model[0] + a, bit_speed=x.get("bit_speed"))
 
 
 @dataclass
@@ -417,13 +400,16 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
         observed_window: tuple[float, float] | None = None, band: tuple[float, float] = BAND,
         n_omega: int = N_OMEGA, workers: int | None = None, scheduler: str | None = None,
         progress: Callable[[str, int, int], None] | None = None,
-        model: str = "axial-torsional", **options) -> Identification:
+        model: str = "axial-torsional", observe: tuple[str, ...] = DEFAULT_QUANTITIES,
+        **options) -> Identification:
     """End to end: the ensembles' stores under ``directory`` (created or resumed), the
     experiment(s), and :func:`identify` (``options``: its keyword arguments).  ``cfg`` already
     holds the run length and window (:func:`identification_config`; ``RUN_DEFAULTS[model]``
     are the defaults).  ``model``: 'axial-torsional' or 'full' (the ensembles and synthetic
     experiments are Monte Carlo stores of that model; a full 250 s realisation costs ~40-90 s
-    on one core, see docs/identification.md)."""
+    on one core, see docs/identification.md).  ``observe``: the observed quantities
+    (:mod:`drillstring.observation`; default the bit speed alone, the thesis' choice)."""
+    observe = tuple(observe)
     grid = sorted({round(float(d), 12) for d in deltas})
     if len(grid) < 2 or grid[0] <= 0.0:
         raise ConfigError(f"--deltas: need at least two positive candidates, got {deltas}")
@@ -447,16 +433,30 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     start = time.perf_counter()
     compute_stores(cfg, jobs, workers, scheduler, progress, model)
     simulated = time.perf_counter() - start
-    ens = [load_ensemble(p, d, f) for d, _, _, p in jobs[: len(grid)]]
+    ens = [load_ensemble(p, d, f, observe) for d, _, _, p in jobs[: len(grid)]]
     if synthetic_delta is not None:
-        exps = synthetic_experiments(jobs[-1][3], synthetic_delta, f)
+        exps = synthetic_experiments(jobs[-1][3], synthetic_delta, f, observe)
     else:
-        exps = [observed_experiment(observed, cfg, ens[0].time, f, observed_window)]
+        exps = [observed_experiment(observed, cfg, ens[0].time, f, observed_window, observe)]
+    scales = block_scales([e.observations for e in ens], len(observe))
+    inverse = np.repeat(1.0 / scales, f.size)
+    for e in ens:
+        e.observations, e.deterministic, e.scales = (e.observations * inverse,
+                                                     e.deterministic * inverse, scales)
+    for x in exps:
+        x.observation = x.observation * inverse
     ident = identify(ens, exps, frequencies=f, seed=seed, **options)
     sim = cfg.simulation
     ident.summary.update({
         "model": model,
-        "observation": {"quantity": "bit_speed", "units": "rad s", "window_s": sim.window,
+        "observation": {"quantity": ",".join(observe), "quantities": list(observe),
+                        "units": observation_units(observe),
+                        "scales": None if len(observe) == 1 else dict(zip(
+                            observe, scales.tolist(), strict=True)),
+                        "scale_units": {q: observation_units((q,)) for q in observe},
+                        "scale": "sqrt of the mean over the candidates of each quantity's "
+                                 "total variance tr C_q" if len(observe) > 1 else "none",
+                        "window_s": sim.window,
                         "t_end_s": sim.t_end, "sampling_s": sim.output_interval,
                         "band_hz": [float(f[0]), float(f[-1])], "n_omega": int(f.size),
                         "mean_removed": True},

@@ -444,20 +444,27 @@ def plot_identification(ident, out_dir: str | Path, level: float = 0.95) -> list
     paths.append(_save(fig, out_dir / "realisations.png"))
 
     f = ident.frequencies
-    W = ens.observations
-    lo, hi = np.quantile(W, [(1 - level) / 2, (1 + level) / 2], axis=0)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.fill_between(f, np.maximum(lo, 1e-6), hi, color="C0", alpha=0.25,
-                    label=f"{level:.0%} envelope, δ = {ens.delta:g}")
-    ax.plot(f, W.mean(axis=0), "C0", lw=1, label="mean")
-    ax.plot(f, ens.deterministic, "k--", lw=0.8, label="deterministic")
-    ax.plot(f, ident.experiments[0].observation, "C3", lw=0.9, label=e0["label"])
-    ax.set_yscale("log")
-    ax.set_ylim(bottom=max(1e-3, float(np.min(hi)) / 10))
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("Ŵ_bit (rad) (4-20)")
-    ax.set_title("spectrum of the bit speed at δ_opt (Fig. 4.15)", fontsize=9)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
+    names = s.get("observation", {}).get("quantities", ["bit_speed"])
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 4 + 2.2 * (len(names) - 1)),
+                             sharex=True, squeeze=False)
+    for k, (ax, q) in enumerate(zip(axes[:, 0], names, strict=True)):
+        part = slice(k * f.size, (k + 1) * f.size)   # block of quantity q (4-20)
+        W = ens.observations[:, part]
+        lo, hi = np.quantile(W, [(1 - level) / 2, (1 + level) / 2], axis=0)
+        floor = 1e-6 if len(names) == 1 else 1e-6 * hi.max()  # one: Ŵ in rad, as before
+        ax.fill_between(f, np.maximum(lo, floor), hi, color="C0", alpha=0.25,
+                        label=f"{level:.0%} envelope, δ = {ens.delta:g}")
+        ax.plot(f, W.mean(axis=0), "C0", lw=1, label="mean")
+        ax.plot(f, ens.deterministic[part], "k--", lw=0.8, label="deterministic")
+        ax.plot(f, ident.experiments[0].observation[part], "C3", lw=0.9, label=e0["label"])
+        ax.set_yscale("log")
+        ax.set_ylim(bottom=max(1e3 * floor, float(np.min(hi)) / 10))
+        ax.set_ylabel("Ŵ_bit (rad) (4-20)" if len(names) == 1 else f"Ŵ {q} / s_q")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("frequency (Hz)")
+    axes[0, 0].set_title("spectrum of the bit speed at δ_opt (Fig. 4.15)" if len(names) == 1
+                         else "observed spectra at δ_opt, each divided by its scale",
+                         fontsize=9)
+    axes[0, 0].legend(fontsize=7)
     paths.append(_save(fig, out_dir / "spectrum_envelope.png"))
     return paths

@@ -37,7 +37,14 @@ def add_parser(sub) -> None:
                            " from a seed independent of the ensembles'")
     what.add_argument("--observed", type=Path, metavar="FILE",
                       help="measured record: CSV with header 'time [s],bit_speed [rpm]' (or "
-                           "rad/s), or NetCDF with variables time, bit_speed and units")
+                           "rad/s; plus a column per --observe quantity), or NetCDF with "
+                           "variables time, bit_speed (the --observe quantities) and units")
+    pid.add_argument("--observe", default="bit_speed", metavar="Q[,Q...]",
+                     help="observed quantities, among bit_speed, rop, weight_on_bit, "
+                          "torque_on_bit (default bit_speed, the thesis' choice); several: "
+                          "their spectra (4-20) concatenated, each divided by the square root "
+                          "of its mean ensemble variance (docs/identification.md); --observed "
+                          "files then need a column per quantity")
     pid.add_argument("--observed-window", metavar="T0:T1",
                      help="part of the record to use, s (default: the model's window); it must "
                           "last as long as the model's window")
@@ -90,6 +97,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from drillstring import identify, plots
+    from drillstring.observation import parse_quantities
     from drillstring.optimize import parse_grid
 
     if any(o.split("=")[0].strip() in ("simulation.t_end", "simulation.window")
@@ -97,6 +105,7 @@ def run(args) -> int:
         raise ConfigError("identify: set the run length and window with --t-end and --window")
     if args.observed is not None and args.experiments != 1:
         raise ConfigError("--experiments: only with --synthetic-delta")
+    observe = parse_quantities(args.observe)
     t_end, window = identify.RUN_DEFAULTS[args.model]
     base = Config() if args.model == "full" else axial_torsional_config()
     cfg = identify.identification_config(
@@ -120,7 +129,7 @@ def run(args) -> int:
         band=pair(args.band, "band"), n_omega=args.n_omega, workers=args.workers,
         scheduler=args.scheduler, progress=progress, epsilon=args.epsilon, n_red=args.n_red,
         cap=args.n_red_cap, kind=args.likelihood, bootstrap=args.bootstrap, level=args.level,
-        refine=args.refine, prior=prior, model=args.model)
+        refine=args.refine, prior=prior, model=args.model, observe=observe)
     ident.summary["prior"] = args.prior
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "identification.json").write_text(ident.to_json() + "\n")
@@ -130,12 +139,14 @@ def run(args) -> int:
            seed=args.seed, results=["identification.json"],
            extra={"synthetic_delta": args.synthetic_delta, "experiment_seed":
                   args.experiment_seed, "observed": None if args.observed is None
-                  else str(args.observed), "samples": args.samples, "deltas": deltas})
+                  else str(args.observed), "samples": args.samples, "deltas": deltas,
+                  "observe": list(observe)})
     s = ident.summary
     if args.json:
         print(ident.to_json())
         return 0
-    print(f"{s['model']} model; candidates {s['delta_grid']}; N_red = {s['n_red']} (N_epsilon = "
+    print(f"{s['model']} model; observed {s['observation']['quantity']}; candidates "
+          f"{s['delta_grid']}; N_red = {s['n_red']} (N_epsilon = "
           f"{s['n_red_epsilon']} for epsilon = {s['epsilon']:g}, cap {s['n_red_cap']}); "
           f"likelihood {s['likelihood']}, tempering tau = {s['temperature']:g} (held-out "
           f"coverage {s['calibration']['coverage']:.2f})")
