@@ -366,11 +366,31 @@ def _results(model, unc: Uncertainty, seed: int, indices: list[int], client):
         for i in indices:
             yield realisation(model, unc, seed, i)
         return
-    from dask.distributed import as_completed
+    from concurrent.futures import CancelledError
+
+    from dask.distributed import KilledWorker, as_completed
 
     shared = client.scatter(model, broadcast=True)
     futures = client.map(realisation, [shared] * len(indices), [unc] * len(indices),
                          [seed] * len(indices), indices, pure=False, retries=2)
-    for fut in as_completed(futures):
-        yield fut.result()
+    index_of = dict(zip(futures, indices, strict=True))
+    resubmitted: dict[int, int] = {}
+    queue = as_completed(futures)
+    for fut in queue:
+        i = index_of.pop(fut)
+        try:
+            res = fut.result()
+        except (CancelledError, KilledWorker, OSError):
+            # A worker died and took a task (or the scattered model) with it: Dask's own
+            # retries do not cover a cancelled future.  Resubmit this index (same seed, so
+            # the same numbers), a few times at most.
+            resubmitted[i] = resubmitted.get(i, 0) + 1
+            if resubmitted[i] > 3:
+                raise
+            shared = client.scatter(model, broadcast=True)
+            new = client.submit(realisation, shared, unc, seed, i, pure=False, retries=2)
+            index_of[new] = i
+            queue.add(new)
+            continue
+        yield res
         fut.release()

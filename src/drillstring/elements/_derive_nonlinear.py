@@ -177,7 +177,7 @@ def _emit(name, doc, outputs, cse_exprs, args, kind, trig=False):
     rep, red = sp.cse(cse_exprs, symbols=sp.numbered_symbols("t"), optimizations="basic")
     lines = []
     if kind == "njit":
-        lines.append("@njit(cache=True, fastmath=True)")
+        lines.append("@njit(cache=True)")
     sig = ", ".join(args)
     lines += [f"def {name}({sig}):", f'    """{doc}"""']
     names = LITERAL_STRAINS if name == "literal_density" else STRAINS

@@ -16,7 +16,7 @@ STRAINS = ('du', 'dv', 'dw', 'dtx', 'ty', 'tz', 'dty', 'dtz')
 CONSTANTS = ('EA', 'EI', 'EJ', 'kGA', 'kGI', 'kGJ')
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def density(g, c):
     """Consistent energy density e(g), J/m."""
     du, dv, dw, dtx, ty, tz, dty, dtz = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
@@ -39,7 +39,7 @@ def density(g, c):
     return (0.125)*EA*t8*t8 + (0.03125)*EJ*t11*t13 + (0.0625)*EJ*(-dty*dtz + dty*t6 - dtz*t2 + t10*ty*tz)*(-dty*dtz + dty*t6 - dtz*t2 + t10*ty*tz) + (0.015625)*t0*(du*ty + dw + ty)*(du*ty + dw + ty) + (0.015625)*t0*(du*tz - dv + tz)*(du*tz - dv + tz) + (0.015625)*t1*t3*t3*t4 + (0.015625)*t11*t11*t12 + (0.015625)*t11*t14 + (0.015625)*t12*t13*t13 + (0.015625)*t13*t14 + (0.015625)*t4*t5*t7*t7 + (0.015625)*t4*(dtx*t1 + dtx - dtz*ty)*(dtx*t1 + dtx - dtz*ty) + (0.015625)*t4*(dtx*t5 + dtx + dty*tz)*(dtx*t5 + dtx + dty*tz) + (0.015625)*t9*(-dtx*dv + dty*du + du*t2 + t3)*(-dtx*dv + dty*du + du*t2 + t3) + (0.015625)*t9*(dtx*dw - dtz*du + du*t6 + t7)*(dtx*dw - dtz*du + du*t6 + t7)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def density_gradient(g, c, out):
     """de/dg of the consistent density into out (8,)."""
     du, dv, dw, dtx, ty, tz, dty, dtz = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
@@ -111,7 +111,7 @@ def density_gradient(g, c, out):
     out[7] = -kGI*t34 - t24*t6 - t40*ty - t49 - t50 - t51 - t52
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def density_hessian(g, c, out):
     """d2e/dg2 of the consistent density into out (8, 8)."""
     du, dv, dw, dtx, ty, tz, dty, dtz = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]

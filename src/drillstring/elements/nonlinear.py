@@ -206,7 +206,7 @@ def prestressed_kernel(u_s, b_dofs, b_vals, wl, section, g_s, grad_s, hess_s):
         grad_s[e] = ge
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def remainder_force_kernel(u, g_s, grad_s, hess_s, b_dofs, b_vals, wl, section, out):
     """out <- f_se(u) = grad U(u_S + u) - grad U(u_S) - H(u_S) u, N (Eq. 3-46).
 
