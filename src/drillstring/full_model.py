@@ -23,7 +23,6 @@ from functools import cached_property
 import numpy as np
 import xarray as xr
 from threadpoolctl import threadpool_limits
-from tqdm.auto import tqdm
 
 from drillstring import assembly
 from drillstring.config import Config, ConfigError
@@ -31,7 +30,13 @@ from drillstring.elements import nonlinear
 from drillstring.elements.fluid import FluidTerms
 from drillstring.elements.timoshenko import shape_functions
 from drillstring.forces.bitrock import law_parameters
-from drillstring.integrate import IntegrationError, Response
+from drillstring.integrate import (
+    IntegrationError,
+    Response,
+    not_converged,
+    progress_bar,
+    step_chunks,
+)
 from drillstring.kernels import full as kernel
 from drillstring.model import DrillString
 from drillstring.reduced import ReducedModel, reduce, select_modes
@@ -202,13 +207,8 @@ class FullString:
         fnl_rate = np.zeros_like(fnl)
         qs[0], vs[0], cs[0] = q, v, 1
         stored, status, event = 1, kernel.OK, -1.0
-        n_chunks = min(200, max(1, n_steps // (out_every * 10)))
-        bounds = np.linspace(0, n_steps // out_every, n_chunks + 1).round().astype(int)
-        bounds = bounds * out_every
-        bounds[-1] = n_steps
-        bar = tqdm(total=round(t_end, 6), unit="s", disable=not progress, leave=False,
-                   desc="simulating (full 3D)",
-                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
+        bounds = step_chunks(n_steps, out_every, most=200)
+        bar = progress_bar(t_end, progress, "simulating (full 3D)")
         for k0, k1 in itertools.pairwise(bounds):
             status, stored, event = kernel.advance(
                 *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every, sim.tolerance,
@@ -220,11 +220,7 @@ class FullString:
         bar.close()
         wall = _time.perf_counter() - start
         if status == kernel.NOT_CONVERGED:
-            raise IntegrationError(
-                f"time integration failed at t = {event:.6g} s: the {sim.scheme} iterations did "
-                f"not converge within {sim.max_iterations} iterations even after "
-                f"{kernel.MAX_HALVINGS} halvings of the step {dt:g} s; try a smaller "
-                "simulation.time_step")
+            raise not_converged(event, sim, "simulation.time_step")
         t = np.arange(stored) * out_every * dt
         if status == kernel.LIFTED_OFF:
             t[-1] = event

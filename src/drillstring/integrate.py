@@ -21,7 +21,8 @@ from drillstring.forces.bitrock import law_parameters
 from drillstring.kernels import newmark
 from drillstring.reduced import ReducedModel
 
-__all__ = ["IntegrationError", "Response", "integrate"]
+__all__ = ["IntegrationError", "Response", "integrate", "not_converged", "progress_bar",
+           "step_chunks"]
 
 
 class IntegrationError(RuntimeError):
@@ -42,6 +43,29 @@ class Response:
 
     def to_netcdf(self, path) -> None:
         self.dataset.to_netcdf(path)
+
+
+def step_chunks(n_steps: int, out_every: int, most: int = 100) -> np.ndarray:
+    """Step bounds of the compiled calls: whole output intervals, at most ``most`` chunks, so
+    that a progress bar can follow a long run."""
+    n_chunks = min(most, max(1, n_steps // (out_every * 10)))
+    bounds = np.linspace(0, n_steps // out_every, n_chunks + 1).round().astype(int) * out_every
+    bounds[-1] = n_steps
+    return bounds
+
+
+def progress_bar(t_end: float, show: bool, desc: str):
+    """Progress bar in simulated seconds."""
+    return tqdm(total=round(t_end, 6), unit="s", disable=not show, leave=False, desc=desc,
+                bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
+
+
+def not_converged(event: float, sim: Simulation, hint: str) -> IntegrationError:
+    """The error of a step that did not converge even after the halvings (names the time)."""
+    return IntegrationError(
+        f"time integration failed at t = {event:.6g} s: the {sim.scheme} iterations did not "
+        f"converge within {sim.max_iterations} iterations even after {newmark.MAX_HALVINGS} "
+        f"halvings of the step {sim.time_step:g} s; try a smaller {hint}")
 
 
 def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
@@ -73,13 +97,8 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
     qs[0], vs[0], cs[0] = q, v, 1
     stored, status, event = 1, newmark.OK, -1.0
-    # Chunks of whole output intervals, so that a progress bar can follow long runs.
-    n_chunks = min(100, max(1, n_steps // (out_every * 10)))
-    bounds = np.linspace(0, n_steps // out_every, n_chunks + 1).round().astype(int) * out_every
-    bounds[-1] = n_steps
-    bar = tqdm(total=round(t_end, 6), unit="s", disable=not progress, leave=False,
-               desc="simulating", bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s "
-                                             "[{elapsed}<{remaining}]")
+    bounds = step_chunks(n_steps, out_every)
+    bar = progress_bar(t_end, progress, "simulating")
     for k0, k1 in itertools.pairwise(bounds):
         status, stored, event = newmark.advance(
             *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance, sim.max_iterations,
@@ -90,11 +109,7 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     bar.close()
     wall = _time.perf_counter() - start
     if status == newmark.NOT_CONVERGED:
-        raise IntegrationError(
-            f"time integration failed at t = {event:.6g} s: the {sim.scheme} iterations did not "
-            f"converge within {sim.max_iterations} iterations even after "
-            f"{newmark.MAX_HALVINGS} halvings of the step {dt:g} s; try a smaller "
-            "simulation.time_step or scheme = 'newton'")
+        raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt
     if status == newmark.LIFTED_OFF:  # the last stored state is the lift-off instant
         t[-1] = event
