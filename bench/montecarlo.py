@@ -396,6 +396,10 @@ def run(args, work: Path) -> None:
     per_real = 1.0 / serial["rate"]
     overhead_rounds = per_real / bare["mean_s"] - 1.0
     overhead = parts["per_real_s"] / parts["bare_s"] - 1.0
+    # (c) what the layer adds around the solve of the *same random model* (sampling, set-up,
+    # writes not overlapped, the loop): the random law itself costs more than the
+    # deterministic one (its cross term), which (b) counts as overhead
+    layer = parts["per_real_s"] / parts["integrate_summarize_s"] - 1.0
 
     # 3. memory ----------------------------------------------------------------------------
     mem = [memory_run(args, n, work / f"mem{n}-{stamp}.zarr") for n in args.memory_samples]
@@ -454,6 +458,8 @@ def run(args, work: Path) -> None:
         print(f"{name:50} {t:>16.4f} {100 * t / ref:>8.1f}%")
     print(f"   overhead (a) {100 * overhead_rounds:+.1f} % (separate runs, exposed to drift of "
           f"the machine); (b) {100 * overhead:+.1f} % (side by side; the target uses (b))")
+    print(f"   (c) {100 * layer:+.1f} %: driver per row against the integrate + summarize of the "
+          "same random model (the layer's own cost; the random law's extra cost left out)")
 
     print(f"\n3. Peak memory, 1 worker, {args.memory_t_end:g} s simulated, a fresh process "
           f"per run; peak = {mem[0]['peak_source']}")
@@ -499,6 +505,8 @@ def run(args, work: Path) -> None:
           f"{100 * efficiency:6.1f} %   {verdict(efficiency >= TARGET_EFFICIENCY)}")
     print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} %:                   "
           f"{100 * overhead:6.1f} %   {verdict(overhead < TARGET_OVERHEAD)}")
+    print(f"    (c) against the same random model:    {100 * layer:6.1f} %   "
+          f"{verdict(layer < TARGET_OVERHEAD)}")
     print(f"  flat memory (peak {hi['samples']} within {100 * args.memory_tolerance:.0f} % "
           f"of peak {lo['samples']}): {100 * growth / lo['peak']:+6.1f} %   "
           f"{verdict(mem_ok)}")
