@@ -45,8 +45,11 @@ def run_full(args, cfg: Config) -> int:
     window = tuple(cfg.simulation.window)
     if ds.time.values[-1] < window[1]:        # lifted off early: measure what there is
         window = (0.6 * float(ds.time.values[-1]), float(ds.time.values[-1]))
-    first_torsional = float(model.string.modes(fluid_terms=model.fluid_terms)
-                            .frequencies_of("torsional")[0])
+    # the basis holds the lowest torsional modes: no second eigen-solution unless it has none
+    torsional = model.reduced_model.reduced.modes.frequencies_of("torsional")
+    if torsional.size == 0:
+        torsional = model.string.modes(fluid_terms=model.fluid_terms).frequencies_of("torsional")
+    first_torsional = float(torsional[0])
     summary = {"status": resp.status, "model": "full",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
                "fluid": cfg.full_model.fluid,

@@ -225,6 +225,7 @@ def _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p, cle
         r = _radial(Wt, q + h * v + 0.5 * h * h * a, nc)
         active = np.flatnonzero(r > clearance)
     else:
+        r = np.zeros(nc)
         active = np.zeros(0, dtype=np.int64)
     v_est = v + h * a
     iters = 0
@@ -250,13 +251,14 @@ def _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p, cle
             if not wall_on:
                 break
             r = _radial(Wt, q1, nc)
+            beyond = np.flatnonzero(r > clearance)
             grown = False
-            for k in np.flatnonzero(r > clearance):
+            for k in beyond:
                 if not np.any(active == k):
                     grown = True
             if not grown:
                 break
-            active = np.union1d(active, np.flatnonzero(r > clearance))
+            active = np.union1d(active, beyond)
         a1[:] = b0 * (q1 - q) - b2 * v - b3 * a
         v1[:] = v + b6 * a + b7 * a1
         v_est = v1
@@ -273,8 +275,7 @@ def _step(kinv, km, kc, c0, kwt, G, Wt, phi, phi_t, lift_rows, omega_top, p, cle
             return (False, q, v, a, fnl, 0.0, 0.0, iters, outer, 0, 0.0)
     n_wall = 0
     f_max = 0.0
-    if wall_on and active.size > 0:
-        r = _radial(Wt, q1, nc)
+    if wall_on:       # r: the radial displacements at the final q1 (last pass above)
         for k in active:
             if r[k] > clearance[k]:
                 n_wall += 1
