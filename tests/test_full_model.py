@@ -215,3 +215,12 @@ def test_output_positions_outside_the_string_are_refused():
 
     with pytest.raises(ConfigError, match=r"full_model\.positions\.0"):
         FullString(with_overrides(Config(), ["full_model.positions=[2000.0]"]))
+
+
+def test_an_initial_deflection_the_basis_cannot_hold_is_a_config_error():
+    from drillstring.config import ConfigError
+
+    with pytest.raises(ConfigError, match=r"initial_deflection_mode: 500 asked"):
+        _ = _model("full_model.initial_deflection_mode=500").reduced_model
+    with pytest.raises(ConfigError, match=r"needs lateral modes"):
+        _ = _model("simulation.modes.lateral=0").reduced_model

@@ -137,14 +137,14 @@ class FullString:
         if amp > 0:
             lateral = [i for i, t in enumerate(red.modes.types) if t == "lateral"]
             if not lateral:
-                raise ValueError("full_model.initial_deflection > 0 needs lateral modes in "
-                                 "simulation.modes")
+                raise ConfigError("config: full_model.initial_deflection: > 0 needs lateral "
+                                  "modes in simulation.modes")
             rank = cfg.full_model.initial_deflection_mode
             pairs = [i for i in lateral if red.modes.pair[i] < 0 or i == lateral[0]
                      or red.modes.pair[i - 1] != red.modes.pair[i]]   # x-y member of a pair
             if rank > len(pairs):
-                raise ValueError(f"full_model.initial_deflection_mode: {rank} asked, the basis "
-                                 f"has {len(pairs)} lateral pairs")
+                raise ConfigError(f"config: full_model.initial_deflection_mode: {rank} asked, "
+                                  f"the basis has {len(pairs)} lateral pairs")
             k = pairs[rank - 1]
             v, w = phi[assembly.dof(nodes, "v"), k], phi[assembly.dof(nodes, "w"), k]
             r = np.hypot(v, w)
