@@ -1,33 +1,36 @@
 """Benchmark: the Monte Carlo driver (drillstring.montecarlo) on the axial-torsional case
 (Table 4.1, 100 RPM, f_c = 100 kN; default 100 s simulated, window [0.6 t_end, t_end]).
 
-Run:  python bench/montecarlo.py  [--t-end 100] [--samples-serial 100] [--samples-parallel 200]
+Run:  python bench/montecarlo.py  [--t-end 100] [--samples-serial 200] [--samples-parallel 400]
                                   [--workers 2] [--repeats 3] [--memory-samples 50 500] ...
 
 Every number is measured in this run, on this machine.  Throughput and overhead are measured
-in ``--repeats`` rounds of (1-worker run, Dask run, bare reference), each on fresh stores, and
-the best round of each kind counts: on a shared machine other load only slows a run down, so
-the fastest round is the closest to the code's own cost.  Every round is printed.
+in ``--repeats`` rounds of (1-worker run at delta = 0, 1-worker run, Dask run, bare
+reference), each on fresh stores, and the best round of each kind counts: on a shared machine
+other load only slows a run down, so the fastest round is the closest to the code's own cost.
+Every round is printed.
 
 1. Throughput: realisations per minute with 1 worker (in-process) and with ``--workers``
    Dask worker processes (LocalCluster, one thread each), each on a fresh Zarr store.  The
-   rate is the steady one, (N - 1) / (t_last - t_first) between the first and the last
-   realisation written to the store (timestamps from run_montecarlo's progress callback), so
-   it excludes the model build, the deterministic reference run, the store creation and the
+   driver writes rows in batches (run_montecarlo's ``flush_interval``, default 1 s) and calls
+   its progress callback once per batch; the rate is the steady one, (k_last - k_first) /
+   (t_last - t_first) between the first and the last batch written to the store, so it
+   excludes the model build, the deterministic reference run, the store creation and the
    cluster start-up and shut-down.  Those fixed costs are printed: the whole call minus
    N / rate, and, separately, the construction (and the close) of a LocalCluster + Client of
    the same shape, timed on its own.  Parallel efficiency = rate(N) / (N rate(1)): the
    in-process driver against N worker processes, while the driver process (Zarr writes, the
    scheduler) shares the same cores.
 2. Driver overhead: the time per realisation of the in-process driver against a bare
-   deterministic ``integrate`` + ``summarize`` of the same model, in percent, two ways:
-   (a) 1 / steady rate of the best 1-worker round against the best round's mean of
-   ``--bare-runs`` bare runs; (b) paired: a separate instrumented 1-worker run of
-   ``--breakdown-runs`` rows that times one bare run after each realisation (taken out of
-   the driver's time), so that both see the same state of the machine; the target uses (b).
-   The instrumented run also splits the driver's time: random sampling, the integration of
-   the random model, the Zarr row writes (in a background thread, overlapped with the
-   next realisation), the rest of the loop.
+   deterministic ``integrate`` + ``summarize`` of the same model (best round's mean of
+   ``--bare-runs``), in wall time (1 / steady rate) and in CPU time of the whole process (the
+   writer thread included, which the wall time hides on a second core).  (b0), the target: the
+   driver at zero dispersion, where a realisation integrates exactly the deterministic model,
+   so the difference is the layer's own cost (sampling, set-up, summary, writes, loop).  (b):
+   at the benchmark's dispersions, which also counts the random law's extra cost (its cross
+   term, a property of the random model).  (c): against the integrate + summarize of the same
+   random model timed inside the driver.  The 1-worker runs also split the driver's time
+   (``realisation`` and ``_write`` wrapped in timers).
 3. Peak memory: the RSS high-water mark of a fresh subprocess per measurement that runs the
    1-worker driver for each of ``--memory-samples`` realisations with a shortened simulation
    (``--memory-t-end``, default 10 s).  The high-water mark is the kernel's VmHWM
@@ -99,34 +102,64 @@ def _children_cpu(proc) -> float:
 
 def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Path,
               workers: int) -> dict:
-    """One run_montecarlo call on a fresh store: the whole call, the instants at which the
-    rows were written (progress callback), and the CPU time of this process (driver, Dask
-    scheduler and client threads) and of its child processes (the workers) between the first
-    and the last row."""
+    """One run_montecarlo call on a fresh store: the whole call, the instants at which batches
+    of rows reached the store (progress callback, once per flush) and the CPU time of this
+    process (driver, writer thread, Dask scheduler and client threads) and of its child
+    processes (the workers) between the first and the last flush.  With 1 worker the
+    realisations run in this process and ``realisation`` / ``_write`` of
+    drillstring.montecarlo are wrapped in timers (the driver looks both up as module globals;
+    they are restored afterwards)."""
     import psutil
+
+    from drillstring import montecarlo as mc
 
     if samples < 2:
         raise ValueError("at least 2 realisations are needed for a steady rate")
     proc = psutil.Process()
-    stamps: list[float] = []
-    cpu: dict[int, tuple[float, float]] = {}
+    stamps: list[tuple[float, int, float, float]] = []   # (time, rows on disk, CPU drv, wrk)
+    inner_s, real_s, write_s = [], [], []
+    realisation, write = mc.realisation, mc._write
 
     def progress(k: int, n: int, rate: float) -> None:
-        stamps.append(time.perf_counter())
-        if k in (1, n):
-            cpu[k] = (time.process_time(), _children_cpu(proc) if workers > 1 else 0.0)
+        stamps.append((time.perf_counter(), k, time.process_time(),
+                       _children_cpu(proc) if workers > 1 else 0.0))
 
+    def timed_realisation(*a, **kw):
+        t0 = time.perf_counter()
+        res = realisation(*a, **kw)
+        real_s.append(time.perf_counter() - t0)
+        inner_s.append(res.get("wall_time_s", np.nan))
+        return res
+
+    def timed_write(writer, batch):
+        t0 = time.perf_counter()
+        write(writer, batch)
+        write_s.append((time.perf_counter() - t0, len(batch)))
+
+    if workers == 1:
+        mc.realisation, mc._write = timed_realisation, timed_write
     t0 = time.perf_counter()
-    counts = run_montecarlo(cfg, unc, samples, seed, store, workers=workers, progress=progress)
+    try:
+        counts = run_montecarlo(cfg, unc, samples, seed, store, workers=workers,
+                                progress=progress)
+    finally:
+        mc.realisation, mc._write = realisation, write
     t1 = time.perf_counter()
-    if counts["computed_now"] != samples or len(stamps) != samples:
-        raise RuntimeError(f"{store}: expected {samples} realisations, got {counts}")
-    steady = (samples - 1) / (stamps[-1] - stamps[0])  # realisations per second
-    return {"workers": workers, "samples": samples, "counts": counts, "call_s": t1 - t0,
-            "first_s": stamps[0] - t0, "tail_s": t1 - stamps[-1], "rate": steady,
-            "fixed_s": (t1 - t0) - samples / steady,
-            "driver_cpu": (cpu[samples][0] - cpu[1][0]) / (samples - 1),
-            "worker_cpu": (cpu[samples][1] - cpu[1][1]) / (samples - 1), "stamps": stamps}
+    if counts["computed_now"] != samples or stamps[-1][1] != samples or len(stamps) < 2:
+        raise RuntimeError(f"{store}: expected {samples} realisations in several flushes, "
+                           f"got {counts}, {len(stamps)} flushes")
+    (ta, ka, ca, wa), (tb, kb, cb, wb) = stamps[0], stamps[-1]
+    steady = (kb - ka) / (tb - ta)  # realisations per second
+    out = {"workers": workers, "samples": samples, "counts": counts, "call_s": t1 - t0,
+           "first_s": ta - t0, "tail_s": t1 - tb, "rate": steady,
+           "fixed_s": (t1 - t0) - samples / steady, "flushes": len(stamps),
+           "driver_cpu": (cb - ca) / (kb - ka), "worker_cpu": (wb - wa) / (kb - ka)}
+    if workers == 1:
+        out |= {"realisation_s": float(np.mean(real_s)),
+                "integrate_summarize_s": float(np.nanmean(inner_s)),
+                "write_s": sum(w for w, _ in write_s) / samples,
+                "rows_per_flush": samples / len(write_s)}
+    return out
 
 
 def cluster_startup(workers: int) -> tuple[float, float]:
@@ -145,12 +178,14 @@ def cluster_startup(workers: int) -> tuple[float, float]:
 
 
 def bare_reference(model: AxialTorsionalString, runs: int) -> dict:
-    """Mean wall time of a deterministic integrate + summarize (after one warm-up run)."""
+    """Mean wall and CPU time of a deterministic integrate + summarize (after one warm-up
+    run)."""
     cfg = model.config
     red = model.reduced()
     window = tuple(cfg.simulation.window)
     integrate(red, cfg.simulation, cfg.bitrock)  # warm-up: JIT compilation / cache load
     walls, integ = [], []
+    c0 = time.process_time()
     for _ in range(runs):
         t0 = time.perf_counter()
         response = integrate(red, cfg.simulation, cfg.bitrock)
@@ -158,62 +193,8 @@ def bare_reference(model: AxialTorsionalString, runs: int) -> dict:
         walls.append(time.perf_counter() - t0)
         integ.append(response.wall_time_s)
     return {"mean_s": float(np.mean(walls)), "min_s": float(np.min(walls)),
+            "cpu_s": (time.process_time() - c0) / runs,
             "integrate_s": float(np.mean(integ)), "n_steps": response.n_steps}
-
-
-def bare_once(model: AxialTorsionalString) -> float:
-    """Seconds of one deterministic integrate + summarize."""
-    cfg = model.config
-    t0 = time.perf_counter()
-    response = integrate(model.reduced(), cfg.simulation, cfg.bitrock)
-    summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
-    return time.perf_counter() - t0
-
-
-def driver_breakdown(model: AxialTorsionalString, unc: Uncertainty, seed: int, store: Path,
-                     samples: int) -> dict:
-    """Paired measurement of the in-process driver against the bare run, and where its time
-    goes: a separate 1-worker run on a fresh store with ``realisation`` (random sampling +
-    integration of the random model + summarize) and ``_write`` (the Zarr row writes, in the
-    driver's writer thread) of
-    drillstring.montecarlo wrapped in timers (the driver looks both up as module globals;
-    they are restored afterwards).  After each realisation the wrapper also times one bare
-    deterministic integrate + summarize, which is then taken out of the interval between two
-    rows: driver and bare reference are measured side by side, so a slow spell of a shared
-    machine affects both alike."""
-    from drillstring import montecarlo as mc
-
-    bare_s, real_s, inner_s, write_s = [], [], [], []
-    realisation, write = mc.realisation, mc._write
-
-    def timed_realisation(*a, **kw):
-        # the realisation first: the previous row's write (background thread) overlaps it, as
-        # in a real run, and is over before the bare run, which then runs undisturbed
-        t0 = time.perf_counter()
-        res = realisation(*a, **kw)
-        real_s.append(time.perf_counter() - t0)
-        inner_s.append(res.get("wall_time_s", np.nan))
-        bare_s.append(bare_once(model))
-        return res
-
-    def timed_write(*a, **kw):
-        t0 = time.perf_counter()
-        write(*a, **kw)
-        write_s.append(time.perf_counter() - t0)
-
-    bare_once(model)  # warm-up
-    mc.realisation, mc._write = timed_realisation, timed_write
-    try:
-        run = timed_run(model.config, unc, samples, seed, store, 1)
-    finally:
-        mc.realisation, mc._write = realisation, write
-    # row i (i >= 1) is written stamps[i] - stamps[i - 1] after row i - 1: a bare run, the
-    # realisation, its writes and the loop; the first row is left out (set-up before it)
-    interval = np.diff(run["stamps"]) - np.array(bare_s[1:])
-    return {"per_real_s": float(interval.mean()), "bare_s": float(np.mean(bare_s[1:])),
-            "realisation_s": float(np.mean(real_s[1:])),
-            "integrate_summarize_s": float(np.nanmean(inner_s[1:])),
-            "write_s": float(np.mean(write_s[1:]))}
 
 
 def store_creation(cfg: Config, store: Path, samples: int, nt: int) -> dict:
@@ -318,17 +299,15 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=100.0,
                     help="simulated time of the throughput/overhead runs, s (window "
                          "[0.6 t_end, t_end])")
-    ap.add_argument("--samples-serial", type=int, default=100,
+    ap.add_argument("--samples-serial", type=int, default=200,
                     help="realisations of each 1-worker (in-process) run")
-    ap.add_argument("--samples-parallel", type=int, default=200,
+    ap.add_argument("--samples-parallel", type=int, default=400,
                     help="realisations of each Dask run")
     ap.add_argument("--workers", type=int, default=2, help="Dask worker processes")
     ap.add_argument("--repeats", type=int, default=3,
                     help="rounds of (1-worker run, Dask run, bare reference); the best counts")
     ap.add_argument("--bare-runs", type=int, default=20,
                     help="deterministic integrate + summarize runs of the reference, per round")
-    ap.add_argument("--breakdown-runs", type=int, default=40,
-                    help="realisations of the instrumented run of the overhead breakdown")
     ap.add_argument("--memory-samples", type=int, nargs="+", default=[50, 500],
                     help="realisations of each peak-memory run (fresh process each)")
     ap.add_argument("--create-samples", type=int, default=10000,
@@ -375,31 +354,38 @@ def run(args, work: Path) -> None:
           f"{platform.machine()}; load average at start {_load()}")
     stamp = time.strftime("%H%M%S")
 
-    # 1. throughput, 2. overhead: rounds of (1 worker, N workers, bare reference), fresh
-    # stores each; the best round of each kind counts (other load only ever slows a run down)
+    # 1. throughput, 2. overhead: rounds of (1 worker at delta = 0, 1 worker, N workers, bare
+    # reference), fresh stores each; the best round of each kind counts (other load only ever
+    # slows a run down)
     model = AxialTorsionalString(cfg)
     model.reduced()
     start_s, close_s = cluster_startup(args.workers)
     rounds = []
     for k in range(args.repeats):
+        zero = timed_run(cfg, Uncertainty(), args.samples_serial, args.seed,
+                         work / f"w1-zero-{stamp}-{k}.zarr", 1)
         serial = timed_run(cfg, unc, args.samples_serial, args.seed,
                            work / f"w1-{stamp}-{k}.zarr", 1)
         par = timed_run(cfg, unc, args.samples_parallel, args.seed,
                         work / f"w{args.workers}-{stamp}-{k}.zarr", args.workers)
-        rounds.append((serial, par, bare_reference(model, args.bare_runs)))
+        rounds.append((serial, par, bare_reference(model, args.bare_runs), zero))
     serial = max((r[0] for r in rounds), key=lambda r: r["rate"])
     par = max((r[1] for r in rounds), key=lambda r: r["rate"])
     bare = min((r[2] for r in rounds), key=lambda r: r["mean_s"])
+    bare_cpu = min(r[2]["cpu_s"] for r in rounds)
+    zero = max((r[3] for r in rounds), key=lambda r: r["rate"])
     efficiency = par["rate"] / (args.workers * serial["rate"])
-    parts = driver_breakdown(model, unc, args.seed, work / f"parts-{stamp}.zarr",
-                             args.breakdown_runs)
-    per_real = 1.0 / serial["rate"]
-    overhead_rounds = per_real / bare["mean_s"] - 1.0
-    overhead = parts["per_real_s"] / parts["bare_s"] - 1.0
-    # (c) what the layer adds around the solve of the *same random model* (sampling, set-up,
-    # writes not overlapped, the loop): the random law itself costs more than the
-    # deterministic one (its cross term), which (b) counts as overhead
-    layer = parts["per_real_s"] / parts["integrate_summarize_s"] - 1.0
+    # (b0) the layer alone: at delta = 0 a realisation integrates exactly the deterministic
+    # model (G_b = I takes the deterministic law's path), so all the difference is sampling,
+    # set-up, the summary, the writes and the loop.  CPU time counts the writer thread too,
+    # which the wall time hides on a second core.
+    overhead = 1.0 / (zero["rate"] * bare["mean_s"]) - 1.0
+    overhead_cpu = zero["driver_cpu"] / bare_cpu - 1.0
+    # (b) the same at the benchmark's dispersions: also counts the random law's extra cost
+    # (its cross term), a property of the model rather than of the layer
+    overhead_random = 1.0 / (serial["rate"] * bare["mean_s"]) - 1.0
+    # (c) against the integrate + summarize of the same random model, inside the driver
+    layer = 1.0 / (serial["rate"] * serial["integrate_summarize_s"]) - 1.0
 
     # 3. memory ----------------------------------------------------------------------------
     mem = [memory_run(args, n, work / f"mem{n}-{stamp}.zarr") for n in args.memory_samples]
@@ -409,11 +395,12 @@ def run(args, work: Path) -> None:
     print(f"{'round':>5} {'workers':>7} {'N':>5} {'done':>5} {'fail':>4} {'call (s)':>8} "
           f"{'first (s)':>9} {'fixed (s)':>9} {'real./min':>9} {'incl. fixed':>11} "
           f"{'effic.':>7} {'CPU drv/wrk (s)':>16}")
-    for k, (s1, sn, _) in enumerate(rounds):
-        for r in (s1, sn):
+    for k, (s1, sn, _, s0) in enumerate(rounds):
+        for r in (s0, s1, sn):
             c = r["counts"]
             eff = f"{100 * sn['rate'] / (args.workers * s1['rate']):6.1f}%" if r is sn else ""
-            print(f"{k + 1:>5} {r['workers']:>7} {r['samples']:>5} {c['done']:>5} "
+            label = f"{r['workers']}{'*' if r is s0 else ''}"
+            print(f"{k + 1:>5} {label:>7} {r['samples']:>5} {c['done']:>5} "
                   f"{c['failed']:>4} {r['call_s']:>8.2f} {r['first_s']:>9.2f} "
                   f"{r['fixed_s']:>9.2f} {60 * r['rate']:>9.1f} "
                   f"{60 * r['samples'] / r['call_s']:>11.1f} {eff:>7} "
@@ -422,6 +409,7 @@ def run(args, work: Path) -> None:
     print(f"{'best':>5} {1:>7} {blank} {60 * serial['rate']:>9.1f}")
     print(f"{'best':>5} {args.workers:>7} {blank} {60 * par['rate']:>9.1f} {'':>11} "
           f"{100 * efficiency:6.1f}%")
+    print("   * at zero dispersion (the overhead's reference, section 2)")
     print("   efficiency = rate(N workers) / (N rate(1 worker)), per round and for the best "
           "rates")
     print("   call = whole run_montecarlo call; first = call start to the first row written; "
@@ -439,27 +427,30 @@ def run(args, work: Path) -> None:
 
     print("\n2. Driver overhead (1 worker, in-process) against a bare deterministic "
           "integrate + summarize")
-    print(f"{'':50} {'s / realisation':>16} {'vs bare':>9}")
-    b0, b1 = bare["mean_s"], parts["bare_s"]
-    rows = [(f"(a) bare run, mean of {args.bare_runs}, best of {args.repeats} rounds", b0, b0),
-            ("      of which integrate (Response.wall_time_s)", bare["integrate_s"], b0),
-            ("    driver, 1 / steady rate of the best round", per_real, b0),
-            (f"(b) paired run, {args.breakdown_runs} rows: bare run before each row", b1, b1),
-            ("    driver per row (interval minus the bare run)", parts["per_real_s"], b1),
-            ("      realisation()", parts["realisation_s"], b1),
-            ("        integrate + summarize of the random model",
-             parts["integrate_summarize_s"], b1),
-            ("        sampling [G_b], M_r, C_r, K_r + set-up",
-             parts["realisation_s"] - parts["integrate_summarize_s"], b1),
-            ("      row writes (background thread, overlapped)", parts["write_s"], b1),
-            ("      rest of the loop (waiting for a write, progress)",
-             parts["per_real_s"] - parts["realisation_s"], b1)]
-    for name, t, ref in rows:
-        print(f"{name:50} {t:>16.4f} {100 * t / ref:>8.1f}%")
-    print(f"   overhead (a) {100 * overhead_rounds:+.1f} % (separate runs, exposed to drift of "
-          f"the machine); (b) {100 * overhead:+.1f} % (side by side; the target uses (b))")
-    print(f"   (c) {100 * layer:+.1f} %: driver per row against the integrate + summarize of the "
-          "same random model (the layer's own cost; the random law's extra cost left out)")
+    print(f"{'':58} {'s / realisation':>16} {'vs bare':>9}")
+    b0 = bare["mean_s"]
+    rows = [(f"bare run, mean of {args.bare_runs}, best of {args.repeats} rounds", b0),
+            ("  of which integrate (Response.wall_time_s)", bare["integrate_s"]),
+            ("  CPU time (best round)", bare_cpu),
+            ("(b0) driver at delta = 0, 1 / steady rate (best round)", 1.0 / zero["rate"]),
+            ("     CPU time of the process (all threads)", zero["driver_cpu"]),
+            ("(b) driver at the dispersions above, 1 / steady rate", 1.0 / serial["rate"]),
+            ("     CPU time of the process (all threads)", serial["driver_cpu"]),
+            ("     realisation()", serial["realisation_s"]),
+            ("       integrate + summarize of the random model",
+             serial["integrate_summarize_s"]),
+            ("       sampling [G_b], M_r, C_r, K_r + set-up",
+             serial["realisation_s"] - serial["integrate_summarize_s"]),
+            (f"     row writes, per row ({serial['rows_per_flush']:.1f} rows per flush, "
+             "writer thread)", serial["write_s"])]
+    for name, t in rows:
+        print(f"{name:58} {t:>16.4f} {100 * t / b0:>8.1f}%")
+    print(f"   (b0) the layer: {100 * overhead:+.1f} % wall, {100 * overhead_cpu:+.1f} % CPU "
+          "(the target uses these: at delta = 0 the realisation is the deterministic run)")
+    print(f"   (b) {100 * overhead_random:+.1f} % wall: also the random law's extra cost (a "
+          "property of the random model, not of the layer)")
+    print(f"   (c) {100 * layer:+.1f} % wall: against the integrate + summarize of the same "
+          "random model, inside the driver")
 
     print(f"\n3. Peak memory, 1 worker, {args.memory_t_end:g} s simulated, a fresh process "
           f"per run; peak = {mem[0]['peak_source']}")
@@ -503,8 +494,9 @@ def run(args, work: Path) -> None:
     print("\nTargets")
     print(f"  parallel efficiency on {args.workers} workers >= {100 * TARGET_EFFICIENCY:.0f} %: "
           f"{100 * efficiency:6.1f} %   {verdict(efficiency >= TARGET_EFFICIENCY)}")
-    print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} %:                   "
-          f"{100 * overhead:6.1f} %   {verdict(overhead < TARGET_OVERHEAD)}")
+    worst = max(overhead, overhead_cpu)
+    print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} % (b0, worse of wall and CPU): "
+          f"{100 * worst:6.1f} %   {verdict(worst < TARGET_OVERHEAD)}")
     print(f"    (c) against the same random model:    {100 * layer:6.1f} %   "
           f"{verdict(layer < TARGET_OVERHEAD)}")
     print(f"  flat memory (peak {hi['samples']} within {100 * args.memory_tolerance:.0f} % "

@@ -97,7 +97,8 @@ def test_sigkill_then_rerun_gives_exactly_the_uninterrupted_store(cfg, reference
     store = tmp_path / "killed.zarr"
     args = ["montecarlo", "--samples", "12", "--seed", "3", "--workers", "1", "--quiet",
             "--delta-bitrock", "0.05", "--delta-mass", "0.01", "--delta-damping", "0.01",
-            "--delta-stiffness", "0.01", "--out", str(store), *CLI_SHORT]
+            "--delta-stiffness", "0.01", "--flush-interval", "0", "--out", str(store),
+            *CLI_SHORT]
     p = cli(*args)
     n = _wait_done(store, 3)
     os.kill(p.pid, signal.SIGKILL)
@@ -156,6 +157,7 @@ def test_real_dask_cluster_survives_a_killed_worker(cfg, reference, tmp_path):
     (["--delta-mass", "-0.1"], "--delta-mass"),
     (["--samples", "0"], "--samples"),
     (["--scheduler", "tcp://127.0.0.1:9"], "--scheduler"),
+    (["--flush-interval", "-1"], "--flush-interval"),
 ])
 def test_bad_input_one_line(args, needle, tmp_path):
     base = {"--samples": "2"}
@@ -209,6 +211,38 @@ def test_store_creation_does_not_allocate_the_ensemble(cfg, tmp_path):
     assert np.isnan(ds["rop"][19999].values).all()
     assert np.isnan(ds[next(iter(SUMMARY))][:10].values).all()
     np.testing.assert_array_equal(ds["deterministic_rop"].values, det["rop"].values)
+
+
+def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_path,
+                                                          monkeypatch):
+    """The writer's batches (flush_interval) and the per-sample chunks (read-modify-write of
+    the span a batch covers in each chunk) change nothing: the reference's realisations
+    written one row at a time in order, and in shuffled batches of uneven sizes, with 5-sample
+    chunks (so that batches leave holes in a chunk and straddle chunks), give exactly the
+    reference store (run_montecarlo, one 12-sample chunk)."""
+    import zarr
+
+    from drillstring import montecarlo as mc
+    from drillstring.stochastic_models import make_adapter
+
+    adapter = make_adapter("axial-torsional", cfg)
+    results = [mc.realisation(adapter, UNC, 3, i) for i in range(12)]
+    monkeypatch.setattr(mc, "SAMPLE_CHUNK", 5)
+    ref = open_store(reference)
+    det = xr.Dataset({q: ("time", ref[f"deterministic_{q}"].values) for q in QUANTITIES},
+                     coords={"time": ref["time"].values})
+    order = np.random.default_rng(0).permutation(12)
+    for name, batches in (("rows", [[i] for i in range(12)]),
+                          ("batches", np.split(order, [1, 4, 5, 9]))):
+        store = tmp_path / f"{name}.zarr"
+        mc._create_store(store, cfg, UNC, 3, 12, det)
+        assert zarr.open_group(str(store))["status"].chunks == (5,)
+        writer = mc._RowWriter(store, ref.sizes["time"], adapter.spec)
+        for batch in batches:
+            writer([results[i] for i in batch])
+        assert_same_store(reference, store)
+        assert (json.loads(open_store(store).attrs["failures"])
+                == json.loads(ref.attrs["failures"]))
 
 
 def test_statistics_state_what_they_exclude(reference):

@@ -10,9 +10,10 @@ order in which realisations finish.  The deterministic model (matrices, modes) i
 by the driver (with one BLAS thread, see :mod:`drillstring.axial_torsional`) and shipped to
 the workers, so every realisation sees bit-identical matrices.  Realisations run on Dask (a
 local cluster of processes by default, or an existing scheduler) and stream into a Zarr store
-one at a time: each row is written, then its status flag, so an interrupted run loses nothing
-and a rerun of the same command computes only the missing rows.  A failed realisation is
-recorded with its reason.
+as they finish: rows are written in small batches (those finished within ``flush_interval``,
+1 s by default), then their status flags, so an interrupted run loses at most the last
+interval's rows and a rerun of the same command computes only the missing ones.  A failed
+realisation is recorded with its reason.
 """
 
 from __future__ import annotations
@@ -58,6 +59,7 @@ __all__ = [
 QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
 SUMMARY = AXIAL_TORSIONAL.summary
 PENDING, DONE, FAILED = 0, 1, 2
+SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
 FAILURES = {1: "bit lifted off (simulation.lift_off = 'stop')", 2: "integration failed",
             3: "measures undefined in the window (e.g. the bit does not advance)"}
 
@@ -174,26 +176,31 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
              "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))", "model": spec.name}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    # a row per chunk for the series; the per-sample arrays in chunks of SAMPLE_CHUNK samples
+    # (a store of 10^4 samples would otherwise hold 10^4 tiny files per measure)
+    ns = min(n, SAMPLE_CHUNK)
     encoding = {q: {"chunks": (1, nt), "_FillValue": np.nan} for q in spec.series}
-    encoding |= {v: {"chunks": (1,), "_FillValue": np.nan} for v in spec.summary}
+    encoding |= {v: {"chunks": (ns,), "_FillValue": np.nan} for v in spec.summary}
     encoding |= {q: {"chunks": (1, nt, data[q][1].shape[2]), "_FillValue": np.nan}
                  for q in spec.fields}
-    encoding |= {v: {"chunks": (1, data[v][1].shape[1]), "_FillValue": np.nan}
+    encoding |= {v: {"chunks": (ns, data[v][1].shape[1]), "_FillValue": np.nan}
                  for v in spec.summary_fields}
-    encoding |= {v: {"chunks": (1,)} for v in ("status", "failure")}
-    encoding["bitrock_germ"] = {"chunks": (1, 2, 2), "_FillValue": np.nan}
+    encoding |= {v: {"chunks": (ns,)} for v in ("status", "failure")}
+    encoding["bitrock_germ"] = {"chunks": (ns, 2, 2), "_FillValue": np.nan}
     # compute=False writes the metadata and the in-memory variables, never the lazy rows
     ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False, compute=False)
 
 
 class _RowWriter:
-    """Writes realisations' rows straight into the open Zarr arrays of a store.
+    """Writes batches of realisations' rows straight into the open Zarr arrays of a store.
 
-    The arrays are opened once, and a row's 17 writes (4 series, 11 summary measures, the germ,
-    the failure code) go to Zarr's event loop as one batch, then the status flag as a second
-    one: a row is done only once everything else is on disk.  Issued one by one, each write
-    costs a round trip to that loop (~1 ms) plus a metadata read when the array is looked up,
-    which was most of the driver's time per row."""
+    The arrays are opened once.  A batch goes to Zarr's event loop as one gather of writes
+    (every row's series, summary measures, germ and failure code), then the status flags as a
+    second one: a row is done only once everything else is on disk.  The per-sample arrays
+    (summary measures, germ, flags) are chunked along the samples (see :func:`_create_store`),
+    so each of their chunks is read, updated and written once per batch; Zarr writes every chunk
+    file atomically (a temporary file, then a rename), so a kill never leaves a torn chunk.
+    Zarr's cost is per chunk (~0.5 ms) rather than per byte, which is why rows are batched."""
 
     def __init__(self, path: Path, nt: int, spec: StoreSpec = AXIAL_TORSIONAL):
         import zarr
@@ -206,56 +213,85 @@ class _RowWriter:
                        for name in (*names, "bitrock_germ", "failure", "status")}
         self.npos = self.group["position"].shape[0] if "position" in self.group else 0
 
-    def _batch(self, writes) -> None:
+    @staticmethod
+    def _run(coroutines) -> None:
         from zarr.core.sync import sync  # runs a coroutine on Zarr's own event loop
 
         async def run():
-            await asyncio.gather(*(self.arrays[name].setitem(sel, value)
-                                   for name, sel, value in writes))
+            await asyncio.gather(*coroutines)
 
         sync(run())
 
-    def __call__(self, res: dict) -> None:
-        i = res["index"]
+    def _per_sample(self, name: str, indices: np.ndarray, values: np.ndarray):
+        """Writes of ``values`` (one per index, along the first axis) into the per-sample
+        array ``name``: one read-modify-write per chunk touched, covering the span of the
+        batch's indices in it (the driver is the only writer, so the span's other rows are
+        rewritten unchanged)."""
+        arr = self.arrays[name]
+        size = arr.chunks[0]
+        order = np.argsort(indices)
+        indices, values = indices[order], values[order]
+        for c in np.unique(indices // size):
+            sel = indices // size == c
+            idx, val = indices[sel], values[sel]
+            lo, hi = int(idx[0]), int(idx[-1]) + 1
+
+            async def rmw(arr=arr, lo=lo, hi=hi, idx=idx, val=val):
+                if hi - lo == idx.size:     # contiguous: nothing to read
+                    block = val
+                else:
+                    block = np.asarray(await arr.getitem(slice(lo, hi)))
+                    block[idx - lo] = val
+                await arr.setitem(slice(lo, hi), block)
+            yield rmw()
+
+    def __call__(self, batch: list[dict]) -> None:
+        idx = np.array([res["index"] for res in batch])
         writes = []
-        for q in self.spec.series:
-            row = np.full(self.nt, np.nan)
-            if "series" in res:
-                v = res["series"][q][:self.nt]
-                row[:v.size] = v
-            writes.append((q, (slice(i, i + 1), slice(None)), row[None, :]))
-        summary = res.get("summary", {})
-        for q in self.spec.fields:
-            row = np.full((self.nt, self.npos), np.nan)
-            if "series" in res:
-                v = res["series"][q][:self.nt]
-                row[:v.shape[0]] = v
-            writes.append((q, (slice(i, i + 1), slice(None), slice(None)), row[None]))
-        writes += [(s, slice(i, i + 1), np.array([summary.get(s, np.nan)]))
-                   for s in self.spec.summary]
-        writes += [(s, (slice(i, i + 1), slice(None)),
-                    np.asarray(summary.get(s, np.full(self.npos, np.nan)), float)[None])
-                   for s in self.spec.summary_fields]
-        writes.append(("bitrock_germ", slice(i, i + 1), np.asarray(res["germ"])[None]))
-        writes.append(("failure", slice(i, i + 1), np.array([res["failure"]], np.int8)))
-        if res["status"] == FAILED:
+        for res in batch:
+            i = res["index"]
+            for q in (*self.spec.series, *self.spec.fields):
+                row = np.full((self.nt, self.npos) if q in self.spec.fields else self.nt,
+                              np.nan)
+                if "series" in res:
+                    v = res["series"][q][:self.nt]
+                    row[:v.shape[0]] = v
+                writes.append(self.arrays[q].setitem(slice(i, i + 1), row[None]))
+        for s in self.spec.summary:
+            values = np.array([res.get("summary", {}).get(s, np.nan) for res in batch])
+            writes += self._per_sample(s, idx, values)
+        for s in self.spec.summary_fields:
+            values = np.array([np.asarray(res.get("summary", {}).get(
+                s, np.full(self.npos, np.nan)), float) for res in batch])
+            writes += self._per_sample(s, idx, values)
+        writes += self._per_sample("bitrock_germ", idx,
+                                   np.array([np.asarray(res["germ"]) for res in batch]))
+        writes += self._per_sample("failure", idx,
+                                   np.array([res["failure"] for res in batch], np.int8))
+        failed = {str(res["index"]): res["reason"] for res in batch if res["status"] == FAILED}
+        if failed:
             failures = json.loads(self.group.attrs.get("failures", "{}"))
-            failures[str(i)] = res["reason"]
-            self.group.attrs["failures"] = json.dumps(failures)
-        self._batch(writes)
-        # the status flag last: a row is done only once everything else is on disk
-        self._batch([("status", slice(i, i + 1), np.array([res["status"]], np.int8))])
+            self.group.attrs["failures"] = json.dumps(failures | failed)
+        self._run(writes)
+        # the status flags last: a row is done only once everything else is on disk
+        self._run(self._per_sample("status", idx,
+                                   np.array([res["status"] for res in batch], np.int8)))
 
 
-def _write(writer: _RowWriter, res: dict) -> None:
-    """Write one realisation (a seam for bench/montecarlo.py's timers)."""
-    writer(res)
+def _write(writer: _RowWriter, batch: list[dict]) -> None:
+    """Write a batch of realisations (a seam for bench/montecarlo.py's timers)."""
+    writer(batch)
+
+
+#: Default of ``flush_interval`` (s): how long finished rows may wait to be written together.
+FLUSH_INTERVAL = 1.0
 
 
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
                    workers: int | None = None, scheduler: str | None = None,
                    progress: Callable[[int, int, float], None] | None = None,
-                   client=None, model: str = "axial-torsional") -> dict:
+                   client=None, model: str = "axial-torsional",
+                   flush_interval: float = FLUSH_INTERVAL) -> dict:
     """Compute the missing realisations of ``store`` (created if absent).
 
     model : 'axial-torsional' (default) or 'full' (the 3D model of Section 3.7 built on
@@ -265,10 +301,20 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     scheduler : address of an existing Dask scheduler (tcp://host:port) instead.
     client : an open :func:`dask_client` to reuse (e.g. across the points of an optimisation);
         overrides ``workers`` and ``scheduler``.
+    progress : called as ``progress(done, samples, rate)`` after each batch reaches the disk
+        (rate: realisations per second of this call).
+    flush_interval : seconds (>= 0).  A finished row is written at most this long after it
+        arrives, together with the rows that arrive meanwhile (0: each row as soon as the
+        writer is free).  Zarr's cost is per chunk file, so batching makes short realisations
+        much cheaper to store; a kill loses at most the rows of the last interval (a rerun
+        recomputes them, with the same numbers).
     Returns counts: requested, done, failed, computed now.
     """
     if samples < 1:
         raise ConfigError(f"--samples: must be at least 1 (got {samples})")
+    if not (np.isfinite(flush_interval) and flush_interval >= 0.0):
+        raise ConfigError(f"--flush-interval: must be a finite number >= 0 s "
+                          f"(got {flush_interval})")
     path = Path(store)
     if model not in MODELS:
         raise ConfigError(f"--model: unknown model {model!r}; expected one of "
@@ -296,41 +342,79 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     missing = [int(i) for i in np.flatnonzero(status == PENDING)]
     done_before = int((status != PENDING).sum())
     if missing:
+        args = (path, adapter, unc, seed, missing, nt)
+        kw = {"progress": progress, "done_before": done_before, "samples": samples,
+              "flush_interval": flush_interval}
         if client is None:
             with dask_client(workers, scheduler) as own:
-                _compute(path, adapter, unc, seed, missing, nt, own, progress, done_before,
-                         samples)
+                _compute(*args, own, **kw)
         else:
-            _compute(path, adapter, unc, seed, missing, nt, client, progress, done_before,
-                     samples)
+            _compute(*args, client, **kw)
     status = open_store(path)["status"].values
     return {"requested": samples, "done": int((status == DONE).sum()),
             "failed": int((status == FAILED).sum()), "computed_now": len(missing)}
 
 
-def _compute(path, model, unc, seed, missing, nt, client, progress, done_before, samples):
-    """Stream the realisations into the store.  Row k is written by one background thread
-    while realisation k + 1 is computed (the integration kernel releases the GIL), one row in
-    flight at most, in order; the progress callback follows the rows on disk.  A SIGKILL loses
-    at most the row in flight, which a rerun recomputes."""
-    from concurrent.futures import ThreadPoolExecutor
+def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_before, samples,
+             flush_interval):
+    """Stream the realisations into the store.  A writer thread takes the rows as they
+    arrive and writes them in batches: it waits ``flush_interval`` after the first row of a
+    batch, collecting the rows that arrive meanwhile, then writes them all (the integration
+    kernels release the GIL, so computing goes on meanwhile).  The progress callback follows
+    the rows on disk.  A SIGKILL loses at most the rows not yet written, which a rerun
+    recomputes."""
+    import queue
+    import threading
 
     writer = _RowWriter(path, nt, model.spec)
+    rows: queue.Queue = queue.Queue(maxsize=256)   # bounded: memory stays flat
+    end = object()
+    failure: list[BaseException] = []
     start = time.perf_counter()
 
-    def written(pending, k):
-        pending.result()   # re-raises a failed write here
-        if progress:
-            progress(done_before + k + 1, samples, (k + 1) / (time.perf_counter() - start))
+    def write_batches():
+        done, finished = 0, False
+        while not finished:
+            first = rows.get()
+            if first is end:
+                return
+            batch, deadline = [first], time.perf_counter() + flush_interval
+            while len(batch) < 1024:
+                try:
+                    item = rows.get(timeout=max(deadline - time.perf_counter(), 0.0))
+                except queue.Empty:
+                    break
+                if item is end:
+                    finished = True
+                    break
+                batch.append(item)
+            try:
+                _write(writer, batch)
+            except BaseException as err:   # re-raised by the main thread
+                failure.append(err)
+                return
+            done += len(batch)
+            if progress:
+                progress(done_before + done, samples, done / (time.perf_counter() - start))
 
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="zarr-rows") as pool:
-        pending = None
-        for k, res in enumerate(_results(model, unc, seed, missing, client)):
-            if pending is not None:
-                written(pending, k - 1)
-            pending = pool.submit(_write, writer, res)
-        if pending is not None:
-            written(pending, len(missing) - 1)
+    thread = threading.Thread(target=write_batches, name="zarr-rows", daemon=True)
+    thread.start()
+    try:
+        for res in _results(model, unc, seed, missing, client):
+            while not failure:
+                try:
+                    rows.put(res, timeout=0.5)
+                    break
+                except queue.Full:
+                    continue
+            if failure:
+                break
+    finally:
+        if not failure:
+            rows.put(end)
+        thread.join()
+    if failure:
+        raise failure[0]
 
 
 @contextmanager
@@ -349,8 +433,14 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             raise ConfigError(f"--scheduler: cannot reach {scheduler}: {err}") from None
         cluster = None
     else:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, dashboard_address=None)
+        import dask
+
+        # Dask's statistical profiler samples every worker's threads every 10 ms: ~5 % of a
+        # core for a profile nobody reads here (workers inherit the setting from this process)
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                   threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
         client = Client(cluster)
     try:
         yield client
@@ -360,37 +450,76 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             cluster.close()
 
 
+def _realisations(model, unc: Uncertainty, seed: int, indices: list[int]) -> list[dict]:
+    """Several realisations in one Dask task (see :func:`_results`)."""
+    return [realisation(model, unc, seed, i) for i in indices]
+
+
+#: Seconds of computing a Dask task aims at: short realisations are grouped so that the
+#: scheduler's, the client's and the worker's per-task costs (a few ms each) stay small.
+TASK_SECONDS = 1.0
+
+
 def _results(model, unc: Uncertainty, seed: int, indices: list[int], client):
-    """Realisations as they complete: in this process (client None), or on Dask."""
+    """Realisations as they complete: in this process (client None), or on Dask.
+
+    On Dask, about two tasks per worker are kept in flight (so a worker never waits for the
+    next and the scheduler never holds the whole ensemble).  The first tasks hold one
+    realisation each; later ones group consecutive indices so that a task lasts about
+    TASK_SECONDS (from the realisations' measured wall times), but never more than an even
+    share of what is left, so the end of the run stays balanced.  Grouping changes no number:
+    each realisation draws from its own index's generator."""
     if client is None:
         for i in indices:
             yield realisation(model, unc, seed, i)
         return
+    from collections import deque
     from concurrent.futures import CancelledError
 
     from dask.distributed import KilledWorker, as_completed
 
+    todo = deque(indices)
     shared = client.scatter(model, broadcast=True)
-    futures = client.map(realisation, [shared] * len(indices), [unc] * len(indices),
-                         [seed] * len(indices), indices, pure=False, retries=2)
-    index_of = dict(zip(futures, indices, strict=True))
+    chunk_of: dict = {}
     resubmitted: dict[int, int] = {}
-    queue = as_completed(futures)
+    queue = as_completed()
+    size, seconds, checked, n_workers = 1, None, 0.0, 1
+
+    def submit(chunk: list[int]) -> None:
+        fut = client.submit(_realisations, shared, unc, seed, chunk, pure=False, retries=2)
+        chunk_of[fut] = chunk
+        queue.add(fut)
+
+    def refill() -> None:
+        nonlocal checked, n_workers
+        if time.monotonic() - checked > 2.0:   # the cluster may grow or shrink
+            n_workers = max(1, sum(client.nthreads().values()))
+            checked = time.monotonic()
+        while todo and len(chunk_of) < 2 * n_workers:
+            share = max(1, len(todo) // (2 * n_workers))
+            submit([todo.popleft() for _ in range(min(size, share, len(todo)))])
+
+    refill()
     for fut in queue:
-        i = index_of.pop(fut)
+        chunk = chunk_of.pop(fut)
         try:
-            res = fut.result()
+            results = fut.result()
         except (CancelledError, KilledWorker, OSError):
             # A worker died and took a task (or the scattered model) with it: Dask's own
-            # retries do not cover a cancelled future.  Resubmit this index (same seed, so
+            # retries do not cover a cancelled future.  Resubmit these indices (same seeds, so
             # the same numbers), a few times at most.
-            resubmitted[i] = resubmitted.get(i, 0) + 1
-            if resubmitted[i] > 3:
+            key = chunk[0]
+            resubmitted[key] = resubmitted.get(key, 0) + 1
+            if resubmitted[key] > 3:
                 raise
             shared = client.scatter(model, broadcast=True)
-            new = client.submit(realisation, shared, unc, seed, i, pure=False, retries=2)
-            index_of[new] = i
-            queue.add(new)
+            submit(chunk)
             continue
-        yield res
         fut.release()
+        times = [r["wall_time_s"] for r in results if "wall_time_s" in r]
+        if times:
+            t = float(np.median(times))
+            seconds = t if seconds is None else 0.5 * (seconds + t)
+            size = max(1, int(TASK_SECONDS / max(seconds, 1e-6)))
+        yield from results
+        refill()

@@ -17,6 +17,7 @@ from drillstring.cli.common import (
     positive_int,
 )
 from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
+from drillstring.montecarlo import FLUSH_INTERVAL
 
 # --model -> the configuration whose values count as defaults (run.json "defaults")
 _DEFAULTS = {"axial-torsional": "axial-torsional", "full": "thesis"}
@@ -43,6 +44,10 @@ def add_parser(sub) -> None:
     pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
                     help="Zarr store; rerunning the same command resumes it")
+    pm.add_argument("--flush-interval", type=float, default=FLUSH_INTERVAL, metavar="S",
+                    help="seconds (>= 0) a finished realisation may wait to be written with "
+                         "the others finished meanwhile; a kill loses at most these "
+                         f"(default {FLUSH_INTERVAL:g} s; 0: each as soon as possible)")
     add_workers_args(pm)
     pm.add_argument("--report", action="store_true",
                     help="also write STORE-report.html beside the store: statistics, figures, "
@@ -77,7 +82,8 @@ def run_montecarlo(args) -> int:
         bar.refresh()
 
     counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
-                            args.scheduler, progress, model=args.model)
+                            args.scheduler, progress, model=args.model,
+                            flush_interval=args.flush_interval)
     bar.close()
     _record_run(args, cfg)
     print(json.dumps(counts))
