@@ -8,9 +8,11 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from drillstring.identify import RUN_DEFAULTS
+from drillstring.montecarlo import open_store
 
 SETS = ["--set", "simulation.modes.lateral=20", "--set", "simulation.modes.torsional=2",
         "--set", "simulation.modes.axial=2"]
@@ -57,6 +59,14 @@ def test_identify_full_model_end_to_end_reusing_monte_carlo_stores(tmp_path):
     stores = sorted(p.name for p in ens.iterdir())
     assert stores == ["full_delta0.02_n13_seed0.zarr", "full_delta0.1_n13_seed0.zarr",
                       "full_experiment_delta0.06_n2_seed4294967296.zarr"]
+    # the stores made by identify share one deterministic response (computed once), equal
+    # to the one the Monte Carlo command computed for its own store
+    det = [{v: ds[v].values for v in ds.data_vars if v.startswith("deterministic_")}
+           for ds in (open_store(ens / s) for s in stores)]
+    for other in det[1:]:
+        assert other.keys() == det[0].keys()
+        for v in det[0]:
+            np.testing.assert_array_equal(other[v], det[0][v], err_msg=v)
     files = {p.name for p in (tmp_path / "syn").iterdir()}
     assert {"identification.json", "log_likelihood.png", "spectrum_envelope.png"} <= files
     assert json.loads((tmp_path / "syn" / "run.json").read_text())["model"] == "full"

@@ -92,16 +92,23 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
                    progress: Callable[[str, int, int], None] | None = None,
                    model: str = "axial-torsional") -> list[dict]:
     """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask client
-    (Monte Carlo stores of ``model``, :func:`drillstring.montecarlo.run_montecarlo`)."""
+    (Monte Carlo stores of ``model``, :func:`drillstring.montecarlo.run_montecarlo`).  They
+    share one configuration, hence one deterministic response, computed once for the stores
+    that do not exist yet."""
     from drillstring.montecarlo import Uncertainty, dask_client, run_montecarlo
+    from drillstring.stochastic_models import make_adapter
 
     out = []
+    det = None
     with dask_client(workers, scheduler) as client:
         for delta, samples, seed, path in jobs:
+            if det is None and not Path(path).exists():
+                det = make_adapter(model, cfg).simulate().dataset
             report = None if progress is None else (
                 lambda k, n, _r, p=path.name: progress(p, k, n))
             out.append(run_montecarlo(cfg, Uncertainty(bitrock=delta), samples, seed, path,
-                                      workers, scheduler, report, client=client, model=model))
+                                      workers, scheduler, report, client=client, model=model,
+                                      deterministic=det))
     return out
 
 

@@ -291,7 +291,8 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
                    workers: int | None = None, scheduler: str | None = None,
                    progress: Callable[[int, int, float], None] | None = None,
                    client=None, model: str = "axial-torsional",
-                   flush_interval: float = FLUSH_INTERVAL) -> dict:
+                   flush_interval: float = FLUSH_INTERVAL,
+                   deterministic: xr.Dataset | None = None) -> dict:
     """Compute the missing realisations of ``store`` (created if absent).
 
     model : 'axial-torsional' (default) or 'full' (the 3D model of Section 3.7 built on
@@ -308,6 +309,10 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
         writer is free).  Zarr's cost is per chunk file, so batching makes short realisations
         much cheaper to store; a kill loses at most the rows of the last interval (a rerun
         recomputes them, with the same numbers).
+    deterministic : the deterministic response of ``cfg`` and ``model`` (``Response.dataset``
+        of the adapter's ``simulate()``), if already computed: stores of the same
+        configuration that differ only in their dispersions (an identification's candidates)
+        share it instead of each recomputing it (21 s for the full model).
     Returns counts: requested, done, failed, computed now.
     """
     if samples < 1:
@@ -334,7 +339,7 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
                 raise ConfigError(f"store {path} was created with another {key}; refusing to "
                                   "mix realisations (use a new --out, or the same settings)")
     else:
-        det = adapter.simulate().dataset
+        det = adapter.simulate().dataset if deterministic is None else deterministic
         _create_store(path, cfg, unc, seed, samples, det, adapter.spec)
         ds = open_store(path)
     nt = ds.sizes["time"]
