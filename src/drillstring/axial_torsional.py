@@ -125,14 +125,12 @@ class AxialTorsionalString:
                       initial_axial_speed=cfg.operation.initial_axial_speed,
                       axial_dofs=self.dof(np.arange(self.mesh.n_nodes), "u"))
 
-    def element_forces(self, u: np.ndarray, element: int) -> tuple[np.ndarray, np.ndarray]:
-        """Axial force (N, tension > 0, prestress included) and torque (N m) in ``element``
-        for displacement histories ``u`` (n_t, n_dof) about u_S (4-42)."""
+    def element_forces(self, du: np.ndarray, dtheta: np.ndarray, element: int
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Axial force (N) and torque (N m) in ``element`` from its elongation du (m) and
+        twist dtheta (rad) about u_S: N_S + EA du / l_e and GJ dtheta / l_e (4-42)."""
         m = self.mesh
-        n1, n2 = element, element + 1
-        du = u[:, self.dof(n2, "u")] - u[:, self.dof(n1, "u")]
-        dt = u[:, self.dof(n2, "theta_x")] - u[:, self.dof(n1, "theta_x")]
         le = m.length[element]
         axial = self._prestress.axial_force[element] + m.young_modulus * m.area[element] * du / le
-        torque = m.shear_modulus * m.polar_inertia[element] * dt / le
+        torque = m.shear_modulus * m.polar_inertia[element] * dtheta / le
         return axial, torque

@@ -38,9 +38,9 @@ def critical_stress(model: AxialTorsionalString, response: Response, limits: Int
     ds = response.dataset
     dofs = [model.dof(e, "u"), model.dof(e, "theta_x"), model.dof(e + 1, "u"),
             model.dof(e + 1, "theta_x")]
-    u = np.zeros((ds.sizes["time"], model.n_dof))
-    u[:, dofs] = ds["q"].values @ model.reduced_model.basis[dofs].T
-    axial, torque = model.element_forces(u, e)
+    # only the element's four nodal histories: u1, theta1, u2, theta2
+    u = ds["q"].values @ model.reduced_model.basis[dofs].T
+    axial, torque = model.element_forces(u[:, 2] - u[:, 0], u[:, 3] - u[:, 1], e)
     do, di = model.mesh.outer_diameter[e], model.mesh.inner_diameter[e]
     y = z = do / 2 * np.cos(np.pi / 4)
     sigma = integrity.von_mises_stress(axial, torque, y, z, do, di,
