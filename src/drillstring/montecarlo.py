@@ -443,9 +443,12 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         # Dask's statistical profiler samples every worker's threads every 10 ms: ~5 % of a
         # core for a profile nobody reads here (workers inherit the setting from this process)
         with dask.config.set({"distributed.worker.profile.enabled": False}):
+            # no dashboard; the scheduler's small HTTP server (health routes) on a free port
+            # rather than 8787, so that runs side by side do not collide
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                    threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+                                   dashboard_address=None,
+                                   scheduler_kwargs={"dashboard_address": ":0"})
         client = Client(cluster)
     try:
         yield client
