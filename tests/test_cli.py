@@ -73,6 +73,7 @@ BAD_ARGS = [
     ("modes", "--compare", "no-such-variant"),
     ("modes", "--frobnicate"),
     ("config", "--set", "fluid"),
+    ("simulate", "--set", "simulation.modes.axial=500"),
 ]
 
 

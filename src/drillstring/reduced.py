@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from drillstring.config import Damping, ReducedBasis
+from drillstring.config import ConfigError, Damping, ReducedBasis
 from drillstring.modes import Modes
 
 __all__ = ["ReducedModel", "reduce", "select_modes"]
@@ -73,8 +73,8 @@ def select_modes(modes: Modes, basis: ReducedBasis, lateral: bool = True) -> np.
     for kind, n in wanted.items():
         idx = modes.of_type(kind)
         if idx.size < n:
-            raise ValueError(f"simulation.modes.{kind}: {n} modes asked, only {idx.size} "
-                             f"available (refine the mesh or compute more modes)")
+            raise ConfigError(f"simulation.modes.{kind}: {n} modes asked, only {idx.size} "
+                              f"available (refine the mesh or compute more modes)")
         chosen.extend(idx[:n])
     return np.sort(np.array(chosen, dtype=int))
 
