@@ -360,6 +360,15 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
             "failed": int((status == FAILED).sum()), "computed_now": len(missing)}
 
 
+#: A batch is written once its rows hold this many bytes, whatever the flush interval (many
+#: fast workers would otherwise gather a large batch in memory).
+MAX_BATCH_BYTES = 64 * 2**20
+
+
+def _nbytes(res: dict) -> int:
+    return sum(np.asarray(v).nbytes for v in res.get("series", {}).values())
+
+
 def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_before, samples,
              flush_interval):
     """Stream the realisations into the store.  A writer thread takes the rows as they
@@ -372,7 +381,7 @@ def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_befo
     import threading
 
     writer = _RowWriter(path, nt, model.spec)
-    rows: queue.Queue = queue.Queue(maxsize=256)   # bounded: memory stays flat
+    rows: queue.Queue = queue.Queue(maxsize=64)   # bounded: memory stays flat
     end = object()
     failure: list[BaseException] = []
     start = time.perf_counter()
@@ -384,7 +393,8 @@ def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_befo
             if first is end:
                 return
             batch, deadline = [first], time.perf_counter() + flush_interval
-            while len(batch) < 1024:
+            size = _nbytes(first)
+            while size < MAX_BATCH_BYTES:
                 try:
                     item = rows.get(timeout=max(deadline - time.perf_counter(), 0.0))
                 except queue.Empty:
@@ -393,6 +403,7 @@ def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_befo
                     finished = True
                     break
                 batch.append(item)
+                size += _nbytes(item)
             try:
                 _write(writer, batch)
             except BaseException as err:   # re-raised by the main thread
