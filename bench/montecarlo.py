@@ -121,8 +121,9 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     realisation, write = mc.realisation, mc._write
 
     def progress(k: int, n: int, rate: float) -> None:
-        stamps.append((time.perf_counter(), k, time.process_time(),
-                       _children_cpu(proc) if workers > 1 else 0.0))
+        if k > 0:   # the call at the start of the computing (k = 0 on a fresh store) is no batch
+            stamps.append((time.perf_counter(), k, time.process_time(),
+                           _children_cpu(proc) if workers > 1 else 0.0))
 
     def timed_realisation(*a, **kw):
         t0 = time.perf_counter()
@@ -255,8 +256,8 @@ def memory_child(args) -> None:
     rss: list[int] = []
     t0 = time.perf_counter()
     counts = run_montecarlo(cfg, unc, args.child_samples, args.seed, Path(args.child_store),
-                            workers=1, progress=lambda k, n, r: rss.append(
-                                proc.memory_info().rss))
+                            workers=1, progress=lambda k, n, r: k and rss.append(
+                                proc.memory_info().rss))   # k = 0: the start, no row yet
     wall = time.perf_counter() - t0
     hwm = _status_kib("VmHWM")
     maxrss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

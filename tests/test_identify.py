@@ -163,6 +163,18 @@ def test_identify_on_a_linear_gaussian_model():
     assert res["calibration"]["coverage"] >= 0.9
 
 
+def test_cross_validation_stops_at_the_rank_of_the_folds():
+    """A candidate whose realisations span fewer dimensions than a fold holds (nearly
+    identical responses at small δ) limits the held-out table to its rank instead of failing:
+    40 realisations of rank 5 beside rank-20 ones, 10 components asked."""
+    ens, (m, A, rng) = gaussian_family(40, [0.04, 0.08], 3)
+    low = m + 0.02 * rng.standard_normal((40, 5)) @ A[:5]
+    Ws = [low, *(e.observations for e in ens)]
+    L, truth = lk.cross_validated_terms(Ws, 10, folds=5, rng=np.random.default_rng(0))
+    assert L.shape == (120, 3, 5) and np.isfinite(L).all()
+    np.testing.assert_array_equal(np.bincount(truth), [40, 40, 40])
+
+
 def test_too_few_samples_say_how_many_are_needed():
     ens, (m, _, _) = gaussian_family(12, GRID, 7)
     with pytest.raises(ConfigError, match="at least 13 per δ"):

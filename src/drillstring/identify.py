@@ -327,6 +327,11 @@ def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, fold
         else L[None]
     n_cv = min(n_unc, n_min - int(np.ceil(n_min / folds)) - 1)
     L_cv, truth = lk.cross_validated_terms(Ws, max(n_cv, n_use), kind, folds, rng)
+    if L_cv.shape[2] < n_use:
+        raise ConfigError(f"identification: N_red = {n_use} components, but a cross-validation "
+                          f"fold's ensemble has rank {L_cv.shape[2]} (nearly identical "
+                          "realisations): raise --samples or lower --n-red")
+    n_cv = min(n_cv, L_cv.shape[2])
     tau, cov, cov_raw = lk.calibrate_temperature(L_cv[:, :, n_use - 1], truth, grid, level)
     tau_unc = lk.calibrate_temperature(L_cv[:, :, n_cv - 1], truth, grid, level)
     table = _cv_table(L_cv, truth, grid, level)

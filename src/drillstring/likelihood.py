@@ -17,6 +17,7 @@ Readings chosen here (docs/identification.md):
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -217,19 +218,23 @@ def cross_validated_terms(ensembles: list[NDArray], n_max: int, kind: str = "den
     Returns
     -------
     (L, truth) : L[i, j, N-1] = L_red(δ_j) of held-out member i with N components
-        (N = 1 .. n_max), shape (m, n_δ, n_max); truth[i] = index of member i's own δ.
+        (N = 1 .. n), shape (m, n_δ, n); truth[i] = index of member i's own δ.  n is n_max,
+        or less when a training fold has fewer non-zero eigenvalues (nearly identical
+        realisations at small δ make the numerical rank smaller than the fold's size).
     """
     rng = np.random.default_rng(1) if rng is None else rng
     split = [np.array_split(rng.permutation(len(W)), folds) for W in ensembles]
+    trains = [[W[np.setdiff1d(np.arange(len(W)), s[k])] for W, s in
+               zip(ensembles, split, strict=True)] for k in range(folds)]
+    reds = [[reduce(train) for train in fold] for fold in trains]
+    n = min(n_max, *(r.n_red for fold in reds for r in fold))
     L_parts, truth = [], []
     for k in range(folds):
         test = np.vstack([W[s[k]] for W, s in zip(ensembles, split, strict=True)])
         truth += [j for j, s in enumerate(split) for _ in s[k]]
-        cols = []
-        for W, s in zip(ensembles, split, strict=True):
-            train = W[np.setdiff1d(np.arange(len(W)), s[k])]
-            cols.append(np.cumsum(component_terms(reduce(train, n_max), train, test, kind),
-                                  axis=-1))
+        cols = [np.cumsum(component_terms(dataclasses.replace(red, vectors=red.vectors[:, :n]),
+                                          train, test, kind), axis=-1)
+                for red, train in zip(reds[k], trains[k], strict=True)]
         L_parts.append(np.stack(cols, axis=1))
     return np.concatenate(L_parts), np.asarray(truth)
 

@@ -24,7 +24,7 @@ import json
 import os
 import time
 from collections.abc import Callable
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager, nullcontext, suppress
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -302,8 +302,8 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     scheduler : address of an existing Dask scheduler (tcp://host:port) instead.
     client : an open :func:`dask_client` to reuse (e.g. across the points of an optimisation);
         overrides ``workers`` and ``scheduler``.
-    progress : called as ``progress(done, samples, rate)`` after each batch reaches the disk
-        (rate: realisations per second of this call).
+    progress : called as ``progress(done, samples, rate)`` when the computing starts and
+        after each batch reaches the disk (rate: realisations per second of this call).
     flush_interval : seconds (>= 0).  A finished row is written at most this long after it
         arrives, together with the rows that arrive meanwhile (0: each row as soon as the
         writer is free).  Zarr's cost is per chunk file, so batching makes short realisations
@@ -413,6 +413,8 @@ def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_befo
             if progress:
                 progress(done_before + done, samples, done / (time.perf_counter() - start))
 
+    if progress:   # a progress bar starts with the computing, not with the first batch
+        progress(done_before, samples, 0.0)
     thread = threading.Thread(target=write_batches, name="zarr-rows", daemon=True)
     thread.start()
     try:
@@ -464,9 +466,21 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     try:
         yield client
     finally:
+        if cluster is not None:
+            # our own workers may still send a heartbeat while the scheduler closes, and log
+            # it as an error with a traceback: nothing is wrong, so keep it off the terminal
+            with suppress(Exception):
+                client.run(_quiet_worker_logs)
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _quiet_worker_logs() -> None:
+    import logging
+
+    for name in ("distributed.worker", "distributed.nanny", "distributed.core"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _realisations(model, unc: Uncertainty, seed: int, indices: list[int]) -> list[dict]:
