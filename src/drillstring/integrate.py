@@ -97,7 +97,9 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
     qs[0], vs[0], cs[0] = q, v, 1
     stored, status, event = 1, newmark.OK, -1.0
-    bounds = step_chunks(n_steps, out_every)
+    # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
+    # the GIL back, which a busy thread (the Monte Carlo writer) may hold for a switch interval
+    bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
     bar = progress_bar(t_end, progress, "simulating")
     for k0, k1 in itertools.pairwise(bounds):
         status, stored, event = newmark.advance(

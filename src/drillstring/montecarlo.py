@@ -60,6 +60,7 @@ QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one
 SUMMARY = AXIAL_TORSIONAL.summary
 PENDING, DONE, FAILED = 0, 1, 2
 SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
+ROW_CHUNK_BYTES = 2 * 2**20   # about this many bytes of whole rows per chunk of a series
 FAILURES = {1: "bit lifted off (simulation.lift_off = 'stop')", 2: "integration failed",
             3: "measures undefined in the window (e.g. the bit does not advance)"}
 
@@ -176,13 +177,19 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
              "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))", "model": spec.name}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
-    # a row per chunk for the series; the per-sample arrays in chunks of SAMPLE_CHUNK samples
-    # (a store of 10^4 samples would otherwise hold 10^4 tiny files per measure)
+    # Zarr's cost is per chunk file: the series in chunks of ~ROW_CHUNK_BYTES (whole rows),
+    # the per-sample arrays in chunks of SAMPLE_CHUNK samples (a store of 10^4 samples would
+    # otherwise hold 10^4 tiny files per measure).  The series are not compressed: zstd saves
+    # 6-10 % of these float64 records and costs a quarter of the writing.
     ns = min(n, SAMPLE_CHUNK)
-    encoding = {q: {"chunks": (1, nt), "_FillValue": np.nan} for q in spec.series}
+    ks = max(1, min(n, ROW_CHUNK_BYTES // (8 * nt)))
+    encoding = {q: {"chunks": (ks, nt), "_FillValue": np.nan, "compressors": None}
+                for q in spec.series}
     encoding |= {v: {"chunks": (ns,), "_FillValue": np.nan} for v in spec.summary}
-    encoding |= {q: {"chunks": (1, nt, data[q][1].shape[2]), "_FillValue": np.nan}
-                 for q in spec.fields}
+    for q in spec.fields:
+        npos = data[q][1].shape[2]
+        kf = max(1, min(n, ROW_CHUNK_BYTES // (8 * nt * npos)))
+        encoding[q] = {"chunks": (kf, nt, npos), "_FillValue": np.nan, "compressors": None}
     encoding |= {v: {"chunks": (ns, data[v][1].shape[1]), "_FillValue": np.nan}
                  for v in spec.summary_fields}
     encoding |= {v: {"chunks": (ns,)} for v in ("status", "failure")}
@@ -196,11 +203,11 @@ class _RowWriter:
 
     The arrays are opened once.  A batch goes to Zarr's event loop as one gather of writes
     (every row's series, summary measures, germ and failure code), then the status flags as a
-    second one: a row is done only once everything else is on disk.  The per-sample arrays
-    (summary measures, germ, flags) are chunked along the samples (see :func:`_create_store`),
-    so each of their chunks is read, updated and written once per batch; Zarr writes every chunk
-    file atomically (a temporary file, then a rename), so a kill never leaves a torn chunk.
-    Zarr's cost is per chunk (~0.5 ms) rather than per byte, which is why rows are batched."""
+    second one: a row is done only once everything else is on disk.  Every array is chunked
+    along the samples (see :func:`_create_store`) and each chunk a batch touches is written
+    once, whole; Zarr writes every chunk file atomically (a temporary file, then a rename), so
+    a kill never leaves a torn chunk.  Zarr's cost is per chunk (~0.5 ms) rather than per
+    byte, which is why rows are batched."""
 
     def __init__(self, path: Path, nt: int, spec: StoreSpec = AXIAL_TORSIONAL):
         import zarr
@@ -212,6 +219,8 @@ class _RowWriter:
         self.arrays = {name: self.group[name].async_array
                        for name in (*names, "bitrock_germ", "failure", "status")}
         self.npos = self.group["position"].shape[0] if "position" in self.group else 0
+        self.cache: dict[tuple[str, int], np.ndarray] = {}   # (array, chunk) -> its values
+        self.touched: set[tuple[str, int]] = set()
 
     @staticmethod
     def _run(coroutines) -> None:
@@ -223,40 +232,39 @@ class _RowWriter:
         sync(run())
 
     def _per_sample(self, name: str, indices: np.ndarray, values: np.ndarray):
-        """Writes of ``values`` (one per index, along the first axis) into the per-sample
-        array ``name``: one read-modify-write per chunk touched, covering the span of the
-        batch's indices in it (the driver is the only writer, so the span's other rows are
-        rewritten unchanged)."""
+        """Writes of ``values`` (one per index, along the first axis) into the array ``name``:
+        one write of each whole chunk touched (a partial write would make Zarr read the chunk
+        first).  A chunk is read from the store the first time it is touched and kept while
+        successive batches keep touching it (the driver is the only writer, so the copy stays
+        current): rows arrive nearly in order, so most batches only write."""
         arr = self.arrays[name]
-        size = arr.chunks[0]
-        order = np.argsort(indices)
-        indices, values = indices[order], values[order]
+        size, n = arr.chunks[0], arr.shape[0]
         for c in np.unique(indices // size):
             sel = indices // size == c
-            idx, val = indices[sel], values[sel]
-            lo, hi = int(idx[0]), int(idx[-1]) + 1
+            lo, hi = int(c) * size, min((int(c) + 1) * size, n)
+            self.touched.add((name, int(c)))
 
-            async def rmw(arr=arr, lo=lo, hi=hi, idx=idx, val=val):
-                if hi - lo == idx.size:     # contiguous: nothing to read
-                    block = val
-                else:
-                    block = np.asarray(await arr.getitem(slice(lo, hi)))
-                    block[idx - lo] = val
+            async def write(arr=arr, name=name, c=int(c), lo=lo, hi=hi, idx=indices[sel] - lo,
+                            val=values[sel]):
+                block = self.cache.get((name, c))
+                if block is None:
+                    block = np.asarray(await arr.getitem(slice(lo, hi))).copy()
+                    self.cache[name, c] = block
+                block[idx] = val
                 await arr.setitem(slice(lo, hi), block)
-            yield rmw()
+            yield write()
 
     def __call__(self, batch: list[dict]) -> None:
         idx = np.array([res["index"] for res in batch])
         writes = []
-        for res in batch:
-            i = res["index"]
-            for q in (*self.spec.series, *self.spec.fields):
-                row = np.full((self.nt, self.npos) if q in self.spec.fields else self.nt,
-                              np.nan)
+        for q in (*self.spec.series, *self.spec.fields):
+            rows = np.full((len(batch), self.nt, self.npos) if q in self.spec.fields
+                           else (len(batch), self.nt), np.nan)
+            for row, res in zip(rows, batch, strict=True):
                 if "series" in res:
                     v = res["series"][q][:self.nt]
                     row[:v.shape[0]] = v
-                writes.append(self.arrays[q].setitem(slice(i, i + 1), row[None]))
+            writes += self._per_sample(q, idx, rows)
         for s in self.spec.summary:
             values = np.array([res.get("summary", {}).get(s, np.nan) for res in batch])
             writes += self._per_sample(s, idx, values)
@@ -276,6 +284,9 @@ class _RowWriter:
         # the status flags last: a row is done only once everything else is on disk
         self._run(self._per_sample("status", idx,
                                    np.array([res["status"] for res in batch], np.int8)))
+        # keep only the chunks this batch touched (memory stays bounded)
+        self.cache = {key: v for key, v in self.cache.items() if key in self.touched}
+        self.touched = set()
 
 
 def _write(writer: _RowWriter, batch: list[dict]) -> None:
