@@ -33,7 +33,10 @@ Every round is printed.
    (``realisation`` and ``_write`` wrapped in timers).
 3. Peak memory: the RSS high-water mark of a fresh subprocess per measurement that runs the
    1-worker driver for each of ``--memory-samples`` realisations with a shortened simulation
-   (``--memory-t-end``, default 10 s).  The high-water mark is the kernel's VmHWM
+   (``--memory-t-end``, default 100 s: the realisations of the throughput runs; much shorter
+   ones finish 50 realisations within one flush interval, so the small run never reaches
+   the steady batch size the large one has, and the writer's bounded buffers look like
+   growth).  The high-water mark is the kernel's VmHWM
    (/proc/self/status), reset to the current RSS after the imports, so it covers the
    run_montecarlo call (model build, reference run, store creation, the loop); not
    ``ru_maxrss``, which a child of this process inherits from it (printed for comparison;
@@ -313,7 +316,7 @@ def main() -> None:
                     help="realisations of each peak-memory run (fresh process each)")
     ap.add_argument("--create-samples", type=int, default=10000,
                     help="ensemble size of the store-creation memory probe")
-    ap.add_argument("--memory-t-end", type=float, default=10.0,
+    ap.add_argument("--memory-t-end", type=float, default=100.0,
                     help="simulated time of the memory runs, s")
     ap.add_argument("--memory-tolerance", type=float, default=0.05,
                     help="flat memory: peak RSS of the largest run within this fraction of "

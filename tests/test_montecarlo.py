@@ -218,8 +218,8 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
     """The writer's batches (flush_interval) and the per-sample chunks (read-modify-write of
     the span a batch covers in each chunk) change nothing: the reference's realisations
     written one row at a time in order, and in shuffled batches of uneven sizes, with 5-sample
-    chunks (so that batches leave holes in a chunk and straddle chunks), give exactly the
-    reference store (run_montecarlo, one 12-sample chunk)."""
+    chunks of every array (so that batches leave holes in a chunk and straddle chunks), give
+    exactly the reference store (run_montecarlo, one 12-sample chunk)."""
     import zarr
 
     from drillstring import montecarlo as mc
@@ -227,8 +227,9 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
 
     adapter = make_adapter("axial-torsional", cfg)
     results = [mc.realisation(adapter, UNC, 3, i) for i in range(12)]
-    monkeypatch.setattr(mc, "SAMPLE_CHUNK", 5)
     ref = open_store(reference)
+    monkeypatch.setattr(mc, "SAMPLE_CHUNK", 5)
+    monkeypatch.setattr(mc, "ROW_CHUNK_BYTES", 5 * 8 * ref.sizes["time"])  # 5 rows a chunk
     det = xr.Dataset({q: ("time", ref[f"deterministic_{q}"].values) for q in QUANTITIES},
                      coords={"time": ref["time"].values})
     order = np.random.default_rng(0).permutation(12)
@@ -236,7 +237,8 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
                           ("batches", np.split(order, [1, 4, 5, 9]))):
         store = tmp_path / f"{name}.zarr"
         mc._create_store(store, cfg, UNC, 3, 12, det)
-        assert zarr.open_group(str(store))["status"].chunks == (5,)
+        group = zarr.open_group(str(store))
+        assert group["status"].chunks == (5,) and group["rop"].chunks[0] == 5
         writer = mc._RowWriter(store, ref.sizes["time"], adapter.spec)
         for batch in batches:
             writer([results[i] for i in batch])
