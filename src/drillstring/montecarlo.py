@@ -179,21 +179,22 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     # Zarr's cost is per chunk file: the series in chunks of ~ROW_CHUNK_BYTES (whole rows),
     # the per-sample arrays in chunks of SAMPLE_CHUNK samples (a store of 10^4 samples would
-    # otherwise hold 10^4 tiny files per measure).  The series are not compressed: zstd saves
-    # 6-10 % of these float64 records and costs a quarter of the writing.
+    # otherwise hold 10^4 tiny files per measure).  Nothing is compressed: zstd saves 6-10 % of
+    # the float64 records and costs a quarter of their writing (30 % of a small array's).
     ns = min(n, SAMPLE_CHUNK)
     ks = max(1, min(n, ROW_CHUNK_BYTES // (8 * nt)))
     encoding = {q: {"chunks": (ks, nt), "_FillValue": np.nan, "compressors": None}
                 for q in spec.series}
-    encoding |= {v: {"chunks": (ns,), "_FillValue": np.nan} for v in spec.summary}
+    encoding |= {v: {"chunks": (ns,), "_FillValue": np.nan, "compressors": None}
+                 for v in spec.summary}
     for q in spec.fields:
         npos = data[q][1].shape[2]
         kf = max(1, min(n, ROW_CHUNK_BYTES // (8 * nt * npos)))
         encoding[q] = {"chunks": (kf, nt, npos), "_FillValue": np.nan, "compressors": None}
-    encoding |= {v: {"chunks": (ns, data[v][1].shape[1]), "_FillValue": np.nan}
-                 for v in spec.summary_fields}
-    encoding |= {v: {"chunks": (ns,)} for v in ("status", "failure")}
-    encoding["bitrock_germ"] = {"chunks": (ns, 2, 2), "_FillValue": np.nan}
+    encoding |= {v: {"chunks": (ns, data[v][1].shape[1]), "_FillValue": np.nan,
+                     "compressors": None} for v in spec.summary_fields}
+    encoding |= {v: {"chunks": (ns,), "compressors": None} for v in ("status", "failure")}
+    encoding["bitrock_germ"] = {"chunks": (ns, 2, 2), "_FillValue": np.nan, "compressors": None}
     # compute=False writes the metadata and the in-memory variables, never the lazy rows
     ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False, compute=False)
 
