@@ -105,9 +105,13 @@ def test_sigkill_then_rerun_gives_exactly_the_uninterrupted_store(cfg, reference
     p.wait()
     done_at_kill = int((open_store(store)["status"].values > 0).sum())
     assert n <= done_at_kill < 12, "the run finished before it could be killed"
+    # a kill during a write leaves Zarr's temporary file behind: the rerun removes it
+    leftover = store / "rop" / "zarr.0123456789abcdef0123456789abcdef.partial"
+    leftover.write_bytes(b"torn")
     q = cli(*args)
     out, err = q.communicate(timeout=300)
     assert q.returncode == 0, err
+    assert not leftover.exists() and "not recognized" not in err
     counts = json.loads(out)
     assert counts["done"] + counts["failed"] == 12
     assert counts["computed_now"] == 12 - done_at_kill

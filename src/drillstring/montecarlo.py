@@ -122,6 +122,17 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     return out
 
 
+def _remove_partial_files(path: Path) -> None:
+    """Delete the temporary files of Zarr's atomic writes (``<name>.<32 hex>.partial``) that a
+    killed run left behind: never part of the store, but listed (with a warning) by every
+    later open.  The driver is the store's only writer, so none is in use."""
+    import re
+
+    for f in path.rglob("*.partial"):
+        if re.fullmatch(r".*\.[0-9a-f]{32}\.partial", f.name):
+            f.unlink(missing_ok=True)
+
+
 def _identity(cfg: Config, unc: Uncertainty, seed: int, samples: int) -> dict:
     return {"config": cfg.to_toml(), "uncertainty": json.dumps(dataclasses.asdict(unc)),
             "seed": int(seed), "samples": int(samples)}
@@ -344,6 +355,7 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     adapter = make_adapter(model, cfg)
     unc.check(adapter.n_modes)
     if path.exists():
+        _remove_partial_files(path)
         ds = open_store(path)
         want = _identity(cfg, unc, seed, samples)
         for key, value in want.items():
