@@ -61,6 +61,14 @@ SUMMARY = AXIAL_TORSIONAL.summary
 PENDING, DONE, FAILED = 0, 1, 2
 SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
 ROW_CHUNK_BYTES = 2 * 2**20   # about this many bytes of whole rows per chunk of a series
+#: Default of ``flush_interval`` (s): how long finished rows may wait to be written together.
+FLUSH_INTERVAL = 1.0
+#: A batch is written once its rows hold this many bytes, whatever the flush interval (many
+#: fast workers would otherwise gather a large batch in memory).
+MAX_BATCH_BYTES = 64 * 2**20
+#: Seconds of computing a Dask task aims at: short realisations are grouped so that the
+#: scheduler's, the client's and the worker's per-task costs (a few ms each) stay small.
+TASK_SECONDS = 1.0
 FAILURES = {1: "bit lifted off (simulation.lift_off = 'stop')", 2: "integration failed",
             3: "measures undefined in the window (e.g. the bit does not advance)"}
 
@@ -192,20 +200,18 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
     # the per-sample arrays in chunks of SAMPLE_CHUNK samples (a store of 10^4 samples would
     # otherwise hold 10^4 tiny files per measure).  Nothing is compressed: zstd saves 6-10 % of
     # the float64 records and costs a quarter of their writing (30 % of a small array's).
-    ns = min(n, SAMPLE_CHUNK)
-    ks = max(1, min(n, ROW_CHUNK_BYTES // (8 * nt)))
-    encoding = {q: {"chunks": (ks, nt), "_FillValue": np.nan, "compressors": None}
-                for q in spec.series}
-    encoding |= {v: {"chunks": (ns,), "_FillValue": np.nan, "compressors": None}
-                 for v in spec.summary}
-    for q in spec.fields:
-        npos = data[q][1].shape[2]
-        kf = max(1, min(n, ROW_CHUNK_BYTES // (8 * nt * npos)))
-        encoding[q] = {"chunks": (kf, nt, npos), "_FillValue": np.nan, "compressors": None}
-    encoding |= {v: {"chunks": (ns, data[v][1].shape[1]), "_FillValue": np.nan,
-                     "compressors": None} for v in spec.summary_fields}
-    encoding |= {v: {"chunks": (ns,), "compressors": None} for v in ("status", "failure")}
-    encoding["bitrock_germ"] = {"chunks": (ns, 2, 2), "_FillValue": np.nan, "compressors": None}
+    def chunks(name: str) -> tuple[int, ...]:
+        shape = data[name][1].shape
+        if name in spec.series or name in spec.fields:
+            row_bytes = 8 * int(np.prod(shape[1:]))
+            return (max(1, min(n, ROW_CHUNK_BYTES // row_bytes)), *shape[1:])
+        return (min(n, SAMPLE_CHUNK), *shape[1:])
+
+    nan_filled = (*spec.series, *spec.fields, *spec.summary, *spec.summary_fields,
+                  "bitrock_germ")
+    encoding = {v: {"chunks": chunks(v), "_FillValue": np.nan, "compressors": None}
+                for v in nan_filled}
+    encoding |= {v: {"chunks": chunks(v), "compressors": None} for v in ("status", "failure")}
     # compute=False writes the metadata and the in-memory variables, never the lazy rows
     ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False, compute=False)
 
@@ -232,7 +238,6 @@ class _RowWriter:
                        for name in (*names, "bitrock_germ", "failure", "status")}
         self.npos = self.group["position"].shape[0] if "position" in self.group else 0
         self.cache: dict[tuple[str, int], np.ndarray] = {}   # (array, chunk) -> its values
-        self.touched: set[tuple[str, int]] = set()
 
     @staticmethod
     def _run(coroutines) -> None:
@@ -243,7 +248,8 @@ class _RowWriter:
 
         sync(run())
 
-    def _per_sample(self, name: str, indices: np.ndarray, values: np.ndarray):
+    def _chunk_writes(self, name: str, indices: np.ndarray, values: np.ndarray,
+                      touched: set):
         """Writes of ``values`` (one per index, along the first axis) into the array ``name``:
         one write of each whole chunk touched (a partial write would make Zarr read the chunk
         first).  A chunk is read from the store the first time it is touched and kept while
@@ -254,7 +260,7 @@ class _RowWriter:
         for c in np.unique(indices // size):
             sel = indices // size == c
             lo, hi = int(c) * size, min((int(c) + 1) * size, n)
-            self.touched.add((name, int(c)))
+            touched.add((name, int(c)))
 
             async def write(arr=arr, name=name, c=int(c), lo=lo, hi=hi, idx=indices[sel] - lo,
                             val=values[sel]):
@@ -268,6 +274,7 @@ class _RowWriter:
 
     def __call__(self, batch: list[dict]) -> None:
         idx = np.array([res["index"] for res in batch])
+        touched: set[tuple[str, int]] = set()
         writes = []
         for q in (*self.spec.series, *self.spec.fields):
             rows = np.full((len(batch), self.nt, self.npos) if q in self.spec.fields
@@ -276,38 +283,36 @@ class _RowWriter:
                 if "series" in res:
                     v = res["series"][q][:self.nt]
                     row[:v.shape[0]] = v
-            writes += self._per_sample(q, idx, rows)
+            writes += self._chunk_writes(q, idx, rows, touched)
         for s in self.spec.summary:
             values = np.array([res.get("summary", {}).get(s, np.nan) for res in batch])
-            writes += self._per_sample(s, idx, values)
+            writes += self._chunk_writes(s, idx, values, touched)
         for s in self.spec.summary_fields:
             values = np.array([np.asarray(res.get("summary", {}).get(
                 s, np.full(self.npos, np.nan)), float) for res in batch])
-            writes += self._per_sample(s, idx, values)
-        writes += self._per_sample("bitrock_germ", idx,
-                                   np.array([np.asarray(res["germ"]) for res in batch]))
-        writes += self._per_sample("failure", idx,
-                                   np.array([res["failure"] for res in batch], np.int8))
+            writes += self._chunk_writes(s, idx, values, touched)
+        writes += self._chunk_writes("bitrock_germ", idx,
+                                     np.array([np.asarray(res["germ"]) for res in batch]),
+                                     touched)
+        writes += self._chunk_writes("failure", idx,
+                                     np.array([res["failure"] for res in batch], np.int8),
+                                     touched)
         failed = {str(res["index"]): res["reason"] for res in batch if res["status"] == FAILED}
         if failed:
             failures = json.loads(self.group.attrs.get("failures", "{}"))
             self.group.attrs["failures"] = json.dumps(failures | failed)
         self._run(writes)
         # the status flags last: a row is done only once everything else is on disk
-        self._run(self._per_sample("status", idx,
-                                   np.array([res["status"] for res in batch], np.int8)))
+        self._run(self._chunk_writes("status", idx,
+                                     np.array([res["status"] for res in batch], np.int8),
+                                     touched))
         # keep only the chunks this batch touched (memory stays bounded)
-        self.cache = {key: v for key, v in self.cache.items() if key in self.touched}
-        self.touched = set()
+        self.cache = {key: v for key, v in self.cache.items() if key in touched}
 
 
 def _write(writer: _RowWriter, batch: list[dict]) -> None:
     """Write a batch of realisations (a seam for bench/montecarlo.py's timers)."""
     writer(batch)
-
-
-#: Default of ``flush_interval`` (s): how long finished rows may wait to be written together.
-FLUSH_INTERVAL = 1.0
 
 
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
@@ -382,11 +387,6 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     status = open_store(path)["status"].values
     return {"requested": samples, "done": int((status == DONE).sum()),
             "failed": int((status == FAILED).sum()), "computed_now": len(missing)}
-
-
-#: A batch is written once its rows hold this many bytes, whatever the flush interval (many
-#: fast workers would otherwise gather a large batch in memory).
-MAX_BATCH_BYTES = 64 * 2**20
 
 
 def _nbytes(res: dict) -> int:
@@ -510,11 +510,6 @@ def _quiet_worker_logs() -> None:
 def _realisations(model, unc: Uncertainty, seed: int, indices: list[int]) -> list[dict]:
     """Several realisations in one Dask task (see :func:`_results`)."""
     return [realisation(model, unc, seed, i) for i in indices]
-
-
-#: Seconds of computing a Dask task aims at: short realisations are grouped so that the
-#: scheduler's, the client's and the worker's per-task costs (a few ms each) stay small.
-TASK_SECONDS = 1.0
 
 
 def _results(model, unc: Uncertainty, seed: int, indices: list[int], client):
