@@ -4,8 +4,6 @@ statistical study at delta_true = 0.06 on the axial-torsional model."""
 
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +16,7 @@ from drillstring.identify import Ensemble, Experiment, identify, observations
 from drillstring.observed import check_mean_speed, on_model_grid, read_observed
 from drillstring.post.spectra import fourier_modulus
 from drillstring.random_matrices import se_plus
+from helpers import run_identify
 
 GRID = [0.02, 0.04, 0.06, 0.08, 0.10]
 
@@ -225,18 +224,13 @@ def test_observed_files_units_and_resampling(tmp_path):
         read_observed(nc2)
 
 
-def run_cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "drillstring", "identify", *args],
-                          capture_output=True, text=True, timeout=timeout)
-
-
 def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
     # short runs: 30 s simulated, window [10, 30] s, 3 candidates x 20 + 2 experiments
     ens = tmp_path / "ens"
     common = ["--deltas", "0.02,0.06,0.1", "--samples", "20", "--t-end", "30", "--window",
               "10:30", "--ensembles", str(ens), "--workers", "1", "--bootstrap", "20"]
-    r = run_cli("--synthetic-delta", "0.06", "--experiments", "2", "--json", "--out",
-                str(tmp_path / "syn"), *common)
+    r = run_identify("--synthetic-delta", "0.06", "--experiments", "2", "--json", "--out",
+                     str(tmp_path / "syn"), *common)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["delta_grid"] == [0.02, 0.06, 0.1] and len(out["log_likelihood"]) == 3
@@ -257,8 +251,8 @@ def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
     csv = tmp_path / "rig.csv"
     csv.write_text("time [s],bit_speed [rpm]\n" + "".join(
         f"{a + 100.0:.3f},{b * 60 / (2 * np.pi):.10f}\n" for a, b in zip(t, w, strict=True)))
-    r = run_cli("--observed", str(csv), "--observed-window", "110:130", "--out",
-                str(tmp_path / "obs"), *common)
+    r = run_identify("--observed", str(csv), "--observed-window", "110:130", "--out",
+                     str(tmp_path / "obs"), *common)
     assert r.returncode == 0, r.stderr
     obs = json.loads((tmp_path / "obs" / "identification.json").read_text())
     # the same record as synthetic experiment 0 gives the same likelihood (resampling exact)
@@ -267,13 +261,13 @@ def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
     assert obs["experiments"][0]["units"]["bit_speed"] == "rpm"
     for args, msg in ((["--observed-window", "140:160"], "outside the record"),
                       (["--observed-window", "110:120"], "lasts 10 s")):
-        r = run_cli("--observed", str(csv), "--out", str(tmp_path / "x"), *common, *args)
+        r = run_identify("--observed", str(csv), "--out", str(tmp_path / "x"), *common, *args)
         assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1
     csv.write_text("time [s],speed [rpm]\n0,1\n1,2\n2,3\n")
-    r = run_cli("--observed", str(csv), "--out", str(tmp_path / "x"), *common)
+    r = run_identify("--observed", str(csv), "--out", str(tmp_path / "x"), *common)
     assert r.returncode == 2 and "missing column(s) bit_speed" in r.stderr
-    r = run_cli("--synthetic-delta", "0.06", "--out", str(tmp_path / "x"), *common[:-6],
-                "--samples", "8", "--ensembles", str(tmp_path / "few"), "--workers", "1")
+    r = run_identify("--synthetic-delta", "0.06", "--out", str(tmp_path / "x"), *common[:-6],
+                     "--samples", "8", "--ensembles", str(tmp_path / "few"), "--workers", "1")
     assert r.returncode == 2 and "at least 13 per δ" in r.stderr
 
 

@@ -5,23 +5,17 @@ made by ``drillstring montecarlo --model full``, resumption), not identifiabilit
 150 realisations x 10 candidates x 250 s (docs/identification.md)."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from drillstring.identify import RUN_DEFAULTS
 from drillstring.montecarlo import open_store
+from helpers import run_drillstring
 
 SETS = ["--set", "simulation.modes.lateral=20", "--set", "simulation.modes.torsional=2",
         "--set", "simulation.modes.axial=2"]
 RUN = ["--t-end", "6", "--window", "2:6"]
-
-
-def cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "drillstring", *args], capture_output=True,
-                          text=True, timeout=timeout)
 
 
 def _mtimes(store):
@@ -36,16 +30,17 @@ def test_identify_full_model_end_to_end_reusing_monte_carlo_stores(tmp_path):
     ens = tmp_path / "ens"
     # a store computed beforehand by the Monte Carlo command, under the identification's name
     pre = ens / "full_delta0.1_n13_seed0.zarr"
-    r = cli("montecarlo", "--model", "full", "--samples", "13", "--delta-bitrock", "0.1",
-            "--seed", "0", "--workers", "1", "--quiet", "--out", str(pre), *SETS,
-            "--set", "simulation.t_end=6.0", "--set", "simulation.window=[2.0, 6.0]")
+    r = run_drillstring("montecarlo", "--model", "full", "--samples", "13", "--delta-bitrock",
+                        "0.1", "--seed", "0", "--workers", "1", "--quiet", "--out", str(pre),
+                        *SETS, "--set", "simulation.t_end=6.0",
+                        "--set", "simulation.window=[2.0, 6.0]")
     assert r.returncode == 0, r.stderr
     before = _mtimes(pre)
     common = ["identify", "--model", "full", "--deltas", "0.02,0.1", "--samples", "13",
               *RUN, "--n-omega", "50", "--bootstrap", "5", "--ensembles", str(ens),
               "--workers", "1", *SETS]
-    r = cli(*common, "--synthetic-delta", "0.06", "--experiments", "2", "--json", "--out",
-            str(tmp_path / "syn"))
+    r = run_drillstring(*common, "--synthetic-delta", "0.06", "--experiments", "2", "--json",
+                        "--out", str(tmp_path / "syn"))
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["model"] == "full" and out["delta_grid"] == [0.02, 0.1]
@@ -72,19 +67,20 @@ def test_identify_full_model_end_to_end_reusing_monte_carlo_stores(tmp_path):
     assert json.loads((tmp_path / "syn" / "run.json").read_text())["model"] == "full"
     # rerun: every store is complete, nothing is recomputed, the same result
     stamps = {s: _mtimes(ens / s) for s in stores}
-    r = cli(*common, "--synthetic-delta", "0.06", "--experiments", "2", "--json", "--out",
-            str(tmp_path / "again"))
+    r = run_drillstring(*common, "--synthetic-delta", "0.06", "--experiments", "2", "--json",
+                        "--out", str(tmp_path / "again"))
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["log_likelihood"] == out["log_likelihood"]
     assert {s: _mtimes(ens / s) for s in stores} == stamps
 
 
 def test_identify_full_model_bad_input(tmp_path):
-    r = cli("identify", "--model", "full", "--synthetic-delta", "0.06", "--deltas",
-            "0.02,0.1", "--samples", "8", *RUN, "--workers", "1", "--out",
-            str(tmp_path / "x"), *SETS)
+    r = run_drillstring("identify", "--model", "full", "--synthetic-delta", "0.06", "--deltas",
+                        "0.02,0.1", "--samples", "8", *RUN, "--workers", "1", "--out",
+                        str(tmp_path / "x"), *SETS)
     assert r.returncode == 2 and "at least 13 per δ" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
-    r = cli("identify", "--model", "full", "--synthetic-delta", "0.06", "--window", "2:300",
-            "--t-end", "6", "--out", str(tmp_path / "x"), *SETS)
+    r = run_drillstring("identify", "--model", "full", "--synthetic-delta", "0.06",
+                        "--window", "2:300", "--t-end", "6", "--out", str(tmp_path / "x"),
+                        *SETS)
     assert r.returncode == 2 and "window" in r.stderr

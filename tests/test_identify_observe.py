@@ -4,8 +4,6 @@ the root of its mean ensemble variance; measured files need a column per quantit
 run observing bit speed, ROP, WOB and TOB."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -19,6 +17,7 @@ from drillstring.observation import (
     stacked_observations,
 )
 from drillstring.observed import read_observed
+from helpers import run_identify
 
 ALL = "bit_speed,rop,weight_on_bit,torque_on_bit"
 
@@ -94,17 +93,12 @@ def _without(csv, column):
     return out
 
 
-def run_cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "drillstring", "identify", *args],
-                          capture_output=True, text=True, timeout=timeout)
-
-
 def test_identify_cli_observing_four_quantities(tmp_path):
     ens = tmp_path / "ens"
     common = ["--deltas", "0.02,0.06,0.1", "--samples", "20", "--t-end", "30", "--window",
               "10:30", "--ensembles", str(ens), "--workers", "1", "--bootstrap", "10"]
-    r = run_cli("--synthetic-delta", "0.06", "--experiments", "2", "--observe", ALL, "--json",
-                "--out", str(tmp_path / "syn"), *common)
+    r = run_identify("--synthetic-delta", "0.06", "--experiments", "2", "--observe", ALL, "--json",
+                     "--out", str(tmp_path / "syn"), *common)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     obs = out["observation"]
@@ -132,16 +126,16 @@ def test_identify_cli_observing_four_quantities(tmp_path):
     csv.write_text("time [s],bit_speed [rad/s],rop [m/s],weight_on_bit [N],"
                    "torque_on_bit [N m]\n" + "".join(",".join(f"{v:.12g}" for v in row) + "\n"
                                                      for row in zip(*cols, strict=True)))
-    r = run_cli("--observed", str(csv), "--observed-window", "110:130", "--observe", ALL,
-                "--out", str(tmp_path / "obs"), *common)
+    r = run_identify("--observed", str(csv), "--observed-window", "110:130", "--observe", ALL,
+                     "--out", str(tmp_path / "obs"), *common)
     assert r.returncode == 0, r.stderr
     got = json.loads((tmp_path / "obs" / "identification.json").read_text())
     np.testing.assert_allclose(got["log_likelihood"], out["experiments"][0]["log_likelihood"],
                                atol=1e-6)
-    r = run_cli("--observed", str(_without(csv, "rop")), "--observed-window", "110:130",
-                "--observe", ALL, "--out", str(tmp_path / "x"), *common)
+    r = run_identify("--observed", str(_without(csv, "rop")), "--observed-window", "110:130",
+                     "--observe", ALL, "--out", str(tmp_path / "x"), *common)
     assert r.returncode == 2 and "missing column(s) rop" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
-    r = run_cli("--synthetic-delta", "0.06", "--observe", "bit_speed,depth", "--out",
-                str(tmp_path / "x"), *common)
+    r = run_identify("--synthetic-delta", "0.06", "--observe", "bit_speed,depth", "--out",
+                     str(tmp_path / "x"), *common)
     assert r.returncode == 2 and "unknown quantity depth" in r.stderr

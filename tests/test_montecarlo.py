@@ -15,6 +15,7 @@ import xarray as xr
 
 from drillstring.config import ConfigError, axial_torsional_config, with_overrides
 from drillstring.montecarlo import QUANTITIES, Uncertainty, open_store, run_montecarlo
+from helpers import assert_same_store
 
 SHORT = ["simulation.t_end=20.0", "simulation.window=[10.0, 20.0]"]
 CLI_SHORT = [a for s in SHORT for a in ("--set", s)]
@@ -24,18 +25,6 @@ UNC = Uncertainty(bitrock=0.05, mass=0.01, damping=0.01, stiffness=0.01)
 @pytest.fixture(scope="module")
 def cfg():
     return with_overrides(axial_torsional_config(), SHORT)
-
-
-def arrays(path):
-    ds = open_store(path).load()
-    return {v: ds[v].values for v in ds.data_vars}
-
-
-def assert_same_store(a, b):
-    xa, xb = arrays(a), arrays(b)
-    assert xa.keys() == xb.keys()
-    for k in xa:
-        np.testing.assert_array_equal(xa[k], xb[k], err_msg=k)
 
 
 def cli(*args, **kw):

@@ -4,8 +4,6 @@ the axial-torsional model: reproducible with 1 and 2 workers, resumable, failure
 statistics and figures of the radial displacement."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,6 +13,7 @@ from drillstring.config import Config, ConfigError, with_overrides
 from drillstring.integrate import IntegrationError
 from drillstring.montecarlo import Uncertainty, open_store, run_montecarlo
 from drillstring.stochastic_models import FULL
+from helpers import assert_same_store, run_drillstring
 
 TINY = ["simulation.modes.lateral=20", "simulation.modes.torsional=2",
         "simulation.modes.axial=2", "simulation.t_end=4.0", "simulation.window=[2.0, 4.0]"]
@@ -24,18 +23,6 @@ UNC = Uncertainty(bitrock=0.05, mass=0.01, damping=0.01, stiffness=0.01)
 @pytest.fixture(scope="module")
 def cfg():
     return with_overrides(Config(), TINY)
-
-
-def arrays(path):
-    ds = open_store(path).load()
-    return {v: ds[v].values for v in ds.data_vars}
-
-
-def assert_same_store(a, b):
-    xa, xb = arrays(a), arrays(b)
-    assert xa.keys() == xb.keys()
-    for k in xa:
-        np.testing.assert_array_equal(xa[k], xb[k], err_msg=k)
 
 
 @pytest.fixture(scope="module")
@@ -142,9 +129,8 @@ def test_statistics_and_cli_stats_of_a_full_store(reference, tmp_path):
     assert env["mean"].dims == ("time", "position") and env["mean"].attrs["units"] == "m"
     assert np.all(env["lower"].values <= env["upper"].values)
     assert spectrum_envelopes(ds).attrs["n_realisations"] == 3
-    out = subprocess.run([sys.executable, "-m", "drillstring", "stats", str(reference),
-                          "--plot", str(tmp_path / "plots")], capture_output=True, text=True,
-                         timeout=120)
+    out = run_drillstring("stats", str(reference), "--plot", str(tmp_path / "plots"),
+                          timeout=120)
     assert out.returncode == 0, out.stderr
     assert "full model" in out.stdout and "n_lifted_off_kept: 0" in out.stdout
     assert "radial_max_steady_m@700m" in out.stdout
@@ -157,10 +143,9 @@ def test_statistics_and_cli_stats_of_a_full_store(reference, tmp_path):
 def test_cli_montecarlo_model_full(tmp_path):
     store = tmp_path / "cli.zarr"
     sets = [a for s in TINY for a in ("--set", s)]
-    out = subprocess.run([sys.executable, "-m", "drillstring", "montecarlo", "--model", "full",
-                          "--samples", "2", "--delta-bitrock", "0.05", "--workers", "1",
-                          "--quiet", "--out", str(store), *sets], capture_output=True,
-                         text=True, timeout=120)
+    out = run_drillstring("montecarlo", "--model", "full", "--samples", "2", "--delta-bitrock",
+                          "0.05", "--workers", "1", "--quiet", "--out", str(store), *sets,
+                          timeout=120)
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout) == {"requested": 2, "done": 2, "failed": 0,
                                       "computed_now": 2}
