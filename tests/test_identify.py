@@ -269,6 +269,16 @@ def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
     r = run_identify("--synthetic-delta", "0.06", "--out", str(tmp_path / "x"), *common[:-6],
                      "--samples", "8", "--ensembles", str(tmp_path / "few"), "--workers", "1")
     assert r.returncode == 2 and "at least 13 per δ" in r.stderr
+    # input errors come before any ensemble is simulated (a fresh ensembles folder stays absent)
+    for args, msg in ((["--observed", str(tmp_path / "none.csv")], "file not found"),
+                      (["--synthetic-delta", "0.06", "--deltas", "0.02,0.9"], "--deltas: [0.9]"),
+                      (["--synthetic-delta", "0.7"], "--synthetic-delta: [0.7]")):
+        fresh = tmp_path / "fresh"
+        r = run_identify(*args, "--samples", "20", "--t-end", "30", "--window", "10:30",
+                         "--ensembles", str(fresh), "--workers", "1", "--out",
+                         str(tmp_path / "x"), timeout=60)
+        assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1
+        assert not fresh.exists()
 
 
 @pytest.mark.slow

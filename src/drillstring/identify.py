@@ -209,17 +209,16 @@ def synthetic_experiments(store: str | Path, delta_true: float, frequencies: NDA
     return out
 
 
-def observed_experiment(path: str | Path, cfg: Config, t_model: NDArray,
+def observed_experiment(rec, cfg: Config, t_model: NDArray,
                         frequencies: NDArray, window: tuple[float, float] | None = None,
                         quantities: tuple[str, ...] = DEFAULT_QUANTITIES) -> Experiment:
-    """A measured record as an experiment: read (CSV/NetCDF, units checked, a column per
-    observed quantity), cut to ``window`` of the record's time (default: the model's window)
-    whose length must equal the model's, resampled onto the model's output times ``t_model``
-    (the window's samples) and transformed by (4-20) with the same quadrature as the
-    ensembles; unscaled, as :func:`load_ensemble`."""
-    from drillstring.observed import check_mean_speed, on_model_grid, read_observed
+    """A measured record (:func:`drillstring.observed.read_observed`: CSV/NetCDF, units
+    checked, a column per observed quantity) as an experiment: cut to ``window`` of the
+    record's time (default: the model's window) whose length must equal the model's,
+    resampled onto the model's output times ``t_model`` (the window's samples) and transformed
+    by (4-20) with the same quadrature as the ensembles; unscaled, as :func:`load_ensemble`."""
+    from drillstring.observed import check_mean_speed, on_model_grid
 
-    rec = read_observed(path, quantities)
     length = float(t_model[-1] - t_model[0])
     a, b = (float(t_model[0]), float(t_model[-1])) if window is None else window
     if abs((b - a) - length) > 1e-6 * length + 1e-9:
@@ -233,7 +232,7 @@ def observed_experiment(path: str | Path, cfg: Config, t_model: NDArray,
         info["mean_speed_over_top_speed"] = check_mean_speed(
             x["bit_speed"], 2 * np.pi * cfg.operation.top_speed_hz)
     w = stacked_observations(t_model, x, quantities, (t_model[0], t_model[-1]), frequencies)
-    return Experiment(f"observed {Path(path).name}", w, info=info,
+    return Experiment(f"observed {Path(rec.source).name}", w, info=info,
                       time=t_model - t_model[0] + a, bit_speed=x.get("bit_speed"))
 
 
@@ -427,6 +426,18 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
         raise ConfigError(f"--deltas: need at least two positive candidates, got {deltas}")
     if (synthetic_delta is None) == (observed is None):
         raise ConfigError("identify: give exactly one of --synthetic-delta and --observed")
+    from drillstring.observed import read_observed
+    from drillstring.random_matrices import dispersion_bound
+
+    # every input error before the ensembles, which take minutes to hours: the dispersions of
+    # the 2 x 2 germ (4-16) and the measured file
+    bound = dispersion_bound(2)
+    for name, values in (("--deltas", grid), ("--synthetic-delta", [synthetic_delta])):
+        bad = [d for d in values if d is not None and not (np.isfinite(d) and 0 <= d < bound)]
+        if bad:
+            raise ConfigError(f"{name}: {bad} outside [0, {bound:.4f}) (the SE+ germ of the "
+                              "bit-rock law, dimension 2: delta < sqrt(3/7))")
+    record = None if observed is None else read_observed(observed, observe)
     need = required_samples(int(options.get("folds", 5)))
     if samples < need:
         raise ConfigError(f"--samples: {samples} realisations per δ; at least {need} per δ are "
@@ -449,7 +460,7 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     if synthetic_delta is not None:
         exps = synthetic_experiments(jobs[-1][3], synthetic_delta, f, observe)
     else:
-        exps = [observed_experiment(observed, cfg, ens[0].time, f, observed_window, observe)]
+        exps = [observed_experiment(record, cfg, ens[0].time, f, observed_window, observe)]
     scales = block_scales([e.observations for e in ens], len(observe))
     inverse = np.repeat(1.0 / scales, f.size)
     for e in ens:
