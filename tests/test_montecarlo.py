@@ -163,6 +163,15 @@ def test_bad_input_one_line(args, needle, tmp_path):
     assert time.time() - start < 30
 
 
+def test_bad_input_is_one_line_with_the_progress_bar_on(tmp_path):
+    """Without --quiet too: the bar opens only when computing starts."""
+    p = cli("montecarlo", "--samples", "2", "--delta-bitrock", "0.9", "--out",
+            str(tmp_path / "s.zarr"), *CLI_SHORT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 2 and err.strip().splitlines() == [err.strip()]
+    assert err.startswith("drillstring: error: --delta-bitrock")
+
+
 def test_stats_json_counts_and_convergence(reference):
     p = cli("stats", str(reference), "--json")
     out, err = p.communicate(timeout=120)

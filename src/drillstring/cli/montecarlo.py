@@ -74,9 +74,12 @@ def run_montecarlo(args) -> int:
     cfg = with_overrides(load(args, base), operating_overrides(args))
     unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
                       damping=args.delta_damping, stiffness=args.delta_stiffness)
-    bar = progress_bar(args, "monte carlo", args.samples, "realisation")
+    bar = None   # opened when the computing starts: bad input gets its one line alone
 
     def progress(done, total, rate):
+        nonlocal bar
+        if bar is None:
+            bar = progress_bar(args, "monte carlo", total, "realisation")
         bar.n = done
         bar.set_postfix_str(f"{rate * 60:.1f}/min")
         bar.refresh()
@@ -84,7 +87,8 @@ def run_montecarlo(args) -> int:
     counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
                             args.scheduler, progress, model=args.model,
                             flush_interval=args.flush_interval)
-    bar.close()
+    if bar is not None:
+        bar.close()
     _record_run(args, cfg)
     print(json.dumps(counts))
     if args.report:
