@@ -2,13 +2,14 @@
 (Table 4.1, 100 RPM, f_c = 100 kN; default 100 s simulated, window [0.6 t_end, t_end]).
 
 Run:  python bench/montecarlo.py  [--t-end 100] [--samples-serial 200] [--samples-parallel 400]
-                                  [--workers 2] [--repeats 3] [--memory-samples 50 500] ...
+                                  [--workers 2] [--repeats 5] [--memory-samples 50 500] ...
 
 Every number is measured in this run, on this machine.  Throughput and overhead are measured
-in ``--repeats`` rounds of (1-worker run at delta = 0, 1-worker run, Dask run, bare
-reference), each on fresh stores, and the best round of each kind counts: on a shared machine
-other load only slows a run down, so the fastest round is the closest to the code's own cost.
-Every round is printed.
+in ``--repeats`` rounds of (paired 1-worker run at delta = 0, 1-worker run, Dask run, bare
+reference), each on fresh stores.  For the throughput the best round of each kind counts: on
+a shared machine other load only slows a run down, so the fastest round is the closest to the
+code's own cost.  The overhead (b0) is paired within each run, and the median of the rounds
+counts.  Every round is printed.
 
 1. Throughput: realisations per minute with 1 worker (in-process) and with ``--workers``
    Dask worker processes (LocalCluster, one thread each), each on a fresh Zarr store.  The
@@ -22,15 +23,21 @@ Every round is printed.
    in-process driver against N worker processes, while the driver process (Zarr writes, the
    scheduler) shares the same cores.
 2. Driver overhead: the time per realisation of the in-process driver against a bare
-   deterministic ``integrate`` + ``summarize`` of the same model (best round's mean of
-   ``--bare-runs``), in wall time (1 / steady rate) and in CPU time of the whole process (the
-   writer thread included, which the wall time hides on a second core).  (b0), the target: the
-   driver at zero dispersion, where a realisation integrates exactly the deterministic model,
-   so the difference is the layer's own cost (sampling, set-up, summary, writes, loop).  (b):
-   at the benchmark's dispersions, which also counts the random law's extra cost (its cross
-   term, a property of the random model).  (c): against the integrate + summarize of the same
-   random model timed inside the driver.  The 1-worker runs also split the driver's time
-   (``realisation`` and ``_write`` wrapped in timers).
+   deterministic ``integrate`` + ``summarize`` of the same model, in wall time and in CPU time
+   of the whole process (the writer thread included, which the wall time hides on a second
+   core).  (b0), the target: the driver at zero dispersion, where a realisation integrates
+   exactly the deterministic model, so the difference is the layer's own cost (sampling,
+   set-up, summary, writes, loop).  It is paired: in the same run, each realisation is
+   followed by a bare run in the same thread, and the driver's time is the time from one
+   realisation's start to the next's minus the bare run's, so load that comes and goes on a
+   shared machine hits both alike (comparing separate runs, as before, left +-10 % of noise
+   on a few-% difference).  The pairing halves the rate, so that run's flush interval is
+   doubled (same rows per batch).  (b): the unpaired driver at the benchmark's dispersions
+   (1 / steady rate) against the bare runs' best round (mean of ``--bare-runs``), which also
+   counts the random law's extra cost (its cross term, a property of the random model).  (c):
+   against the integrate + summarize of the same random model timed inside the driver.  The
+   1-worker runs also split the driver's time (``realisation`` and ``_write`` wrapped in
+   timers).
 3. Peak memory: the RSS high-water mark of a fresh subprocess per measurement that runs the
    1-worker driver for each of ``--memory-samples`` realisations with a shortened simulation
    (``--memory-t-end``, default 100 s: the realisations of the throughput runs; much shorter
@@ -66,7 +73,13 @@ import numpy as np
 from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import Config, axial_torsional_config, with_overrides
 from drillstring.integrate import integrate
-from drillstring.montecarlo import QUANTITIES, SUMMARY, Uncertainty, run_montecarlo
+from drillstring.montecarlo import (
+    FLUSH_INTERVAL,
+    QUANTITIES,
+    SUMMARY,
+    Uncertainty,
+    run_montecarlo,
+)
 from drillstring.post.measures import summarize
 
 TARGET_EFFICIENCY = 0.85
@@ -104,14 +117,22 @@ def _children_cpu(proc) -> float:
 
 
 def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Path,
-              workers: int) -> dict:
+              workers: int, paired=None) -> dict:
     """One run_montecarlo call on a fresh store: the whole call, the instants at which batches
     of rows reached the store (progress callback, once per flush) and the CPU time of this
     process (driver, writer thread, Dask scheduler and client threads) and of its child
     processes (the workers) between the first and the last flush.  With 1 worker the
     realisations run in this process and ``realisation`` / ``_write`` of
     drillstring.montecarlo are wrapped in timers (the driver looks both up as module globals;
-    they are restored afterwards)."""
+    they are restored afterwards).
+
+    ``paired`` (1 worker only): a callable run right after each realisation, in the same
+    thread (a bare deterministic run): its wall and thread CPU time are recorded, and the
+    driver's own time per realisation is the time from one realisation's start to the next's,
+    minus the paired run's.  Both are sampled at the same moments, so a change of the
+    machine's load during the run affects both alike.  The pairing halves the rate at which
+    rows arrive, so the run's flush interval is doubled: its batches hold as many rows as an
+    unpaired run's (the cost of a row's writes falls with the batch size)."""
     import psutil
 
     from drillstring import montecarlo as mc
@@ -121,6 +142,8 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     proc = psutil.Process()
     stamps: list[tuple[float, int, float, float]] = []   # (time, rows on disk, CPU drv, wrk)
     inner_s, real_s, write_s = [], [], []
+    marks: list[tuple[float, float]] = []   # (wall, process CPU) at each realisation's start
+    pair_s: list[tuple[float, float]] = []  # (wall, thread CPU) of each paired run
     realisation, write = mc.realisation, mc._write
 
     def progress(k: int, n: int, rate: float) -> None:
@@ -130,9 +153,14 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
 
     def timed_realisation(*a, **kw):
         t0 = time.perf_counter()
+        marks.append((t0, time.process_time()))
         res = realisation(*a, **kw)
         real_s.append(time.perf_counter() - t0)
         inner_s.append(res.get("wall_time_s", np.nan))
+        if paired is not None:
+            p0, c0 = time.perf_counter(), time.thread_time()
+            paired()
+            pair_s.append((time.perf_counter() - p0, time.thread_time() - c0))
         return res
 
     def timed_write(writer, batch):
@@ -145,7 +173,8 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     t0 = time.perf_counter()
     try:
         counts = run_montecarlo(cfg, unc, samples, seed, store, workers=workers,
-                                progress=progress)
+                                progress=progress,
+                                flush_interval=FLUSH_INTERVAL * (2 if paired else 1))
     finally:
         mc.realisation, mc._write = realisation, write
     t1 = time.perf_counter()
@@ -158,6 +187,16 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
            "first_s": ta - t0, "tail_s": t1 - tb, "rate": steady,
            "fixed_s": (t1 - t0) - samples / steady, "flushes": len(stamps),
            "driver_cpu": (cb - ca) / (kb - ka), "worker_cpu": (wb - wa) / (kb - ka)}
+    if paired is not None:
+        # realisations k0 .. N-2 (from each start to the next): past the first batch's writes
+        k0 = min(10, samples // 4)
+        mark, pair = np.array(marks), np.array(pair_s)
+        span = mark[-1] - mark[k0]
+        n = len(mark) - 1 - k0
+        bare_wall, bare_cpu = pair[k0:-1].sum(axis=0)
+        out |= {"paired_n": n, "driver_wall_s": (span[0] - bare_wall) / n,
+                "driver_cpu_s": (span[1] - bare_cpu) / n, "bare_wall_s": bare_wall / n,
+                "bare_cpu_s": bare_cpu / n}
     if workers == 1:
         out |= {"realisation_s": float(np.mean(real_s)),
                 "integrate_summarize_s": float(np.nanmean(inner_s)),
@@ -181,19 +220,23 @@ def cluster_startup(workers: int) -> tuple[float, float]:
     return t1 - t0, time.perf_counter() - t1
 
 
+def bare_run(model: AxialTorsionalString):
+    """One deterministic integrate + summarize: the reference of the overhead."""
+    cfg = model.config
+    response = integrate(model.reduced(), cfg.simulation, cfg.bitrock)
+    summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
+    return response
+
+
 def bare_reference(model: AxialTorsionalString, runs: int) -> dict:
     """Mean wall and CPU time of a deterministic integrate + summarize (after one warm-up
     run)."""
-    cfg = model.config
-    red = model.reduced()
-    window = tuple(cfg.simulation.window)
-    integrate(red, cfg.simulation, cfg.bitrock)  # warm-up: JIT compilation / cache load
+    bare_run(model)  # warm-up: JIT compilation / cache load
     walls, integ = [], []
     c0 = time.process_time()
     for _ in range(runs):
         t0 = time.perf_counter()
-        response = integrate(red, cfg.simulation, cfg.bitrock)
-        summarize(model, response, cfg.integrity, window)
+        response = bare_run(model)
         walls.append(time.perf_counter() - t0)
         integ.append(response.wall_time_s)
     return {"mean_s": float(np.mean(walls)), "min_s": float(np.min(walls)),
@@ -308,8 +351,9 @@ def main() -> None:
     ap.add_argument("--samples-parallel", type=int, default=400,
                     help="realisations of each Dask run")
     ap.add_argument("--workers", type=int, default=2, help="Dask worker processes")
-    ap.add_argument("--repeats", type=int, default=3,
-                    help="rounds of (1-worker run, Dask run, bare reference); the best counts")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="rounds of (paired 1-worker run at delta = 0, 1-worker run, Dask run, "
+                         "bare reference): the best throughput and the median overhead count")
     ap.add_argument("--bare-runs", type=int, default=20,
                     help="deterministic integrate + summarize runs of the reference, per round")
     ap.add_argument("--memory-samples", type=int, nargs="+", default=[50, 500],
@@ -358,16 +402,16 @@ def run(args, work: Path) -> None:
           f"{platform.machine()}; load average at start {_load()}")
     stamp = time.strftime("%H%M%S")
 
-    # 1. throughput, 2. overhead: rounds of (1 worker at delta = 0, 1 worker, N workers, bare
-    # reference), fresh stores each; the best round of each kind counts (other load only ever
-    # slows a run down)
+    # 1. throughput, 2. overhead: rounds of (paired 1 worker at delta = 0, 1 worker, N workers,
+    # bare reference), fresh stores each; for rates the best round of each kind counts (other
+    # load only ever slows a run down), for the paired overhead the median of the rounds
     model = AxialTorsionalString(cfg)
     model.reduced()
     start_s, close_s = cluster_startup(args.workers)
     rounds = []
     for k in range(args.repeats):
         zero = timed_run(cfg, Uncertainty(), args.samples_serial, args.seed,
-                         work / f"w1-zero-{stamp}-{k}.zarr", 1)
+                         work / f"w1-zero-{stamp}-{k}.zarr", 1, paired=lambda: bare_run(model))
         serial = timed_run(cfg, unc, args.samples_serial, args.seed,
                            work / f"w1-{stamp}-{k}.zarr", 1)
         par = timed_run(cfg, unc, args.samples_parallel, args.seed,
@@ -377,14 +421,16 @@ def run(args, work: Path) -> None:
     par = max((r[1] for r in rounds), key=lambda r: r["rate"])
     bare = min((r[2] for r in rounds), key=lambda r: r["mean_s"])
     bare_cpu = min(r[2]["cpu_s"] for r in rounds)
-    zero = max((r[3] for r in rounds), key=lambda r: r["rate"])
     efficiency = par["rate"] / (args.workers * serial["rate"])
     # (b0) the layer alone: at delta = 0 a realisation integrates exactly the deterministic
     # model (G_b = I takes the deterministic law's path), so all the difference is sampling,
-    # set-up, the summary, the writes and the loop.  CPU time counts the writer thread too,
-    # which the wall time hides on a second core.
-    overhead = 1.0 / (zero["rate"] * bare["mean_s"]) - 1.0
-    overhead_cpu = zero["driver_cpu"] / bare_cpu - 1.0
+    # set-up, the summary, the writes and the loop.  Paired: each realisation is followed by a
+    # bare run in the same thread, so both see the same machine; the median of the rounds.
+    # CPU time counts the writer thread too, which the wall time hides on a second core.
+    paired = [(r[3]["driver_wall_s"] / r[3]["bare_wall_s"] - 1.0,
+               r[3]["driver_cpu_s"] / r[3]["bare_cpu_s"] - 1.0) for r in rounds]
+    overhead = float(np.median([w for w, _ in paired]))
+    overhead_cpu = float(np.median([c for _, c in paired]))
     # (b) the same at the benchmark's dispersions: also counts the random law's extra cost
     # (its cross term), a property of the model rather than of the layer
     overhead_random = 1.0 / (serial["rate"] * bare["mean_s"]) - 1.0
@@ -399,12 +445,11 @@ def run(args, work: Path) -> None:
     print(f"{'round':>5} {'workers':>7} {'N':>5} {'done':>5} {'fail':>4} {'call (s)':>8} "
           f"{'first (s)':>9} {'fixed (s)':>9} {'real./min':>9} {'incl. fixed':>11} "
           f"{'effic.':>7} {'CPU drv/wrk (s)':>16}")
-    for k, (s1, sn, _, s0) in enumerate(rounds):
-        for r in (s0, s1, sn):
+    for k, (s1, sn, _, _) in enumerate(rounds):
+        for r in (s1, sn):
             c = r["counts"]
             eff = f"{100 * sn['rate'] / (args.workers * s1['rate']):6.1f}%" if r is sn else ""
-            label = f"{r['workers']}{'*' if r is s0 else ''}"
-            print(f"{k + 1:>5} {label:>7} {r['samples']:>5} {c['done']:>5} "
+            print(f"{k + 1:>5} {r['workers']:>7} {r['samples']:>5} {c['done']:>5} "
                   f"{c['failed']:>4} {r['call_s']:>8.2f} {r['first_s']:>9.2f} "
                   f"{r['fixed_s']:>9.2f} {60 * r['rate']:>9.1f} "
                   f"{60 * r['samples'] / r['call_s']:>11.1f} {eff:>7} "
@@ -413,7 +458,6 @@ def run(args, work: Path) -> None:
     print(f"{'best':>5} {1:>7} {blank} {60 * serial['rate']:>9.1f}")
     print(f"{'best':>5} {args.workers:>7} {blank} {60 * par['rate']:>9.1f} {'':>11} "
           f"{100 * efficiency:6.1f}%")
-    print("   * at zero dispersion (the overhead's reference, section 2)")
     print("   efficiency = rate(N workers) / (N rate(1 worker)), per round and for the best "
           "rates")
     print("   call = whole run_montecarlo call; first = call start to the first row written; "
@@ -431,13 +475,26 @@ def run(args, work: Path) -> None:
 
     print("\n2. Driver overhead (1 worker, in-process) against a bare deterministic "
           "integrate + summarize")
-    print(f"{'':58} {'s / realisation':>16} {'vs bare':>9}")
+    print(f"(b0) paired, at delta = 0: each of {args.samples_serial} realisations followed by "
+          "a bare run in the same thread; per realisation, the steady part")
+    print(f"     (flush interval {2 * FLUSH_INTERVAL:g} s: the pairing halves the rate, so "
+          "batches hold as many rows as the unpaired runs')")
+    print(f"{'round':>5} {'n':>5} {'driver wall':>12} {'bare wall':>10} {'ratio':>8} "
+          f"{'driver CPU':>11} {'bare CPU':>9} {'ratio':>8}  (s; CPU: process, all threads, "
+          "minus the bare runs' thread time)")
+    for k, r in enumerate(r[3] for r in rounds):
+        print(f"{k + 1:>5} {r['paired_n']:>5} {r['driver_wall_s']:>12.4f} "
+              f"{r['bare_wall_s']:>10.4f} {100 * paired[k][0]:>+7.1f}% "
+              f"{r['driver_cpu_s']:>11.4f} {r['bare_cpu_s']:>9.4f} {100 * paired[k][1]:>+7.1f}%"
+              f"  {r['rows_per_flush']:.1f} rows per flush, writes {1e3 * r['write_s']:.2f} ms "
+              "per row")
+    print(f"{'median':>5} {'':>5} {'':>12} {'':>10} {100 * overhead:>+7.1f}% {'':>11} {'':>9} "
+          f"{100 * overhead_cpu:>+7.1f}%")
+    print(f"\n{'':58} {'s / realisation':>16} {'vs bare':>9}")
     b0 = bare["mean_s"]
     rows = [(f"bare run, mean of {args.bare_runs}, best of {args.repeats} rounds", b0),
             ("  of which integrate (Response.wall_time_s)", bare["integrate_s"]),
             ("  CPU time (best round)", bare_cpu),
-            ("(b0) driver at delta = 0, 1 / steady rate (best round)", 1.0 / zero["rate"]),
-            ("     CPU time of the process (all threads)", zero["driver_cpu"]),
             ("(b) driver at the dispersions above, 1 / steady rate", 1.0 / serial["rate"]),
             ("     CPU time of the process (all threads)", serial["driver_cpu"]),
             ("     realisation()", serial["realisation_s"]),
@@ -450,7 +507,8 @@ def run(args, work: Path) -> None:
     for name, t in rows:
         print(f"{name:58} {t:>16.4f} {100 * t / b0:>8.1f}%")
     print(f"   (b0) the layer: {100 * overhead:+.1f} % wall, {100 * overhead_cpu:+.1f} % CPU "
-          "(the target uses these: at delta = 0 the realisation is the deterministic run)")
+          "(paired, median of the rounds; the target uses these: at delta = 0 the "
+          "realisation is the deterministic run)")
     print(f"   (b) {100 * overhead_random:+.1f} % wall: also the random law's extra cost (a "
           "property of the random model, not of the layer)")
     print(f"   (c) {100 * layer:+.1f} % wall: against the integrate + summarize of the same "
@@ -499,7 +557,7 @@ def run(args, work: Path) -> None:
     print(f"  parallel efficiency on {args.workers} workers >= {100 * TARGET_EFFICIENCY:.0f} %: "
           f"{100 * efficiency:6.1f} %   {verdict(efficiency >= TARGET_EFFICIENCY)}")
     worst = max(overhead, overhead_cpu)
-    print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} % (b0, worse of wall and CPU): "
+    print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} % (b0 paired, worse of wall and CPU): "
           f"{100 * worst:6.1f} %   {verdict(worst < TARGET_OVERHEAD)}")
     print(f"    (c) against the same random model:    {100 * layer:6.1f} %   "
           f"{verdict(layer < TARGET_OVERHEAD)}")

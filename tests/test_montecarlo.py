@@ -249,6 +249,39 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
                 == json.loads(ref.attrs["failures"]))
 
 
+def test_store_layout_and_resuming_a_store_of_the_older_layout(cfg, reference, tmp_path):
+    """The scalar measures are stored together, (sample, measure) with their names and units,
+    and open_store gives one variable each.  A store of the older layout (one array per
+    measure) half done is still resumed into exactly the reference."""
+    import zarr
+
+    from drillstring.montecarlo import SUMMARY
+
+    group = zarr.open_group(str(reference))
+    assert group["measures"].shape == (12, len(SUMMARY))
+    assert [str(m) for m in group["measure"][:]] == list(SUMMARY)
+    ref = open_store(reference).load()
+    assert "measures" not in ref and "measure" not in ref.coords
+    for j, (name, unit) in enumerate(SUMMARY.items()):
+        assert ref[name].dims == ("sample",) and ref[name].attrs["units"] == unit
+        np.testing.assert_array_equal(ref[name].values, group["measures"][:, j])
+    old = ref.copy(deep=True)
+    pending = np.arange(12) >= 5
+    for name, var in old.data_vars.items():
+        if var.dims and var.dims[0] == "sample":
+            var.values[pending] = 0 if name in ("status", "failure") else np.nan
+    failures = json.loads(ref.attrs["failures"])
+    old.attrs["failures"] = json.dumps({k: v for k, v in failures.items() if int(k) < 5})
+    for var in old.variables.values():
+        var.encoding = {}
+    store = tmp_path / "old.zarr"
+    old.to_zarr(store, consolidated=False)
+    assert "measures" not in zarr.open_group(str(store))
+    counts = run_montecarlo(cfg, UNC, 12, 3, store, workers=1)
+    assert counts["computed_now"] == 7
+    assert_same_store(reference, store)
+
+
 def test_statistics_state_what_they_exclude(reference):
     """Envelopes and summaries say how many realisations they cover, exclude and keep."""
     from drillstring.statistics import envelopes, spectrum_envelopes, summary_statistics

@@ -147,11 +147,19 @@ def _identity(cfg: Config, unc: Uncertainty, seed: int, samples: int) -> dict:
 
 
 def open_store(path: str | Path) -> xr.Dataset:
-    """The Monte Carlo store as an xarray Dataset (lazy)."""
+    """The Monte Carlo store as an xarray Dataset (lazy), one (sample,) variable per summary
+    measure (the store keeps them together in ``measures`` (sample, measure), see
+    :func:`_create_store`; stores written before that hold the variables themselves)."""
     p = Path(path)
     if not p.exists():
         raise ConfigError(f"store not found: {p}")
-    return xr.open_zarr(p, consolidated=False)
+    ds = xr.open_zarr(p, consolidated=False)
+    if "measures" not in ds:
+        return ds
+    units = json.loads(ds["measures"].attrs["units"])
+    split = {str(m): ds["measures"].sel(measure=m, drop=True).assign_attrs(units=units[str(m)])
+             for m in ds["measure"].values}
+    return ds.drop_vars(["measures", "measure"]).assign(split)
 
 
 def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples: int,
@@ -169,9 +177,14 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
     data = {q: (("sample", "time"), nan2, {"units": u}) for q, u in spec.series.items()}
     data |= {f"deterministic_{q}": ("time", deterministic[q].values, {"units": u})
              for q, u in spec.series.items()}
-    nan1 = dask.array.full(n, np.nan, chunks=n)
-    data |= {s: ("sample", nan1, {"units": u}) for s, u in spec.summary.items()}
-    coords = {"sample": np.arange(n), "time": ("time", t, {"units": "s"})}
+    # the scalar measures as one array: Zarr's cost is per array written (~1 ms a batch each)
+    data["measures"] = (("sample", "measure"),
+                        dask.array.full((n, len(spec.summary)), np.nan,
+                                        chunks=(n, len(spec.summary))),
+                        {"long_name": "summary measures of each realisation",
+                         "units": json.dumps(spec.summary)})
+    coords = {"sample": np.arange(n), "time": ("time", t, {"units": "s"}),
+              "measure": ("measure", np.array(list(spec.summary), dtype=object))}
     if spec.fields or spec.summary_fields:
         pos = deterministic["position"].values
         npos = pos.size
@@ -207,7 +220,7 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
             return (max(1, min(n, ROW_CHUNK_BYTES // row_bytes)), *shape[1:])
         return (min(n, SAMPLE_CHUNK), *shape[1:])
 
-    nan_filled = (*spec.series, *spec.fields, *spec.summary, *spec.summary_fields,
+    nan_filled = (*spec.series, *spec.fields, "measures", *spec.summary_fields,
                   "bitrock_germ")
     encoding = {v: {"chunks": chunks(v), "_FillValue": np.nan, "compressors": None}
                 for v in nan_filled}
@@ -233,9 +246,12 @@ class _RowWriter:
         self.group = zarr.open_group(str(path), mode="r+")
         self.nt = nt
         self.spec = spec
-        names = (*spec.series, *spec.fields, *spec.summary, *spec.summary_fields)
-        self.arrays = {name: self.group[name].async_array
-                       for name in (*names, "bitrock_germ", "failure", "status")}
+        # the scalar measures: one (sample, measure) array, or one array each (older stores)
+        self.measures = ([str(m) for m in self.group["measure"][:]]
+                         if "measures" in self.group else None)
+        names = (*spec.series, *spec.fields, *spec.summary_fields, "bitrock_germ", "failure",
+                 "status", *(["measures"] if self.measures else spec.summary))
+        self.arrays = {name: self.group[name].async_array for name in names}
         self.npos = self.group["position"].shape[0] if "position" in self.group else 0
         self.cache: dict[tuple[str, int], np.ndarray] = {}   # (array, chunk) -> its values
 
@@ -284,9 +300,14 @@ class _RowWriter:
                     v = res["series"][q][:self.nt]
                     row[:v.shape[0]] = v
             writes += self._chunk_writes(q, idx, rows, touched)
-        for s in self.spec.summary:
-            values = np.array([res.get("summary", {}).get(s, np.nan) for res in batch])
-            writes += self._chunk_writes(s, idx, values, touched)
+        names = self.measures or list(self.spec.summary)
+        values = np.array([[res.get("summary", {}).get(s, np.nan) for s in names]
+                           for res in batch])
+        if self.measures:
+            writes += self._chunk_writes("measures", idx, values, touched)
+        else:
+            for j, s in enumerate(names):
+                writes += self._chunk_writes(s, idx, values[:, j], touched)
         for s in self.spec.summary_fields:
             values = np.array([np.asarray(res.get("summary", {}).get(
                 s, np.full(self.npos, np.nan)), float) for res in batch])

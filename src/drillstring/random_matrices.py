@@ -163,9 +163,9 @@ def random_reduced_samples(A: np.ndarray, delta: float, size: int, rng: np.rando
         itself when delta = 0.
     """
     A = np.asarray(A, dtype=float)
-    LA = factorize(A, mu_rig, rtol)
-    if delta == 0.0:
+    if delta == 0.0:   # nothing random: no factorisation (a Monte Carlo run pays it per sample)
         return np.broadcast_to(A, (size, *A.shape)).copy()
+    LA = factorize(A, mu_rig, rtol)
     S = LA.T @ se_plus(LA.shape[0], delta, size, rng) @ LA
     return 0.5 * (S + np.swapaxes(S, 1, 2))
 
