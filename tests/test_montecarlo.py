@@ -249,6 +249,45 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
                 == json.loads(ref.attrs["failures"]))
 
 
+def test_writer_rows_cut_short_and_rewritten(cfg, reference, tmp_path):
+    """A row cut short (a lift-off with simulation.lift_off = 'stop') is NaN after its end,
+    and a row written again (a rerun after a kill that beat its status flag) replaces
+    everything the earlier one held, in every array; a failed row without series or measures
+    is NaN there."""
+    from drillstring import montecarlo as mc
+
+    ref = open_store(reference)
+    nt = ref.sizes["time"]
+    det = xr.Dataset({q: ("time", ref[f"deterministic_{q}"].values) for q in QUANTITIES},
+                     coords={"time": ref["time"].values})
+    store = tmp_path / "cut.zarr"
+    mc._create_store(store, cfg, UNC, 3, 12, det)
+    germ = np.eye(2)
+
+    def row(index, series, summary, status):
+        return {"index": index, "status": status, "failure": 0 if status == 1 else 1,
+                "reason": "" if status == 1 else "test", "germ": germ + index,
+                **({"series": series} if series is not None else {}),
+                **({"summary": summary} if summary is not None else {})}
+
+    full = {q: np.full(nt, 7.0) for q in QUANTITIES}
+    writer = mc._RowWriter(store, nt)
+    writer([row(4, full, dict.fromkeys(mc.SUMMARY, 1.0), 1),
+            row(5, full, dict.fromkeys(mc.SUMMARY, 2.0), 1)])
+    short = {q: np.arange(5.0) for q in QUANTITIES}
+    writer([row(4, short, None, 2), row(5, None, None, 2)])
+    ds = open_store(store).load()
+    for q in QUANTITIES:
+        np.testing.assert_array_equal(ds[q].values[4, :5], np.arange(5.0))
+        assert np.isnan(ds[q].values[4, 5:]).all() and np.isnan(ds[q].values[5]).all()
+        assert np.isnan(ds[q].values[[0, 1, 2, 3, 6]]).all()
+    for name in mc.SUMMARY:
+        assert np.isnan(ds[name].values[[4, 5]]).all()
+    np.testing.assert_array_equal(ds["status"].values, [0, 0, 0, 0, 2, 2, 0, 0, 0, 0, 0, 0])
+    np.testing.assert_array_equal(ds["failure"].values[4:6], [1, 1])
+    np.testing.assert_array_equal(ds["bitrock_germ"].values[5], germ + 5)
+
+
 def test_store_layout_and_resuming_a_store_of_the_older_layout(cfg, reference, tmp_path):
     """The scalar measures are stored together, (sample, measure) with their names and units,
     and open_store gives one variable each.  A store of the older layout (one array per

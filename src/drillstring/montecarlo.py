@@ -11,7 +11,7 @@ by the driver (with one BLAS thread, see :mod:`drillstring.axial_torsional`) and
 the workers, so every realisation sees bit-identical matrices.  Realisations run on Dask (a
 local cluster of processes by default, or an existing scheduler) and stream into a Zarr store
 as they finish: rows are written in small batches (those finished within ``flush_interval``,
-1 s by default), then their status flags, so an interrupted run loses at most the last
+2 s by default), then their status flags, so an interrupted run loses at most the last
 interval's rows and a rerun of the same command computes only the missing ones.  A failed
 realisation is recorded with its reason.
 """
@@ -60,12 +60,16 @@ QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one
 SUMMARY = AXIAL_TORSIONAL.summary
 PENDING, DONE, FAILED = 0, 1, 2
 SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
-ROW_CHUNK_BYTES = 2 * 2**20   # about this many bytes of whole rows per chunk of a series
+ROW_CHUNK_BYTES = 2**20   # about this many bytes of whole rows per chunk of a series
 #: Default of ``flush_interval`` (s): how long finished rows may wait to be written together.
-FLUSH_INTERVAL = 1.0
+#: A batch costs about the same whatever its size (Zarr's cost is per chunk file), so when rows
+#: arrive slowly the writer's share of a core is about that cost over this interval: 2 s keeps
+#: it near 1 % for 100 s axial-torsional realisations on one worker (bench/montecarlo.py).
+FLUSH_INTERVAL = 2.0
 #: A batch is written once its rows hold this many bytes, whatever the flush interval (many
 #: fast workers would otherwise gather a large batch in memory).
 MAX_BATCH_BYTES = 64 * 2**20
+WRITES_AT_ONCE = 2   # chunk writes in flight together (memory: each holds copies of its chunk)
 #: Seconds of computing a Dask task aims at: short realisations are grouped so that the
 #: scheduler's, the client's and the worker's per-task costs (a few ms each) stay small.
 TASK_SECONDS = 1.0
@@ -232,13 +236,16 @@ def _create_store(path: Path, cfg: Config, unc: Uncertainty, seed: int, samples:
 class _RowWriter:
     """Writes batches of realisations' rows straight into the open Zarr arrays of a store.
 
-    The arrays are opened once.  A batch goes to Zarr's event loop as one gather of writes
-    (every row's series, summary measures, germ and failure code), then the status flags as a
-    second one: a row is done only once everything else is on disk.  Every array is chunked
-    along the samples (see :func:`_create_store`) and each chunk a batch touches is written
-    once, whole; Zarr writes every chunk file atomically (a temporary file, then a rename), so
-    a kill never leaves a torn chunk.  Zarr's cost is per chunk (~0.5 ms) rather than per
-    byte, which is why rows are batched."""
+    The arrays are opened once.  Every array is chunked along the samples (see
+    :func:`_create_store`); the writer keeps a copy of each chunk while successive batches
+    touch it (read from the store the first time; the driver is the store's only writer, so
+    the copy stays current), puts a batch's rows into those copies and writes each touched
+    chunk once, whole (a partial write would make Zarr read the chunk first): one gather of
+    writes on Zarr's event loop for everything but the status flags, then the flags, so a row
+    is done only once everything else is on disk.  Zarr writes every chunk file atomically (a
+    temporary file, then a rename), so a kill never leaves a torn chunk.  Zarr's cost is per
+    chunk (~1 ms) rather than per byte, which is why rows are batched; filling the copies in
+    place allocates nothing per batch, so memory stays flat."""
 
     def __init__(self, path: Path, nt: int, spec: StoreSpec = AXIAL_TORSIONAL):
         import zarr
@@ -250,85 +257,81 @@ class _RowWriter:
         self.measures = ([str(m) for m in self.group["measure"][:]]
                          if "measures" in self.group else None)
         names = (*spec.series, *spec.fields, *spec.summary_fields, "bitrock_germ", "failure",
-                 "status", *(["measures"] if self.measures else spec.summary))
+                 *(["measures"] if self.measures else spec.summary), "status")
         self.arrays = {name: self.group[name].async_array for name in names}
-        self.npos = self.group["position"].shape[0] if "position" in self.group else 0
         self.cache: dict[tuple[str, int], np.ndarray] = {}   # (array, chunk) -> its values
+        self.pending = self.group["status"][:] == PENDING   # rows not yet on disk
 
     @staticmethod
     def _run(coroutines) -> None:
         from zarr.core.sync import sync  # runs a coroutine on Zarr's own event loop
 
         async def run():
-            await asyncio.gather(*coroutines)
+            # a few chunks at a time: each write holds copies of its chunk while it runs
+            # (the write time hardly depends on it: the writes share Zarr's one loop thread)
+            slots = asyncio.Semaphore(WRITES_AT_ONCE)
+
+            async def one(co):
+                async with slots:
+                    await co
+
+            await asyncio.gather(*(one(co) for co in coroutines))
 
         sync(run())
 
-    def _chunk_writes(self, name: str, indices: np.ndarray, values: np.ndarray,
-                      touched: set):
-        """Writes of ``values`` (one per index, along the first axis) into the array ``name``:
-        one write of each whole chunk touched (a partial write would make Zarr read the chunk
-        first).  A chunk is read from the store the first time it is touched and kept while
-        successive batches keep touching it (the driver is the only writer, so the copy stays
-        current): rows arrive nearly in order, so most batches only write."""
+    def _span(self, name: str, c: int) -> slice:
         arr = self.arrays[name]
-        size, n = arr.chunks[0], arr.shape[0]
-        for c in np.unique(indices // size):
-            sel = indices // size == c
-            lo, hi = int(c) * size, min((int(c) + 1) * size, n)
-            touched.add((name, int(c)))
+        size = arr.chunks[0]
+        return slice(c * size, min((c + 1) * size, arr.shape[0]))
 
-            async def write(arr=arr, name=name, c=int(c), lo=lo, hi=hi, idx=indices[sel] - lo,
-                            val=values[sel]):
-                block = self.cache.get((name, c))
-                if block is None:
-                    block = np.asarray(await arr.getitem(slice(lo, hi))).copy()
-                    self.cache[name, c] = block
-                block[idx] = val
-                await arr.setitem(slice(lo, hi), block)
-            yield write()
+    def _row_values(self, res: dict) -> dict:
+        """What row ``res`` puts in each array (NaN where the realisation has nothing; a
+        series cut short by a lift-off is NaN after it)."""
+        summary, series = res.get("summary", {}), res.get("series", {})
+        out = {q: series.get(q, np.nan) for q in (*self.spec.series, *self.spec.fields)}
+        out |= {s: summary.get(s, np.nan) for s in self.spec.summary_fields}
+        if self.measures:
+            out["measures"] = [summary.get(s, np.nan) for s in self.measures]
+        else:
+            out |= {s: summary.get(s, np.nan) for s in self.spec.summary}
+        return out | {"bitrock_germ": res["germ"], "failure": res["failure"],
+                      "status": res["status"]}
 
     def __call__(self, batch: list[dict]) -> None:
-        idx = np.array([res["index"] for res in batch])
-        touched: set[tuple[str, int]] = set()
-        writes = []
-        for q in (*self.spec.series, *self.spec.fields):
-            rows = np.full((len(batch), self.nt, self.npos) if q in self.spec.fields
-                           else (len(batch), self.nt), np.nan)
-            for row, res in zip(rows, batch, strict=True):
-                if "series" in res:
-                    v = res["series"][q][:self.nt]
-                    row[:v.shape[0]] = v
-            writes += self._chunk_writes(q, idx, rows, touched)
-        names = self.measures or list(self.spec.summary)
-        values = np.array([[res.get("summary", {}).get(s, np.nan) for s in names]
-                           for res in batch])
-        if self.measures:
-            writes += self._chunk_writes("measures", idx, values, touched)
-        else:
-            for j, s in enumerate(names):
-                writes += self._chunk_writes(s, idx, values[:, j], touched)
-        for s in self.spec.summary_fields:
-            values = np.array([np.asarray(res.get("summary", {}).get(
-                s, np.full(self.npos, np.nan)), float) for res in batch])
-            writes += self._chunk_writes(s, idx, values, touched)
-        writes += self._chunk_writes("bitrock_germ", idx,
-                                     np.array([np.asarray(res["germ"]) for res in batch]),
-                                     touched)
-        writes += self._chunk_writes("failure", idx,
-                                     np.array([res["failure"] for res in batch], np.int8),
-                                     touched)
+        rows = [(res["index"], self._row_values(res)) for res in batch]
+        touched = {(name, i // self.arrays[name].chunks[0])
+                   for i, _ in rows for name in self.arrays}
+
+        async def read(key):
+            self.cache[key] = np.asarray(await self.arrays[key[0]].getitem(
+                self._span(*key))).copy()
+
+        self._run(read(key) for key in touched if key not in self.cache)
+        for i, values in rows:
+            for name, v in values.items():
+                size = self.arrays[name].chunks[0]
+                block, j = self.cache[name, i // size], i % size
+                v = np.asarray(v)
+                if v.ndim and v.shape[0] < block.shape[1]:
+                    block[j, v.shape[0]:] = np.nan
+                    block[j, :v.shape[0]] = v
+                else:
+                    block[j] = v
         failed = {str(res["index"]): res["reason"] for res in batch if res["status"] == FAILED}
         if failed:
             failures = json.loads(self.group.attrs.get("failures", "{}"))
             self.group.attrs["failures"] = json.dumps(failures | failed)
-        self._run(writes)
+
+        def writes(keys):
+            return (self.arrays[k[0]].setitem(self._span(*k), self.cache[k]) for k in keys)
+
+        self._run(writes(k for k in touched if k[0] != "status"))
         # the status flags last: a row is done only once everything else is on disk
-        self._run(self._chunk_writes("status", idx,
-                                     np.array([res["status"] for res in batch], np.int8),
-                                     touched))
-        # keep only the chunks this batch touched (memory stays bounded)
-        self.cache = {key: v for key, v in self.cache.items() if key in touched}
+        self._run(writes(k for k in touched if k[0] == "status"))
+        # keep only the chunks this batch touched that later rows will touch again
+        self.pending[[i for i, _ in rows]] = False
+        self.cache = {key: v for key, v in self.cache.items()
+                      if key in touched and self.pending[self._span(*key)].any()}
 
 
 def _write(writer: _RowWriter, batch: list[dict]) -> None:
