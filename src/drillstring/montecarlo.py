@@ -237,15 +237,16 @@ class _RowWriter:
     """Writes batches of realisations' rows straight into the open Zarr arrays of a store.
 
     The arrays are opened once.  Every array is chunked along the samples (see
-    :func:`_create_store`); the writer keeps a copy of each chunk while successive batches
-    touch it (read from the store the first time; the driver is the store's only writer, so
-    the copy stays current), puts a batch's rows into those copies and writes each touched
-    chunk once, whole (a partial write would make Zarr read the chunk first): one gather of
-    writes on Zarr's event loop for everything but the status flags, then the flags, so a row
-    is done only once everything else is on disk.  Zarr writes every chunk file atomically (a
-    temporary file, then a rename), so a kill never leaves a torn chunk.  Zarr's cost is per
-    chunk (~1 ms) rather than per byte, which is why rows are batched; filling the copies in
-    place allocates nothing per batch, so memory stays flat."""
+    :func:`_create_store`); the writer keeps a copy of each chunk while later rows will touch
+    it (read from the store the first time, unless none of its rows is on disk yet; the driver
+    is the store's only writer, so the copy stays current), puts a batch's rows into those
+    copies and writes each touched chunk once, whole (a partial write would make Zarr read the
+    chunk first): one gather of writes on Zarr's event loop for everything but the status
+    flags, then the flags, so a row is done only once everything else is on disk.  Zarr
+    writes every chunk file atomically (a temporary file, then a rename), so a kill never
+    leaves a torn chunk.  Zarr's cost is per chunk (~1 ms) rather than per byte, which is why
+    rows are batched; filling the copies in place allocates nothing per row, so memory stays
+    flat."""
 
     def __init__(self, path: Path, nt: int, spec: StoreSpec = AXIAL_TORSIONAL):
         import zarr
@@ -306,7 +307,15 @@ class _RowWriter:
             self.cache[key] = np.asarray(await self.arrays[key[0]].getitem(
                 self._span(*key))).copy()
 
-        self._run(read(key) for key in touched if key not in self.cache)
+        reads = []
+        for key in touched - self.cache.keys():
+            span, arr = self._span(*key), self.arrays[key[0]]
+            if self.pending[span].all():   # nothing there to keep: start from the fill value
+                self.cache[key] = np.full((span.stop - span.start, *arr.shape[1:]),
+                                          arr.metadata.fill_value, arr.dtype)
+            else:
+                reads.append(read(key))
+        self._run(reads)
         for i, values in rows:
             for name, v in values.items():
                 size = self.arrays[name].chunks[0]
