@@ -6,10 +6,11 @@ Run:  python bench/montecarlo.py  [--t-end 100] [--samples-serial 200] [--sample
 
 Every number is measured in this run, on this machine.  Throughput and overhead are measured
 in ``--repeats`` rounds of (paired 1-worker run at delta = 0, 1-worker run, Dask run, bare
-reference), each on fresh stores.  For the throughput the best round of each kind counts: on
-a shared machine other load only slows a run down, so the fastest round is the closest to the
-code's own cost.  The overhead (b0) is paired within each run, and the median of the rounds
-counts.  Every round is printed.
+reference), each on fresh stores.  The rates reported are the best round of each kind: on a
+shared machine other load only slows a run down, so the fastest round is the closest to the
+code's own cost.  The targets use ratios measured close together instead, whose noise cancels:
+the parallel efficiency of each round (its two runs follow each other) and the overhead (b0)
+paired within one run, each the median of the rounds.  Every round is printed.
 
 1. Throughput: realisations per minute with 1 worker (in-process) and with ``--workers``
    Dask worker processes (LocalCluster, one thread each), each on a fresh Zarr store.  The
@@ -21,7 +22,10 @@ counts.  Every round is printed.
    N / rate, and, separately, the construction (and the close) of a LocalCluster + Client of
    the same shape, timed on its own.  Parallel efficiency = rate(N) / (N rate(1)): the
    in-process driver against N worker processes, while the driver process (Zarr writes, the
-   scheduler) shares the same cores.
+   scheduler) shares the same cores.  The target uses the median of the rounds' efficiencies
+   (a round's two runs follow each other, so they see nearly the same machine); the
+   efficiency of the best rates is printed too, but those may come from rounds under
+   different outside load, which hurts a run on every core more than a run on one.
 2. Driver overhead: the time per realisation of the in-process driver against a bare
    deterministic ``integrate`` + ``summarize`` of the same model, in wall time and in CPU time
    of the whole process (the writer thread included, which the wall time hides on a second
@@ -421,7 +425,9 @@ def run(args, work: Path) -> None:
     par = max((r[1] for r in rounds), key=lambda r: r["rate"])
     bare = min((r[2] for r in rounds), key=lambda r: r["mean_s"])
     bare_cpu = min(r[2]["cpu_s"] for r in rounds)
-    efficiency = par["rate"] / (args.workers * serial["rate"])
+    best_efficiency = par["rate"] / (args.workers * serial["rate"])
+    efficiency = float(np.median([r[1]["rate"] / (args.workers * r[0]["rate"])
+                                  for r in rounds]))
     # (b0) the layer alone: at delta = 0 a realisation integrates exactly the deterministic
     # model (G_b = I takes the deterministic law's path), so all the difference is sampling,
     # set-up, the summary, the writes and the loop.  Paired: each realisation is followed by a
@@ -457,9 +463,10 @@ def run(args, work: Path) -> None:
     blank = f"{'':>5} {'':>5} {'':>4} {'':>8} {'':>9} {'':>9}"
     print(f"{'best':>5} {1:>7} {blank} {60 * serial['rate']:>9.1f}")
     print(f"{'best':>5} {args.workers:>7} {blank} {60 * par['rate']:>9.1f} {'':>11} "
-          f"{100 * efficiency:6.1f}%")
+          f"{100 * best_efficiency:6.1f}%")
+    print(f"{'median of the rounds':>57} {'':>9} {'':>11} {100 * efficiency:6.1f}%")
     print("   efficiency = rate(N workers) / (N rate(1 worker)), per round and for the best "
-          "rates")
+          "rates; the target uses the rounds' median")
     print("   call = whole run_montecarlo call; first = call start to the first row written; "
           "fixed = call - N / rate")
     print("   (model build, deterministic reference run, store creation, cluster start/stop, "
@@ -554,7 +561,8 @@ def run(args, work: Path) -> None:
     print(f"\nload average at the end {_load()} (1, 5, 15 min; the benchmark itself keeps "
           f"about {args.workers} cores busy: more means other work shared the machine)")
     print("\nTargets")
-    print(f"  parallel efficiency on {args.workers} workers >= {100 * TARGET_EFFICIENCY:.0f} %: "
+    print(f"  parallel efficiency on {args.workers} workers >= {100 * TARGET_EFFICIENCY:.0f} % "
+          "(median of the rounds): "
           f"{100 * efficiency:6.1f} %   {verdict(efficiency >= TARGET_EFFICIENCY)}")
     worst = max(overhead, overhead_cpu)
     print(f"  driver overhead < {100 * TARGET_OVERHEAD:.0f} % (b0 paired, worse of wall and CPU): "
