@@ -289,7 +289,8 @@ class _RowWriter:
         """What row ``res`` puts in each array (NaN where the realisation has nothing; a
         series cut short by a lift-off is NaN after it)."""
         summary, series = res.get("summary", {}), res.get("series", {})
-        out = {q: series.get(q, np.nan) for q in (*self.spec.series, *self.spec.fields)}
+        out = {q: series[q][:self.nt] if q in series else np.nan
+               for q in (*self.spec.series, *self.spec.fields)}
         out |= {s: summary.get(s, np.nan) for s in self.spec.summary_fields}
         if self.measures:
             out["measures"] = [summary.get(s, np.nan) for s in self.measures]
