@@ -357,7 +357,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2, help="Dask worker processes")
     ap.add_argument("--repeats", type=int, default=5,
                     help="rounds of (paired 1-worker run at delta = 0, 1-worker run, Dask run, "
-                         "bare reference): the best throughput and the median overhead count")
+                         "bare reference): the best rates are reported, the medians of the "
+                         "rounds' efficiency and overhead are the targets")
     ap.add_argument("--bare-runs", type=int, default=20,
                     help="deterministic integrate + summarize runs of the reference, per round")
     ap.add_argument("--memory-samples", type=int, nargs="+", default=[50, 500],
@@ -408,7 +409,8 @@ def run(args, work: Path) -> None:
 
     # 1. throughput, 2. overhead: rounds of (paired 1 worker at delta = 0, 1 worker, N workers,
     # bare reference), fresh stores each; for rates the best round of each kind counts (other
-    # load only ever slows a run down), for the paired overhead the median of the rounds
+    # load only ever slows a run down), for the efficiency and the paired overhead the median
+    # of the rounds
     model = AxialTorsionalString(cfg)
     model.reduced()
     start_s, close_s = cluster_startup(args.workers)

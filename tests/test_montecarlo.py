@@ -215,13 +215,20 @@ def test_store_creation_does_not_allocate_the_ensemble(cfg, tmp_path):
     np.testing.assert_array_equal(ds["deterministic_rop"].values, det["rop"].values)
 
 
+def deterministic_of(ds):
+    """The deterministic response a store was created with, as _create_store takes it."""
+    return xr.Dataset({q: ("time", ds[f"deterministic_{q}"].values) for q in QUANTITIES},
+                      coords={"time": ds["time"].values})
+
+
 def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_path,
                                                           monkeypatch):
-    """The writer's batches (flush_interval) and the per-sample chunks (read-modify-write of
-    the span a batch covers in each chunk) change nothing: the reference's realisations
-    written one row at a time in order, and in shuffled batches of uneven sizes, with 5-sample
-    chunks of every array (so that batches leave holes in a chunk and straddle chunks), give
-    exactly the reference store (run_montecarlo, one 12-sample chunk)."""
+    """The writer's batches (flush_interval) and the chunks (each written whole from the
+    writer's copy, kept or read back when a later batch touches it again) change nothing: the
+    reference's realisations written one row at a time in order, and in shuffled batches of
+    uneven sizes, with 5-sample chunks of every array (so that batches leave holes in a chunk
+    and straddle chunks), give exactly the reference store (run_montecarlo, one 12-sample
+    chunk)."""
     import zarr
 
     from drillstring import montecarlo as mc
@@ -232,8 +239,7 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
     ref = open_store(reference)
     monkeypatch.setattr(mc, "SAMPLE_CHUNK", 5)
     monkeypatch.setattr(mc, "ROW_CHUNK_BYTES", 5 * 8 * ref.sizes["time"])  # 5 rows a chunk
-    det = xr.Dataset({q: ("time", ref[f"deterministic_{q}"].values) for q in QUANTITIES},
-                     coords={"time": ref["time"].values})
+    det = deterministic_of(ref)
     order = np.random.default_rng(0).permutation(12)
     for name, batches in (("rows", [[i] for i in range(12)]),
                           ("batches", np.split(order, [1, 4, 5, 9]))):
@@ -258,8 +264,7 @@ def test_writer_rows_cut_short_and_rewritten(cfg, reference, tmp_path):
 
     ref = open_store(reference)
     nt = ref.sizes["time"]
-    det = xr.Dataset({q: ("time", ref[f"deterministic_{q}"].values) for q in QUANTITIES},
-                     coords={"time": ref["time"].values})
+    det = deterministic_of(ref)
     store = tmp_path / "cut.zarr"
     mc._create_store(store, cfg, UNC, 3, 12, det)
     germ = np.eye(2)

@@ -427,16 +427,15 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     if (synthetic_delta is None) == (observed is None):
         raise ConfigError("identify: give exactly one of --synthetic-delta and --observed")
     from drillstring.observed import read_observed
-    from drillstring.random_matrices import dispersion_bound
+    from drillstring.random_matrices import dispersion_bound, valid_dispersion
 
     # every input error before the ensembles, which take minutes to hours: the dispersions of
     # the 2 x 2 germ (4-16) and the measured file
-    bound = dispersion_bound(2)
     for name, values in (("--deltas", grid), ("--synthetic-delta", [synthetic_delta])):
-        bad = [d for d in values if d is not None and not (np.isfinite(d) and 0 <= d < bound)]
+        bad = [d for d in values if d is not None and not valid_dispersion(d, 2)]
         if bad:
-            raise ConfigError(f"{name}: {bad} outside [0, {bound:.4f}) (the SE+ germ of the "
-                              "bit-rock law, dimension 2: delta < sqrt(3/7))")
+            raise ConfigError(f"{name}: {bad} outside [0, {dispersion_bound(2):.4f}) (the SE+ "
+                              "germ of the bit-rock law, dimension 2: delta < sqrt(3/7))")
     record = None if observed is None else read_observed(observed, observe)
     need = required_samples(int(options.get("folds", 5)))
     if samples < need:

@@ -35,7 +35,12 @@ from threadpoolctl import threadpool_limits
 from drillstring import __version__
 from drillstring.config import Config, ConfigError
 from drillstring.integrate import IntegrationError
-from drillstring.random_matrices import dispersion_bound, random_reduced_matrices, se_plus
+from drillstring.random_matrices import (
+    dispersion_bound,
+    random_reduced_matrices,
+    se_plus,
+    valid_dispersion,
+)
 from drillstring.stochastic_models import (
     AXIAL_TORSIONAL,
     MODELS,
@@ -91,9 +96,8 @@ class Uncertainty:
         for name, d, n in (("bitrock", self.bitrock, 2), ("mass", self.mass, n_modes),
                            ("damping", self.damping, n_modes),
                            ("stiffness", self.stiffness, n_modes - 1)):
-            bound = dispersion_bound(n)
-            if not (np.isfinite(d) and 0.0 <= d < bound):
-                raise ConfigError(f"--delta-{name}: {d} is outside [0, {bound:.4f}) "
+            if not valid_dispersion(d, n):
+                raise ConfigError(f"--delta-{name}: {d} is outside [0, {dispersion_bound(n):.4f}) "
                                   f"(SE+ of dimension {n}: delta < sqrt((n+1)/(n+5)))")
 
 

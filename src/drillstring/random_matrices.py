@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["dispersion_bound", "factorize", "random_reduced_matrices", "random_reduced_samples",
-           "rigid_dimension", "se_plus"]
+           "rigid_dimension", "se_plus", "valid_dispersion"]
 
 RTOL_NULL = 1e-9
 """Eigenvalues |lambda| <= RTOL_NULL * max(lambda) count as null (rigid) directions."""
@@ -23,9 +23,14 @@ def dispersion_bound(n: int) -> float:
     return float(np.sqrt((n + 1) / (n + 5)))
 
 
+def valid_dispersion(delta: float, n: int) -> bool:
+    """Whether SE+ of dimension n exists for this delta: finite, 0 <= delta < bound (4-7)."""
+    return bool(np.isfinite(delta) and 0.0 <= delta < dispersion_bound(n))
+
+
 def _check_delta(n: int, delta: float) -> None:
     bound = dispersion_bound(n)
-    if not (np.isfinite(delta) and 0.0 <= delta < bound):
+    if not valid_dispersion(delta, n):
         raise ValueError(f"SE+ dispersion delta = {delta} is outside [0, sqrt((n+1)/(n+5))) "
                          f"= [0, {bound:.6g}) for n = {n}")
 
