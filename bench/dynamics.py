@@ -13,7 +13,7 @@ fatigue damage (rainflow, 2000 m) in the window (60, 100) s, against a fine refe
 when dt > 0.01 s).
 
 scipy integrates the same reduced equations, written here as the first-order system
-y = (q, q'), with the bit law of drillstring.kernels.bitrock and its exact Jacobian, over a
+y = (q, q'), with the bit law of drillstring.interactions.bit.thesis and its exact Jacobian, over a
 ladder of tolerances (rtol, atol = 1e-3 rtol): ``solve_ivp`` (Radau, LSODA) with the
 right-hand side and Jacobian in Python (numpy) and compiled (numba), and ``odeint`` (the same
 LSODA, stepping in Fortran) with the compiled functions -- the cheapest way scipy offers.
@@ -37,10 +37,10 @@ import xarray as xr
 from numba import njit
 from scipy.integrate import odeint, solve_ivp
 
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import axial_torsional_config
-from drillstring.integrate import Response, integrate
-from drillstring.kernels.bitrock import bit_force_torque
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import Response, integrate
+from drillstring.interactions.bit.thesis import bit_force_torque
 from drillstring.post.integrity import mean_rate_of_penetration, stick_slip_factor
 from drillstring.post.measures import summarize
 

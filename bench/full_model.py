@@ -33,8 +33,8 @@ import numpy as np  # noqa: E402
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 from drillstring.config import Config, with_overrides  # noqa: E402
-from drillstring.full_model import FullString  # noqa: E402
-from drillstring.kernels import full as kernel  # noqa: E402
+from drillstring.dynamics.full import FullString  # noqa: E402
+from drillstring.dynamics.kernels import full as kernel  # noqa: E402
 from drillstring.post.spectra import dominant_frequency  # noqa: E402
 
 

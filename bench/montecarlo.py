@@ -1,4 +1,4 @@
-"""Benchmark: the Monte Carlo driver (drillstring.montecarlo) on the axial-torsional case
+"""Benchmark: the Monte Carlo driver (drillstring.stochastic.runner) on the axial-torsional case
 (Table 4.1, 100 RPM, f_c = 100 kN; default 100 s simulated, window [0.6 t_end, t_end]).
 
 Run:  python bench/montecarlo.py  [--t-end 100] [--samples-serial 200] [--samples-parallel 400]
@@ -74,17 +74,13 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import Config, axial_torsional_config, with_overrides
-from drillstring.integrate import integrate
-from drillstring.montecarlo import (
-    FLUSH_INTERVAL,
-    QUANTITIES,
-    SUMMARY,
-    Uncertainty,
-    run_montecarlo,
-)
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import integrate
 from drillstring.post.measures import summarize
+from drillstring.stochastic.runner import FLUSH_INTERVAL, run_montecarlo
+from drillstring.stochastic.store import QUANTITIES, SUMMARY
+from drillstring.stochastic.uncertainty import Uncertainty
 
 TARGET_EFFICIENCY = 0.85
 TARGET_OVERHEAD = 0.05
@@ -127,7 +123,7 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     process (driver, writer thread, Dask scheduler and client threads) and of its child
     processes (the workers) between the first and the last flush.  With 1 worker the
     realisations run in this process and ``realisation`` / ``_write`` of
-    drillstring.montecarlo are wrapped in timers (the driver looks both up as module globals;
+    drillstring.stochastic.runner are wrapped in timers (the driver looks both up as module globals;
     they are restored afterwards).
 
     ``paired`` (1 worker only): a callable run right after each realisation, in the same
@@ -139,7 +135,7 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     unpaired run's (the cost of a row's writes falls with the batch size)."""
     import psutil
 
-    from drillstring import montecarlo as mc
+    from drillstring.stochastic import runner as mc
 
     if samples < 2:
         raise ValueError("at least 2 realisations are needed for a steady rate")
@@ -254,7 +250,7 @@ def store_creation(cfg: Config, store: Path, samples: int, nt: int) -> dict:
 
     import xarray as xr
 
-    from drillstring.montecarlo import _create_store
+    from drillstring.stochastic.store import _create_store
 
     t = np.arange(nt) * cfg.simulation.output_interval
     det = xr.Dataset({q: ("time", np.zeros(nt)) for q in QUANTITIES}, coords={"time": t})

@@ -29,10 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring import montecarlo as mc
 from drillstring.config import Config, with_overrides
-from drillstring.random_matrices import random_reduced_matrices, se_plus
-from drillstring.stochastic_models import make_adapter
+from drillstring.stochastic.adapters import make_adapter
+from drillstring.stochastic.random_matrices import random_reduced_matrices, se_plus
+from drillstring.stochastic.store import _create_store
+from drillstring.stochastic.uncertainty import Uncertainty, realisation
+from drillstring.stochastic.writer import _RowWriter
 
 
 def main() -> None:
@@ -49,7 +51,7 @@ def main() -> None:
                                     f"simulation.window=[{window[0]!r}, {window[1]!r}]",
                                     *args.overrides])
     dm = args.delta_matrices
-    unc = mc.Uncertainty(bitrock=args.delta_bitrock, mass=dm, damping=dm, stiffness=dm)
+    unc = Uncertainty(bitrock=args.delta_bitrock, mass=dm, damping=dm, stiffness=dm)
     t0 = time.perf_counter()
     adapter = make_adapter("full", cfg)
     build = time.perf_counter() - t0
@@ -64,8 +66,8 @@ def main() -> None:
         t0 = time.perf_counter()
         adapter.summarize(det_response)     # the measures cost the same on any realisation
         summary = time.perf_counter() - t0
-        mc._create_store(store, cfg, unc, 0, args.samples, det, adapter.spec)
-        writer = mc._RowWriter(store, det.sizes["time"], adapter.spec)
+        _create_store(store, cfg, unc, 0, args.samples, det, adapter.spec)
+        writer = _RowWriter(store, det.sizes["time"], adapter.spec)
         mass, damping, stiffness = adapter.matrices()
         for i in range(args.samples):
             t0 = time.perf_counter()
@@ -74,7 +76,7 @@ def main() -> None:
             random_reduced_matrices(mass, damping, stiffness, (dm, dm, dm), rng)
             parts["sampling_s"].append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            res = mc.realisation(adapter, unc, 0, i)   # sampling + simulate + summary
+            res = realisation(adapter, unc, 0, i)   # sampling + simulate + summary
             whole = time.perf_counter() - t0
             parts["summary_s"].append(summary)
             parts["simulate_s"].append(whole - parts["sampling_s"][-1] - summary)

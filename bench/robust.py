@@ -16,8 +16,8 @@ import tempfile
 import time
 
 from drillstring.config import axial_torsional_config
-from drillstring.montecarlo import Uncertainty
-from drillstring.optimize import run_robust_grid
+from drillstring.stochastic.uncertainty import Uncertainty
+from drillstring.studies.optimize import run_robust_grid
 
 THESIS = {"points": 25, "samples": 150}
 

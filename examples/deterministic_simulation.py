@@ -18,13 +18,13 @@ import sys
 import time
 from pathlib import Path
 
-from drillstring import plots
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.integrate import integrate
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import integrate
+from drillstring.output import plots
+from drillstring.output.report import build_report
+from drillstring.output.runfolder import write_run
 from drillstring.post.measures import critical_stress, summarize
-from drillstring.report import build_report
-from drillstring.runfolder import write_run
 
 
 def main() -> None:

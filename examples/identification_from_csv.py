@@ -22,9 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring import identify, plots
 from drillstring.config import axial_torsional_config
-from drillstring.montecarlo import Uncertainty, open_store, run_montecarlo
+from drillstring.identification import ensembles, estimator
+from drillstring.output import plots
+from drillstring.stochastic.runner import run_montecarlo
+from drillstring.stochastic.store import open_store
+from drillstring.stochastic.uncertainty import Uncertainty
 
 DELTA_TRUE = 0.06
 RIG_CLOCK = 3600.0  # the record starts one hour into the rig's log (s)
@@ -53,12 +56,12 @@ def main() -> None:
     args = ap.parse_args()
 
     window = (10.0, args.t_end)  # the first 10 s (the transient) are left out
-    cfg = identify.identification_config(axial_torsional_config(), args.t_end, window)
+    cfg = ensembles.identification_config(axial_torsional_config(), args.t_end, window)
     csv = args.out / "rig.csv"
     write_synthetic_record(cfg, csv, args.out / "record.zarr")
     print(f"measured record (synthetic): {csv}")
 
-    ident = identify.run(
+    ident = estimator.run(
         cfg, [0.02, 0.06, 0.1], args.samples, 0, args.out / "ensembles", observed=csv,
         observed_window=(window[0] + RIG_CLOCK, window[1] + RIG_CLOCK),
         workers=args.workers, bootstrap=20)

@@ -18,11 +18,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from drillstring import plots
 from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.montecarlo import Uncertainty, open_store, run_montecarlo
-from drillstring.report import build_report
-from drillstring.statistics import summary_statistics
+from drillstring.output import plots
+from drillstring.output.report import build_report
+from drillstring.stochastic.runner import run_montecarlo
+from drillstring.stochastic.statistics import summary_statistics
+from drillstring.stochastic.store import open_store
+from drillstring.stochastic.uncertainty import Uncertainty
 
 
 def main() -> None:

@@ -19,9 +19,10 @@ import argparse
 import json
 from pathlib import Path
 
-from drillstring import optimize, plots
 from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.montecarlo import Uncertainty
+from drillstring.output import plots
+from drillstring.stochastic.uncertainty import Uncertainty
+from drillstring.studies import optimize
 
 
 def main() -> None:

@@ -15,8 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring import DrillString, FluidTerms, plots
+from drillstring import DrillString, FluidTerms
 from drillstring.config import Config, with_overrides
+from drillstring.output import plots
 
 NO_FLUID = FluidTerms.none()
 TABLES = [

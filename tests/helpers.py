@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 
-from drillstring.montecarlo import open_store
+from drillstring.stochastic.store import open_store
 
 
 def run_drillstring(*args, timeout=300):

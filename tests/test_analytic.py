@@ -17,12 +17,12 @@ import scipy.linalg as sla
 from scipy.optimize import brentq
 
 from drillstring import Config, DrillString
-from drillstring.assembly import assemble_matrix, dof, family_of_dofs
 from drillstring.config import Material, Operation, Section
-from drillstring.elements import timoshenko as tim
-from drillstring.geometry import Mesh
-from drillstring.modes import solve_modes
-from drillstring.prestress import solve_prestress
+from drillstring.fem import timoshenko as tim
+from drillstring.fem.assembly import assemble_matrix, dof, family_of_dofs
+from drillstring.fem.geometry import Mesh
+from drillstring.fem.modes import solve_modes
+from drillstring.fem.prestress import solve_prestress
 
 MAT = Material()
 E, G, RHO, KS = MAT.young_modulus, MAT.shear_modulus, MAT.density, MAT.shear_factor

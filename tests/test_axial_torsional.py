@@ -15,11 +15,11 @@ References:
 import numpy as np
 import pytest
 
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import Config, Material, Section, axial_torsional_config
-from drillstring.elements import axial_torsional as at
-from drillstring.geometry import Mesh
-from drillstring.integrate import integrate
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import integrate
+from drillstring.fem import axial_torsional_element as at
+from drillstring.fem.geometry import Mesh
 from drillstring.post.integrity import mean_rate_of_penetration
 from drillstring.post.spectra import dominant_frequency
 

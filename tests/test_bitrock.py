@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 from drillstring.config import BitRock
-from drillstring.forces.bitrock import (
+from drillstring.interactions.bit.thesis import (
     bit_force,
+    bit_force_torque,
     bit_torque,
     rate_of_penetration,
     regularization,
 )
-from drillstring.kernels.bitrock import bit_force_torque
-from drillstring.kernels.bitrock import regularization as z_kernel
+from drillstring.interactions.bit.thesis import regularization as z_kernel
 
 P = BitRock()  # Appendix F constants
 A1, A2, A3, A4, A5, E = P.a1, P.a2, P.a3, P.a4, P.a5, P.regularization

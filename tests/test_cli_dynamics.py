@@ -8,7 +8,7 @@ import pytest
 import xarray as xr
 
 from drillstring.config import axial_torsional_config
-from drillstring.optimize import best_point, is_feasible, parse_grid
+from drillstring.studies.optimize import best_point, is_feasible, parse_grid
 
 SHORT = ["--set", "simulation.t_end=20.0", "--set", "simulation.window=[10.0, 20.0]"]
 

@@ -4,7 +4,7 @@ pydantic model with its unit, default and range."""
 from pydantic import BaseModel
 
 from drillstring.config import Config
-from drillstring.config_reference import fields, markdown, unit_of
+from drillstring.output.config_reference import fields, markdown, unit_of
 
 
 def _leaf_keys(model, prefix=""):

@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from drillstring import convergence as cv
 from drillstring.cli import main
 from drillstring.config import Config, ConfigError, with_overrides
-from drillstring.geometry import Mesh
+from drillstring.fem.geometry import Mesh
+from drillstring.studies import convergence as cv
 
 # A small full model: 7 elements, few modes, no fluid; a run of 1 s takes ~0.1 s.
 SMALL = ["sections.0.elements=4", "sections.1.elements=3", "full_model.fluid=false",

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from drillstring.config import Material
-from drillstring.elements import timoshenko as tim
-from drillstring.geometry import Mesh
+from drillstring.fem import timoshenko as tim
+from drillstring.fem.geometry import Mesh
 
 MAT = Material()
 E, G, RHO, KS = MAT.young_modulus, MAT.shear_modulus, MAT.density, MAT.shear_factor

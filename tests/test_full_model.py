@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from drillstring.config import Config, with_overrides
-from drillstring.elements import nonlinear
-from drillstring.full_model import FullString
-from drillstring.kernels.contact import wall_contact
+from drillstring.dynamics.full import FullString
+from drillstring.dynamics.kernels import nonlinear
+from drillstring.interactions.wall.contact import wall_contact
 from drillstring.post.spectra import dominant_frequency
 
 SMALL = ["simulation.modes.lateral=20", "simulation.modes.torsional=2",

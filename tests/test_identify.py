@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillstring import likelihood as lk
 from drillstring.config import ConfigError
-from drillstring.identify import Ensemble, Experiment, identify, observations
-from drillstring.observed import check_mean_speed, on_model_grid, read_observed
+from drillstring.identification import likelihood as lk
+from drillstring.identification.ensembles import Ensemble, Experiment
+from drillstring.identification.estimator import identify
+from drillstring.identification.observation import observations
+from drillstring.identification.records import check_mean_speed, on_model_grid, read_observed
 from drillstring.post.spectra import fourier_modulus
-from drillstring.random_matrices import se_plus
+from drillstring.stochastic.random_matrices import se_plus
 from helpers import run_identify
 
 GRID = [0.02, 0.04, 0.06, 0.08, 0.10]
@@ -244,7 +246,7 @@ def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
     assert {"identification.json", "convergence.png", "cap_effect.png", "log_likelihood.png",
             "experiments.png", "realisations.png", "spectrum_envelope.png"} <= files
     # a measured record (one synthetic realisation, in rpm) against the same ensembles
-    from drillstring.montecarlo import open_store
+    from drillstring.stochastic.store import open_store
 
     ds = open_store(next(ens.glob("experiment_*.zarr")))
     t, w = ds["time"].values, ds["bit_speed"].values[0]
@@ -288,12 +290,13 @@ def test_identification_study_at_delta_006():
     (reused when present) or a temporary folder; ~10 min on 2 busy cores."""
     import tempfile
 
-    from drillstring import identify as idn
     from drillstring.config import axial_torsional_config
+    from drillstring.identification import ensembles as idn
+    from drillstring.identification.estimator import run
 
     where = os.environ.get("DRILLSTRING_IDENTIFY_ENSEMBLES") or tempfile.mkdtemp()
     cfg = idn.identification_config(axial_torsional_config())
-    ident = idn.run(cfg, list(idn.DEFAULT_DELTAS), 150, 0, where, synthetic_delta=0.06,
+    ident = run(cfg, list(idn.DEFAULT_DELTAS), 150, 0, where, synthetic_delta=0.06,
                     experiments=10, workers=2)
     s = ident.summary
     rows = s["experiments"]

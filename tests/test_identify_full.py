@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 
-from drillstring.identify import RUN_DEFAULTS
-from drillstring.montecarlo import open_store
+from drillstring.identification.ensembles import RUN_DEFAULTS
+from drillstring.stochastic.store import open_store
 from helpers import run_drillstring
 
 SETS = ["--set", "simulation.modes.lateral=20", "--set", "simulation.modes.torsional=2",

@@ -8,15 +8,15 @@ import json
 import numpy as np
 import pytest
 
-from drillstring import identify as idn
 from drillstring.config import ConfigError
-from drillstring.observation import (
+from drillstring.identification import ensembles as idn
+from drillstring.identification.observation import (
     block_scales,
     observations,
     parse_quantities,
     stacked_observations,
 )
-from drillstring.observed import read_observed
+from drillstring.identification.records import read_observed
 from helpers import run_identify
 
 ALL = "bit_speed,rop,weight_on_bit,torque_on_bit"
@@ -118,7 +118,7 @@ def test_identify_cli_observing_four_quantities(tmp_path):
     bit = idn.load_ensemble(idn.ensemble_store(ens, 0.02, 20, 0), 0.02, f)
     np.testing.assert_array_equal(bit.observations, W[0][:, : f.size])
     # a measured record of the four quantities: the same likelihood as synthetic experiment 0
-    from drillstring.montecarlo import open_store
+    from drillstring.stochastic.store import open_store
 
     ds = open_store(next(ens.glob("experiment_*.zarr")))
     cols = [ds["time"].values + 100.0] + [ds[k].values[0] for k in q]

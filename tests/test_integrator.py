@@ -1,4 +1,4 @@
-"""Newmark time integration with the bit-rock law (Appendix D; drillstring.integrate).
+"""Newmark time integration with the bit-rock law (Appendix D; drillstring.dynamics.integrate).
 
 References:
 - linear oscillators built by hand (bit rows zero, so the bit load has no effect): the analytic
@@ -15,11 +15,11 @@ import re
 import numpy as np
 import pytest
 
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import BitRock, Simulation, axial_torsional_config, with_overrides
-from drillstring.integrate import IntegrationError, integrate
-from drillstring.modes import Modes
-from drillstring.reduced import ReducedModel
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import IntegrationError, integrate
+from drillstring.dynamics.reduced import ReducedModel
+from drillstring.fem.modes import Modes
 
 BITROCK = BitRock()
 

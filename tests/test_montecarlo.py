@@ -14,7 +14,9 @@ import pytest
 import xarray as xr
 
 from drillstring.config import ConfigError, axial_torsional_config, with_overrides
-from drillstring.montecarlo import QUANTITIES, Uncertainty, open_store, run_montecarlo
+from drillstring.stochastic.runner import run_montecarlo
+from drillstring.stochastic.store import QUANTITIES, open_store
+from drillstring.stochastic.uncertainty import Uncertainty
 from helpers import assert_same_store
 
 SHORT = ["simulation.t_end=20.0", "simulation.window=[10.0, 20.0]"]
@@ -195,7 +197,7 @@ def test_store_creation_does_not_allocate_the_ensemble(cfg, tmp_path):
     the per-sample flags (tracemalloc sees numpy's allocations)."""
     import tracemalloc
 
-    from drillstring.montecarlo import SUMMARY, _create_store
+    from drillstring.stochastic.store import SUMMARY, _create_store
 
     t = np.arange(10001) * 0.01
     det = xr.Dataset({q: ("time", np.zeros(t.size)) for q in QUANTITIES}, coords={"time": t})
@@ -231,11 +233,13 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
     chunk)."""
     import zarr
 
-    from drillstring import montecarlo as mc
-    from drillstring.stochastic_models import make_adapter
+    from drillstring.stochastic import store as mc
+    from drillstring.stochastic.adapters import make_adapter
+    from drillstring.stochastic.uncertainty import realisation
+    from drillstring.stochastic.writer import _RowWriter
 
     adapter = make_adapter("axial-torsional", cfg)
-    results = [mc.realisation(adapter, UNC, 3, i) for i in range(12)]
+    results = [realisation(adapter, UNC, 3, i) for i in range(12)]
     ref = open_store(reference)
     monkeypatch.setattr(mc, "SAMPLE_CHUNK", 5)
     monkeypatch.setattr(mc, "ROW_CHUNK_BYTES", 5 * 8 * ref.sizes["time"])  # 5 rows a chunk
@@ -247,7 +251,7 @@ def test_rows_written_in_any_batches_give_the_same_store(cfg, reference, tmp_pat
         mc._create_store(store, cfg, UNC, 3, 12, det)
         group = zarr.open_group(str(store))
         assert group["status"].chunks == (5,) and group["rop"].chunks[0] == 5
-        writer = mc._RowWriter(store, ref.sizes["time"], adapter.spec)
+        writer = _RowWriter(store, ref.sizes["time"], adapter.spec)
         for batch in batches:
             writer([results[i] for i in batch])
         assert_same_store(reference, store)
@@ -260,7 +264,8 @@ def test_writer_rows_cut_short_and_rewritten(cfg, reference, tmp_path):
     and a row written again (a rerun after a kill that beat its status flag) replaces
     everything the earlier one held, in every array; a failed row without series or measures
     is NaN there."""
-    from drillstring import montecarlo as mc
+    from drillstring.stochastic import store as mc
+    from drillstring.stochastic.writer import _RowWriter
 
     ref = open_store(reference)
     nt = ref.sizes["time"]
@@ -276,7 +281,7 @@ def test_writer_rows_cut_short_and_rewritten(cfg, reference, tmp_path):
                 **({"summary": summary} if summary is not None else {})}
 
     full = {q: np.full(nt, 7.0) for q in QUANTITIES}
-    writer = mc._RowWriter(store, nt)
+    writer = _RowWriter(store, nt)
     writer([row(4, full, dict.fromkeys(mc.SUMMARY, 1.0), 1),
             row(5, full, dict.fromkeys(mc.SUMMARY, 2.0), 1)])
     short = {q: np.arange(5.0) for q in QUANTITIES}
@@ -299,7 +304,7 @@ def test_store_layout_and_resuming_a_store_of_the_older_layout(cfg, reference, t
     measure) half done is still resumed into exactly the reference."""
     import zarr
 
-    from drillstring.montecarlo import SUMMARY
+    from drillstring.stochastic.store import SUMMARY
 
     group = zarr.open_group(str(reference))
     assert group["measures"].shape == (12, len(SUMMARY))
@@ -328,7 +333,7 @@ def test_store_layout_and_resuming_a_store_of_the_older_layout(cfg, reference, t
 
 def test_statistics_state_what_they_exclude(reference):
     """Envelopes and summaries say how many realisations they cover, exclude and keep."""
-    from drillstring.statistics import envelopes, spectrum_envelopes, summary_statistics
+    from drillstring.stochastic.statistics import envelopes, spectrum_envelopes, summary_statistics
 
     ds = open_store(reference)
     s = summary_statistics(ds)

@@ -10,9 +10,11 @@ import pytest
 import zarr
 
 from drillstring.config import Config, ConfigError, with_overrides
-from drillstring.integrate import IntegrationError
-from drillstring.montecarlo import Uncertainty, open_store, run_montecarlo
-from drillstring.stochastic_models import FULL
+from drillstring.dynamics.integrate import IntegrationError
+from drillstring.stochastic.adapters import FULL
+from drillstring.stochastic.runner import run_montecarlo
+from drillstring.stochastic.store import open_store
+from drillstring.stochastic.uncertainty import Uncertainty
 from helpers import assert_same_store, run_drillstring
 
 TINY = ["simulation.modes.lateral=20", "simulation.modes.torsional=2",
@@ -93,7 +95,7 @@ def test_mixing_models_or_settings_is_refused(cfg, reference):
 
 
 def test_a_failed_realisation_is_recorded(cfg, tmp_path, monkeypatch):
-    from drillstring.full_model import FullString
+    from drillstring.dynamics.full import FullString
 
     real = FullString.simulate
 
@@ -116,7 +118,7 @@ def test_a_failed_realisation_is_recorded(cfg, tmp_path, monkeypatch):
 
 
 def test_statistics_and_cli_stats_of_a_full_store(reference, tmp_path):
-    from drillstring.statistics import envelopes, spectrum_envelopes, summary_statistics
+    from drillstring.stochastic.statistics import envelopes, spectrum_envelopes, summary_statistics
 
     ds = open_store(reference)
     s = summary_statistics(ds)

@@ -1,7 +1,7 @@
 """Nonlinear internal forces of the full 3D model (3-11, 3-22 to 3-26, Appendix C).
 
 References are independent of the generated code: finite differences of the energies, the
-linear matrices [K] (3-24) and [K_g] (3-25) of elements/timoshenko.py (derived separately),
+linear matrices [K] (3-24) and [K_g] (3-25) of fem/timoshenko.py (derived separately),
 the Lagrangian derivative of T3 taken numerically along a trajectory, and the physical
 invariance of the energy under a rigid rotation.  Thesis mesh (56 elements) throughout.
 """
@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drillstring.elements import nonlinear as nl
-from drillstring.elements import timoshenko as tim
-from drillstring.model import DrillString
+from drillstring.dynamics.kernels import nonlinear as nl
+from drillstring.fem import timoshenko as tim
+from drillstring.fem.linear_string import DrillString
 
 U, V, TZ, W, TY, TX = range(6)
 
@@ -267,12 +267,13 @@ def test_kinetic_jacobians_match_finite_differences(string):
 def test_generated_code_is_up_to_date(tmp_path):
     if importlib.util.find_spec("sympy") is None:
         pytest.skip("sympy (the dev/test extra) is needed to regenerate the kernels")
-    from drillstring.elements import _derive_nonlinear as derive
+    from drillstring.dynamics.kernels import _derive_nonlinear as derive
 
     target = tmp_path / "generated.py"
     derive.write(target)
     current = Path(nl.gen.__file__).read_text()
-    assert target.read_text() == current, "run python -m drillstring.elements._derive_nonlinear"
+    assert target.read_text() == current, \
+        "run python -m drillstring.dynamics.kernels._derive_nonlinear"
 
 
 def test_appendix_c_is_the_literal_energy_except_linear_terms_f6_sign_and_f7_typo():
@@ -284,7 +285,7 @@ def test_appendix_c_is_the_literal_energy_except_linear_terms_f6_sign_and_f7_typ
         pytest.skip("sympy (the dev/test extra) is needed for the symbolic comparison")
     import sympy as sp
 
-    from drillstring.elements import _derive_nonlinear as derive
+    from drillstring.dynamics.kernels import _derive_nonlinear as derive
 
     s = {n: sp.Symbol(n, real=True) for n in derive.LITERAL_STRAINS}
     kGA, kGI = sp.symbols("kGA kGI", positive=True)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from drillstring.config import BitRock
-from drillstring.kernels.bitrock import bit_force_torque, random_bit_force_torque
+from drillstring.interactions.bit.thesis import bit_force_torque, random_bit_force_torque
 
 P = BitRock()
 C = (P.a1, P.a2, P.a3, P.a4, P.a5, P.regularization)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drillstring.random_matrices import (
+from drillstring.stochastic.random_matrices import (
     dispersion_bound,
     factorize,
     random_reduced_matrices,

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.reduced import select_modes
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.reduced import select_modes
 
 
 @pytest.fixture(scope="module")

@@ -10,8 +10,8 @@ import pytest
 
 from drillstring.cli import main
 from drillstring.config import axial_torsional_config
-from drillstring.report import build_report, render
-from drillstring.runfolder import RUN_KEYS, SCHEMA, read_run, write_run
+from drillstring.output.report import build_report, render
+from drillstring.output.runfolder import RUN_KEYS, SCHEMA, read_run, write_run
 
 SHORT = ["--set", "simulation.t_end=4.0", "--set", "simulation.window=[2.0, 4.0]"]
 

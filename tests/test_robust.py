@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.montecarlo import Uncertainty, open_store
-from drillstring.optimize import (
+from drillstring.stochastic.store import open_store
+from drillstring.stochastic.uncertainty import Uncertainty
+from drillstring.studies.optimize import (
     chance_constraint,
     evaluate_point,
     is_feasible,

@@ -8,8 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drillstring import sweep as sw
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.cli import main
 from drillstring.config import (
     MATERIAL_PRESETS,
@@ -19,8 +17,10 @@ from drillstring.config import (
     axial_torsional_config,
     with_overrides,
 )
-from drillstring.forces import bitrock
-from drillstring.integrate import integrate
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import integrate
+from drillstring.interactions.bit import thesis as bitrock
+from drillstring.studies import sweep as sw
 
 DATA = tomllib.loads((Path(__file__).parent / "data" / "thesis_data.toml").read_text())
 

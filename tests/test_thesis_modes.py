@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from drillstring import Config, DrillString, FluidTerms, mac
-from drillstring.assembly import dof, family_of_dofs
-from drillstring.modes import solve_modes
+from drillstring.fem.assembly import dof, family_of_dofs
+from drillstring.fem.modes import solve_modes
 
 NO_FLUID = FluidTerms.none()
 

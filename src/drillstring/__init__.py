@@ -5,10 +5,10 @@ of the nonlinear dynamics of a drill-string with uncertainty modeling*, PUC-Rio.
 """
 
 from drillstring.config import Config, ConfigError, load_config
-from drillstring.elements.fluid import FluidTerms
-from drillstring.model import DrillString, Matrices
-from drillstring.modes import Modes, mac
-from drillstring.prestress import Prestress
+from drillstring.fem.fluid import FluidTerms
+from drillstring.fem.linear_string import DrillString, Matrices
+from drillstring.fem.modes import Modes, mac
+from drillstring.fem.prestress import Prestress
 
 __version__ = "0.1.0"
 __all__ = ["Config", "ConfigError", "DrillString", "FluidTerms", "Matrices", "Modes",

@@ -6,7 +6,7 @@ a command, write a module that follows this pattern and list it in ``COMMAND_MOD
 gets ``--quiet``/``--verbose`` (``args.quiet``, ``args.verbose``), ``args.argv`` and
 ``args.started`` for free. An analysis command writes its results into a run folder and ends
 with :func:`drillstring.cli.common.finish` (``run.json``, ``config.toml``, ``--report``; see
-:mod:`drillstring.runfolder`).
+:mod:`drillstring.output.runfolder`).
 
 Errors are one line on stderr with exit status 2 (bad input) or 1 (a failed computation),
 ending with a hint; never a traceback, unless ``--verbose``.
@@ -35,7 +35,7 @@ from drillstring.cli import (
 )
 from drillstring.cli.common import Parser, add_output_args
 from drillstring.config import ConfigError
-from drillstring.integrate import IntegrationError
+from drillstring.dynamics.integrate import IntegrationError
 
 # In the order of ``drillstring --help``.
 COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,

@@ -69,8 +69,8 @@ def finish(args, out_dir: Path, *, model: str | None, defaults: str, config: Con
            seed: int | None = None, results: list[str] | None = None,
            extra: dict[str, Any] | None = None) -> None:
     """Write ``run.json`` and ``config.toml`` into the run folder (see
-    :mod:`drillstring.runfolder`) and, with ``--report``, the HTML report."""
-    from drillstring.runfolder import write_run
+    :mod:`drillstring.output.runfolder`) and, with ``--report``, the HTML report."""
+    from drillstring.output.runfolder import write_run
 
     path = write_run(out_dir, command=args.command, argv=getattr(args, "argv", []),
                      model=model, defaults=defaults, config=config,
@@ -78,7 +78,7 @@ def finish(args, out_dir: Path, *, model: str | None, defaults: str, config: Con
                      results=results, extra=extra)
     debug(args, f"provenance: {path}")
     if getattr(args, "report", False):
-        from drillstring.report import build_report
+        from drillstring.output.report import build_report
 
         info(args, f"report: {build_report(out_dir)}")
 

@@ -108,9 +108,9 @@ def table(study: dict) -> str:
 
 
 def run(args) -> int:
-    from drillstring import convergence as cv
     from drillstring.config import ConfigError, with_overrides
-    from drillstring.plots_studies import plot_convergence
+    from drillstring.output.plots.studies import plot_convergence
+    from drillstring.studies import convergence as cv
 
     cfg = load(args)
     if args.elements is not None:

@@ -96,9 +96,10 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring import identify, plots
-    from drillstring.observation import parse_quantities
-    from drillstring.optimize import parse_grid
+    from drillstring.identification import ensembles, estimator
+    from drillstring.identification.observation import parse_quantities
+    from drillstring.output import plots
+    from drillstring.studies.optimize import parse_grid
 
     if any(o.split("=")[0].strip() in ("simulation.t_end", "simulation.window")
            for o in args.overrides):
@@ -106,9 +107,9 @@ def run(args) -> int:
     if args.observed is not None and args.experiments != 1:
         raise ConfigError("--experiments: only with --synthetic-delta")
     observe = parse_quantities(args.observe)
-    t_end, window = identify.RUN_DEFAULTS[args.model]
+    t_end, window = ensembles.RUN_DEFAULTS[args.model]
     base = Config() if args.model == "full" else axial_torsional_config()
-    cfg = identify.identification_config(
+    cfg = ensembles.identification_config(
         with_overrides(load(args, base), operating_overrides(args)),
         t_end if args.t_end is None else args.t_end,
         window if args.window is None else pair(args.window, "window"))
@@ -120,7 +121,7 @@ def run(args) -> int:
     def progress(name, k, n):
         bars.setdefault(name, progress_callback(args, f"monte carlo {name}", "realisation"))(k, n)
 
-    ident = identify.run(
+    ident = estimator.run(
         cfg, deltas, args.samples, args.seed, args.ensembles or args.out / "ensembles",
         synthetic_delta=args.synthetic_delta, experiments=args.experiments,
         experiment_seed=args.experiment_seed, observed=args.observed,

@@ -17,9 +17,9 @@ from drillstring.cli.common import (
     positive_int,
 )
 from drillstring.config import ConfigError, with_overrides
-from drillstring.elements.fluid import FluidTerms
-from drillstring.model import DrillString
-from drillstring.modes import Modes
+from drillstring.fem.fluid import FluidTerms
+from drillstring.fem.linear_string import DrillString
+from drillstring.fem.modes import Modes
 
 # Model variants for --compare: name -> how it changes the base model (fluid terms, prestress).
 VARIANTS = {
@@ -110,7 +110,7 @@ def _comparison_table(recs: list[dict], a: Modes, b: Modes) -> str:
 
 
 def run(args) -> int:
-    from drillstring import plots
+    from drillstring.output import plots
 
     cfg = load(args)
     ds = DrillString(cfg)

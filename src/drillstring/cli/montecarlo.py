@@ -17,7 +17,7 @@ from drillstring.cli.common import (
     positive_int,
 )
 from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
-from drillstring.montecarlo import FLUSH_INTERVAL
+from drillstring.stochastic.runner import FLUSH_INTERVAL
 
 # --model -> the configuration whose values count as defaults (run.json "defaults")
 _DEFAULTS = {"axial-torsional": "axial-torsional", "full": "thesis"}
@@ -68,7 +68,8 @@ def add_parser(sub) -> None:
 
 def run_montecarlo(args) -> int:
     from drillstring.cli.common import progress_bar
-    from drillstring.montecarlo import Uncertainty, run_montecarlo
+    from drillstring.stochastic.runner import run_montecarlo
+    from drillstring.stochastic.uncertainty import Uncertainty
 
     base = Config() if args.model == "full" else axial_torsional_config()
     cfg = with_overrides(load(args, base), operating_overrides(args))
@@ -92,7 +93,7 @@ def run_montecarlo(args) -> int:
     _record_run(args, cfg)
     print(json.dumps(counts))
     if args.report:
-        from drillstring.report import build_report
+        from drillstring.output.report import build_report
 
         info(args, f"report: {build_report(args.out)}")
     return 0
@@ -100,10 +101,10 @@ def run_montecarlo(args) -> int:
 
 def _record_run(args, cfg: Config) -> None:
     """The provenance of the (last) run that filled the store, as its ``run`` attribute (the
-    ``run.json`` object of :mod:`drillstring.runfolder`; a store holds no other files)."""
+    ``run.json`` object of :mod:`drillstring.output.runfolder`; a store holds no other files)."""
     import zarr
 
-    from drillstring.runfolder import run_record
+    from drillstring.output.runfolder import run_record
 
     rec = run_record(command="montecarlo", argv=args.argv, model=args.model,
                      defaults=_DEFAULTS[args.model], started=args.started, seed=args.seed,
@@ -114,9 +115,9 @@ def _record_run(args, cfg: Config) -> None:
 
 
 def run_stats(args) -> int:
-    from drillstring import plots
-    from drillstring.montecarlo import open_store
-    from drillstring.statistics import summary_statistics
+    from drillstring.output import plots
+    from drillstring.stochastic.statistics import summary_statistics
+    from drillstring.stochastic.store import open_store
 
     if not 0.0 < args.level < 1.0:
         raise ConfigError(f"--level: must lie in (0, 1), got {args.level}")
@@ -150,7 +151,7 @@ def run_stats(args) -> int:
                extra={"store": str(args.store), "level": args.level,
                       "montecarlo_run": json.loads(ds.attrs.get("run", "{}"))})
     elif args.report:
-        from drillstring.report import build_report
+        from drillstring.output.report import build_report
 
         info(args, f"report: {build_report(args.store)}")
     return 0

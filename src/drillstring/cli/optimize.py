@@ -58,7 +58,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring import optimize
+    from drillstring.studies import optimize
 
     cfg = load(args, axial_torsional_config())
     rpms, fcs = optimize.parse_grid(args.rpm, "rpm"), optimize.parse_grid(args.fc, "fc")
@@ -97,7 +97,8 @@ def run(args) -> int:
 
 
 def _deterministic_optimum(args, cfg: Config, rpms, fcs) -> dict:
-    from drillstring import optimize, plots
+    from drillstring.output import plots
+    from drillstring.studies import optimize
 
     limits = cfg.integrity
     report = progress(args, "deterministic grid", "point")
@@ -130,8 +131,10 @@ def _deterministic_optimum(args, cfg: Config, rpms, fcs) -> dict:
 
 
 def _robust_optimum(args, cfg: Config, rpms, fcs, det: dict) -> dict:
-    from drillstring import optimize, plots
-    from drillstring.montecarlo import Uncertainty, open_store
+    from drillstring.output import plots
+    from drillstring.stochastic.store import open_store
+    from drillstring.stochastic.uncertainty import Uncertainty
+    from drillstring.studies import optimize
 
     if not 0.0 < args.p_risk < 1.0:
         raise ConfigError(f"--p-risk: must lie in (0, 1), got {args.p_risk}")

@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring.report import build_report
+    from drillstring.output.report import build_report
 
     path = build_report(args.run_dir, args.out)
     print(path)

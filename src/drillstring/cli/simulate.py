@@ -87,9 +87,9 @@ def run(args) -> int:
         from drillstring.cli.simulate_full import run_full
 
         return run_full(args, simulation_config(args))
-    from drillstring import plots
-    from drillstring.axial_torsional import AxialTorsionalString
-    from drillstring.integrate import integrate
+    from drillstring.dynamics.axial_torsional import AxialTorsionalString
+    from drillstring.dynamics.integrate import integrate
+    from drillstring.output import plots
     from drillstring.post.measures import critical_stress, summarize
 
     cfg = simulation_config(args)

@@ -26,7 +26,7 @@ def _variants(text: str | None) -> list[str]:
 
 
 def _simulate(cfg: Config, args, label: str):
-    from drillstring.full_model import FullString
+    from drillstring.dynamics.full import FullString
 
     model = FullString(cfg)
     info(args, f"simulating {label}: {cfg.simulation.t_end:g} s, "
@@ -36,7 +36,7 @@ def _simulate(cfg: Config, args, label: str):
 
 
 def run_full(args, cfg: Config) -> int:
-    from drillstring.plots_full import plot_full_comparison, plot_full_simulation
+    from drillstring.output.plots.full import plot_full_comparison, plot_full_simulation
     from drillstring.post.full_summary import summarize_full
 
     variants = _variants(args.compare)

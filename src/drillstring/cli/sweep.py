@@ -98,9 +98,9 @@ def _netcdf(result: dict, path: Path) -> None:
 
 
 def run(args) -> int:
-    from drillstring import sweep as sw
     from drillstring.config import axial_torsional_config, load_config
-    from drillstring.plots_studies import plot_sweep
+    from drillstring.output.plots.studies import plot_sweep
+    from drillstring.studies import sweep as sw
 
     full = args.model == "full"
     base = load_config(args.config) if args.config else (

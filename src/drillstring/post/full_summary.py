@@ -1,6 +1,6 @@
 """Summary measures of a full 3D response (Section 3.7.2): frequencies, ROP, lateral motion.
 
-Works on the Dataset written by :meth:`drillstring.full_model.FullString.simulate`.
+Works on the Dataset written by :meth:`drillstring.dynamics.full.FullString.simulate`.
 """
 
 from __future__ import annotations

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from drillstring.axial_torsional import AxialTorsionalString
 from drillstring.config import Integrity
-from drillstring.integrate import Response
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import Response
 from drillstring.post import integrity, spectra
 
 __all__ = ["CYCLE_CHOICES", "critical_element", "critical_stress", "summarize"]

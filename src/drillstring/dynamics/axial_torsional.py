@@ -1,0 +1,137 @@
+"""The simplified axial-torsional drill string of Section 4.7.1 (Eqs. 4-35 to 4-47).
+
+Two DOFs per node (u, theta_x), no fluid, no lateral motion.  Boundary conditions as for the
+full model (Section 3.4): the top rotation is imposed (Dirichlet, carried by the lifting of
+:mod:`drillstring.dynamics.reduced`), the top axial displacement is free (constant hook load about
+the
+prestressed state), the bit is free; the prestress (4-44) is solved with the top clamped.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+from threadpoolctl import threadpool_limits
+
+from drillstring.config import Config, axial_torsional_config
+from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
+from drillstring.fem import assembly
+from drillstring.fem import axial_torsional_element as at
+from drillstring.fem.geometry import Mesh
+from drillstring.fem.modes import Modes, solve_modes
+from drillstring.fem.prestress import Prestress, solve_prestress
+
+__all__ = ["AxialTorsionalString"]
+
+NODE_DOFS = 2  # u, theta_x
+
+
+class AxialTorsionalString:
+    """Axial-torsional model of a configuration (default: Table 4.1)."""
+
+    node_dofs = NODE_DOFS
+
+    def __init__(self, config: Config | None = None):
+        self.config = config if config is not None else axial_torsional_config()
+        self.mesh = Mesh.from_config(self.config)
+
+    @property
+    def n_dof(self) -> int:
+        return NODE_DOFS * self.mesh.n_nodes
+
+    def dof(self, node: int | np.ndarray, name: str):
+        """Global index of 'u' or 'theta_x' at ``node``."""
+        return NODE_DOFS * np.asarray(node) + {"u": 0, "theta_x": 1}[name]
+
+    @property
+    def bit_dofs(self) -> tuple[int, int]:
+        last = self.mesh.n_nodes - 1
+        return int(self.dof(last, "u")), int(self.dof(last, "theta_x"))
+
+    @cached_property
+    def mass_matrix(self) -> sp.csr_matrix:
+        """[M], Eq. (4-38)."""
+        return assembly.assemble_matrix(self.mesh, at.mass(self.mesh))
+
+    @cached_property
+    def stiffness_matrix(self) -> sp.csr_matrix:
+        """[K], Eq. (4-42)."""
+        return assembly.assemble_matrix(self.mesh, at.stiffness(self.mesh))
+
+    def static_load(self) -> np.ndarray:
+        """f_g + f_c of (4-44), N."""
+        f = assembly.assemble_vector(self.mesh, at.gravity_load(self.mesh, self.config.gravity))
+        f[self.bit_dofs[0]] -= self.config.operation.static_bit_force
+        return f
+
+    @cached_property
+    def _prestress(self) -> Prestress:
+        return solve_prestress(self.mesh, self.stiffness_matrix, self.static_load(),
+                               self.config.operation.static_bit_force, node_dofs=NODE_DOFS)
+
+    def prestress(self) -> Prestress:
+        """u_S = [K]^-1 (f_g + f_c), Eq. (4-44), top clamped."""
+        return self._prestress
+
+    def total_stiffness(self, prestress: bool = True) -> sp.csr_matrix:
+        """[K] + [K_g(u_S)] (4-43, 4-47)."""
+        if not prestress:
+            return self.stiffness_matrix
+        kg = assembly.assemble_matrix(self.mesh, at.geometric_stiffness(
+            self.mesh, self._prestress.axial_strain))
+        return (self.stiffness_matrix + kg).tocsr()
+
+    @property
+    def free(self) -> np.ndarray:
+        """All DOFs but the imposed top rotation."""
+        return assembly.free_dofs(self.n_dof, np.array([self.dof(0, "theta_x")]))
+
+    def families(self) -> dict[str, np.ndarray]:
+        nodes = np.arange(self.mesh.n_nodes)
+        empty = np.zeros(0, dtype=int)
+        return {"axial": self.dof(nodes, "u"), "torsional": self.dof(nodes, "theta_x"),
+                "lateral_y": empty, "lateral_z": empty}
+
+    def modes(self, count: int | None = None, prestress: bool = True) -> Modes:
+        """Normal modes of the linearised system about u_S (top rotation fixed)."""
+        m = solve_modes(self.total_stiffness(prestress), self.mass_matrix, self.free,
+                        self.families(), self.mesh.x, count,
+                        label="axial-torsional, " + ("prestress" if prestress else "no prestress"))
+        m.attrs["config"] = self.config.to_toml()
+        return m
+
+    def reduced(self) -> ReducedModel:
+        """Reduced model (4-46, 4-47) with the basis of ``config.simulation.modes`` (cached)."""
+        return self.reduced_model
+
+    @cached_property
+    def reduced_model(self) -> ReducedModel:
+        # One BLAS thread: the modes and projections must not depend on the BLAS threading of
+        # the process (a resumed run, a Dask worker), or results differ at round-off.
+        with threadpool_limits(limits=1):
+            return self._build_reduced()
+
+    def _build_reduced(self) -> ReducedModel:
+        cfg = self.config
+        modes = self.modes()
+        chosen = select_modes(modes, cfg.simulation.modes, lateral=False)
+        lifting = np.zeros(self.n_dof)
+        lifting[self.dof(np.arange(self.mesh.n_nodes), "theta_x")] = 1.0
+        return reduce(self.mass_matrix, self.total_stiffness(), modes, chosen, lifting,
+                      cfg.damping, *self.bit_dofs,
+                      top_speed=2 * np.pi * cfg.operation.top_speed_hz,
+                      static_bit_force=cfg.operation.static_bit_force,
+                      initial_axial_speed=cfg.operation.initial_axial_speed,
+                      axial_dofs=self.dof(np.arange(self.mesh.n_nodes), "u"))
+
+    def element_forces(self, du: np.ndarray, dtheta: np.ndarray, element: int
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Axial force (N) and torque (N m) in ``element`` from its elongation du (m) and
+        twist dtheta (rad) about u_S: N_S + EA du / l_e and GJ dtheta / l_e (4-42)."""
+        m = self.mesh
+        le = m.length[element]
+        axial = self._prestress.axial_force[element] + m.young_modulus * m.area[element] * du / le
+        torque = m.shear_modulus * m.polar_inertia[element] * dtheta / le
+        return axial, torque

@@ -1,0 +1,314 @@
+"""The full 3D nonlinear drill string (Sections 3.1-3.7, Eq. 3-46) and its time response.
+
+Reduced model (3-48 to 3-51) on the normal modes of the prestressed system with fluid (by
+default 158 lateral + 4 torsional + 3 axial + the axial rigid-body mode; the imposed top
+rotation is the lifting of :mod:`drillstring.dynamics.reduced`), integrated by
+:func:`drillstring.dynamics.kernels.full.advance` with the bit-rock law (3-31), impacts and rubbing
+against the borehole (3-27, 3-28) and the geometric and gyroscopic forces f_se, f_ke
+(3-11, 3-26; :mod:`drillstring.dynamics.kernels.nonlinear`).
+
+>>> fs = FullString(Config())
+>>> resp = fs.simulate(t_end=20.0)
+>>> resp.dataset.radial.sel(position=700.0)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import time as _time
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import xarray as xr
+from threadpoolctl import threadpool_limits
+
+from drillstring.config import Config, ConfigError
+from drillstring.dynamics.integrate import (
+    IntegrationError,
+    Response,
+    not_converged,
+    progress_bar,
+    step_chunks,
+)
+from drillstring.dynamics.kernels import full as kernel
+from drillstring.dynamics.kernels import nonlinear
+from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
+from drillstring.fem import assembly
+from drillstring.fem.fluid import FluidTerms
+from drillstring.fem.linear_string import DrillString
+from drillstring.fem.timoshenko import shape_functions
+from drillstring.interactions.bit.thesis import law_parameters
+
+__all__ = ["FullReduced", "FullString"]
+
+FIELDS = ("u", "v", "w", "theta_x", "theta_y", "theta_z")
+
+
+@dataclass(frozen=True)
+class FullReduced:
+    """Everything the full-model integrator needs, as plain arrays.
+
+    reduced : the reduced matrices, basis and lifting (C_f included in the damping)
+    interface : W^T (2 + 3 n_c, n), rows of [Phi] at the bit's u, theta_x, then (v, w, theta_x)
+        of each candidate contact node (every node but the top and the bit, where v = w = 0)
+    contact_nodes : node index of each candidate; clearance : R_ch - R_o there, m;
+        outer_radius : R_o there, m (the larger of the two elements at a section change)
+    lift_rows : the theta_x DOFs; initial_q : q(0) with the initial lateral deflection
+    probe : field -> (n_positions, n) rows giving the field at the output positions
+    nl_data : arrays of the compiled f_NL
+    (:func:`drillstring.dynamics.kernels.full.structural_force`)
+    """
+
+    reduced: ReducedModel
+    interface: np.ndarray
+    contact_nodes: np.ndarray
+    clearance: np.ndarray
+    outer_radius: np.ndarray
+    lift_rows: np.ndarray
+    initial_q: np.ndarray
+    positions: np.ndarray
+    position_clearance: np.ndarray
+    probe: dict
+    nl_data: tuple
+
+
+class FullString:
+    """Full 3D model of a configuration (default: the thesis case, Appendix F)."""
+
+    def __init__(self, config: Config | None = None):
+        self.config = config if config is not None else Config()
+        length = self.config.length
+        for i, x in enumerate(self.config.full_model.positions):
+            # checked here, not in Config: the positions matter for this model only, and the
+            # thesis' defaults must not forbid a shorter string in the other analyses
+            if x > length:
+                raise ConfigError(f"config: full_model.positions.{i}: {x} m lies outside the "
+                                  f"string (length {length} m)")
+        self.string = DrillString(self.config)
+        self.mesh = self.string.mesh
+
+    @property
+    def fluid_terms(self) -> FluidTerms:
+        return FluidTerms() if self.config.full_model.fluid else FluidTerms.none()
+
+    @cached_property
+    def reduced_model(self) -> FullReduced:
+        # One BLAS thread: the modes must not depend on the process' BLAS threading.
+        with threadpool_limits(limits=1):
+            return self._build()
+
+    def _build(self) -> FullReduced:
+        cfg, mesh, ds = self.config, self.mesh, self.string
+        terms = self.fluid_terms
+        ps = ds.prestress(terms)
+        mats = ds.matrices(terms, ps)
+        modes = ds.modes(fluid_terms=terms)
+        chosen = select_modes(modes, cfg.simulation.modes, lateral=True)
+        nodes = np.arange(mesh.n_nodes)
+        lift_rows = assembly.dof(nodes, "theta_x")
+        lifting = np.zeros(ds.n_dof)
+        lifting[lift_rows] = 1.0
+        omega = 2 * np.pi * cfg.operation.top_speed_hz
+        bit = mesh.n_nodes - 1
+        red = reduce(mats.total_mass, mats.total_stiffness, modes, chosen, lifting, cfg.damping,
+                     int(assembly.dof(bit, "u")), int(assembly.dof(bit, "theta_x")),
+                     top_speed=omega, static_bit_force=cfg.operation.static_bit_force,
+                     initial_axial_speed=cfg.operation.initial_axial_speed,
+                     axial_dofs=assembly.dof(nodes, "u"))
+        phi = red.basis
+        if terms.any and terms.damping:  # C_f of (3-43), which (3-46) omits (NOTES.md)
+            cf = mats.fluid_damping
+            red = dataclasses.replace(red, damping=red.damping + phi.T @ (cf @ phi),
+                                      source=red.source - omega * (phi.T @ (cf @ lifting)))
+        contact_nodes = nodes[1:-1]
+        cols = [red.bit_axial, red.bit_rotation]
+        for k in contact_nodes:
+            cols += [phi[assembly.dof(k, "v")], phi[assembly.dof(k, "w")],
+                     phi[assembly.dof(k, "theta_x")]]
+        W = np.ascontiguousarray(np.vstack(cols))
+        r_node = _node_outer_radius(mesh)
+        hole = 0.5 * cfg.borehole_diameter
+        positions = np.asarray(cfg.full_model.positions, dtype=float)
+        probe = _probes(mesh, phi, positions)
+        pos_radius = np.array([0.5 * mesh.outer_diameter[mesh.locate(x)[0]] for x in positions])
+        q0 = np.zeros(red.size)
+        amp = cfg.full_model.initial_deflection
+        if amp > 0:
+            lateral = [i for i, t in enumerate(red.modes.types) if t == "lateral"]
+            if not lateral:
+                raise ConfigError("config: full_model.initial_deflection: > 0 needs lateral "
+                                  "modes in simulation.modes")
+            rank = cfg.full_model.initial_deflection_mode
+            pairs = [i for i in lateral if red.modes.pair[i] < 0 or i == lateral[0]
+                     or red.modes.pair[i - 1] != red.modes.pair[i]]   # x-y member of a pair
+            if rank > len(pairs):
+                raise ConfigError(f"config: full_model.initial_deflection_mode: {rank} asked, "
+                                  f"the basis has {len(pairs)} lateral pairs")
+            k = pairs[rank - 1]
+            v, w = phi[assembly.dof(nodes, "v"), k], phi[assembly.dof(nodes, "w"), k]
+            r = np.hypot(v, w)
+            big = int(np.argmax(r))   # deflected towards +y where it is largest, whatever the
+            q0[k] = np.copysign(amp / r[big], v[big])   # eigensolver's sign (same on any mesh)
+        nl = nonlinear.nonlinear_data(mesh)
+        state = nonlinear.prestressed(nl, ps.displacement)
+        nl_data = (*state, nl.b_dofs, nl.b_vals, nl.wl, nl.section, nl.nk, nl.wlk, nl.rho_ip)
+        return FullReduced(reduced=red, interface=W, contact_nodes=contact_nodes,
+                           clearance=hole - r_node[contact_nodes],
+                           outer_radius=r_node[contact_nodes], lift_rows=lift_rows,
+                           initial_q=q0, positions=positions,
+                           position_clearance=hole - pos_radius, probe=probe, nl_data=nl_data)
+
+    # --- time response ------------------------------------------------------------------
+    def simulate(self, t_end: float | None = None, progress: bool = False,
+                 bitrock_germ: np.ndarray | None = None,
+                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Response:
+        """Integrate (3-49) from the initial conditions of 3.7.2 over [0, t_end] (default
+        ``simulation.t_end``): every point moving down at the initial axial speed and turning
+        at the top speed, the string deflected laterally (``full_model.initial_deflection``).
+
+        ``bitrock_germ`` is the 2 x 2 germ [G_b] of the random bit-rock law (4-15) and
+        ``matrices`` random reduced (M_r, C_r, K_r) (4-2) replacing the deterministic ones:
+        the stochastic layer wraps this solver through these two arguments.
+
+        Raises
+        ------
+        IntegrationError
+            when a step does not converge even after 12 halvings (names the time).
+        """
+        cfg = self.config
+        sim, fm, br = cfg.simulation, cfg.full_model, cfg.bitrock
+        fr = self.reduced_model
+        red = fr.reduced
+        t_end = sim.t_end if t_end is None else t_end
+        dt = sim.time_step
+        n_steps = round(t_end / dt)
+        if n_steps < 1:
+            raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+        out_every = max(1, round(sim.output_interval / dt))
+        p = law_parameters(br, bitrock_germ)
+        flags = np.array([sim.scheme == "newton", sim.lift_off == "bounce", fm.bit_rock,
+                          fm.wall_contact, fm.geometric_nonlinearity], dtype=np.int64)
+        k_ip, mu_ip = cfg.contact.impact_stiffness, cfg.contact.rubbing_friction
+        mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
+            else (np.ascontiguousarray(m, dtype=float) for m in matrices)
+        common = (mass, damping, stiffness, fr.interface, red.basis,
+                  np.ascontiguousarray(red.basis.T), fr.lift_rows,
+                  red.source, red.top_speed, red.static_bit_force, p, fr.clearance,
+                  fr.outer_radius, k_ip, mu_ip)
+        q = fr.initial_q.copy()
+        v = red.initial_velocity.copy()
+        n_out = n_steps // out_every + 1
+        qs, vs = np.zeros((n_out, red.size)), np.zeros((n_out, red.size))
+        fs, ts = np.zeros(n_out), np.zeros(n_out)
+        cs, ws, fw = np.zeros(n_out, np.int8), np.zeros(n_out, np.int64), np.zeros(n_out)
+        start = _time.perf_counter()
+        a, fnl, st = kernel.initial_state(*common, q, v, flags, fr.nl_data)
+        fnl_rate = np.zeros_like(fnl)
+        qs[0], vs[0], cs[0] = q, v, 1
+        stored, status, event = 1, kernel.OK, -1.0
+        bounds = step_chunks(n_steps, out_every, most=200)
+        bar = progress_bar(t_end, progress, "simulating (full 3D)")
+        for k0, k1 in itertools.pairwise(bounds):
+            status, stored, event = kernel.advance(
+                *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every, sim.tolerance,
+                sim.max_iterations, flags, fr.nl_data, qs, vs, fs, ts, cs, ws, fw,
+                stored)
+            bar.update(round((k1 - k0) * dt, 6))
+            if status != kernel.OK:
+                break
+        bar.close()
+        wall = _time.perf_counter() - start
+        if status == kernel.NOT_CONVERGED:
+            raise not_converged(event, sim, "simulation.time_step")
+        t = np.arange(stored) * out_every * dt
+        if status == kernel.LIFTED_OFF:
+            t[-1] = event
+        ds = self._dataset(t, qs[:stored], vs[:stored], fs[:stored], ts[:stored],
+                           cs[:stored], ws[:stored], fw[:stored], st)
+        first = st[kernel.FIRST_LIFT]
+        return Response(dataset=ds, status="ok" if status == kernel.OK else "lifted-off",
+                        lift_off_time=None if first < 0 else float(first),
+                        lift_off_count=int(st[kernel.N_LIFT]), n_steps=n_steps,
+                        wall_time_s=wall)
+
+    def _dataset(self, t, qs, vs, fs, ts, cs, ws, fw, st) -> xr.Dataset:
+        cfg, fr = self.config, self.reduced_model
+        red, P = fr.reduced, fr.probe
+        omega = red.top_speed
+        pos = ("time", "position")
+        v, w = qs @ P["v"].T, qs @ P["w"].T
+        radial = np.hypot(v, w)
+        k_ip = cfg.contact.impact_stiffness
+        wall_force = k_ip * np.clip(radial - fr.position_clearance, 0.0, None)
+        data = {
+            "q": (("time", "mode"), qs, {"units": "generalised (mass-normalised modes)"}),
+            "q_dot": (("time", "mode"), vs, {"units": "generalised / s"}),
+            "axial_displacement": (pos, qs @ P["u"].T, {"units": "m",
+                                                        "long_name": "u about u_S"}),
+            "axial_speed": (pos, vs @ P["u"].T, {"units": "m/s", "long_name": "u dot"}),
+            "rotation_speed": (pos, omega + vs @ P["theta_x"].T,
+                               {"units": "rad/s", "long_name": "theta_x dot"}),
+            "v": (pos, v, {"units": "m", "long_name": "lateral displacement v"}),
+            "w": (pos, w, {"units": "m", "long_name": "lateral displacement w"}),
+            "radial": (pos, radial, {"units": "m", "long_name": "r = sqrt(v^2 + w^2)"}),
+            "theta_z": (pos, qs @ P["theta_z"].T, {"units": "rad"}),
+            "theta_y": (pos, qs @ P["theta_y"].T, {"units": "rad"}),
+            "wall_contact": (pos, (radial > fr.position_clearance).astype(np.int8),
+                             {"units": "1", "long_name": "impact indicator 1_ip(r) (3-27)"}),
+            "wall_force": (pos, wall_force, {"units": "N", "long_name": "normal wall force "
+                                                                        "F_n (3-27)"}),
+            "rop": ("time", vs @ red.bit_axial, {"units": "m/s",
+                                                 "long_name": "rate of penetration"}),
+            "bit_displacement": ("time", qs @ red.bit_axial, {"units": "m"}),
+            "bit_speed": ("time", omega + vs @ red.bit_rotation,
+                          {"units": "rad/s", "long_name": "omega_bit"}),
+            "bit_rotation": ("time", omega * t + qs @ red.bit_rotation, {"units": "rad"}),
+            "weight_on_bit": ("time", -fs, {"units": "N", "long_name": "-f_bit (3-31)"}),
+            "torque_on_bit": ("time", -ts, {"units": "N m", "long_name": "-t_bit (3-31)"}),
+            "in_contact": ("time", cs, {"units": "1", "long_name": "bit on the rock"}),
+            "nodes_on_wall": ("time", ws, {"units": "1", "long_name": "largest number of nodes "
+                                           "touching the wall over the output interval"}),
+            "wall_force_max": ("time", fw, {"units": "N", "long_name": "largest normal wall "
+                                            "force over the output interval"}),
+        }
+        coords = {"time": ("time", t, {"units": "s"}),
+                  "position": ("position", fr.positions, {"units": "m",
+                                                          "long_name": "depth from the top"}),
+                  "clearance": ("position", fr.position_clearance, {"units": "m"}),
+                  "mode": np.arange(red.size),
+                  "mode_frequency": ("mode", red.modes.frequency_hz, {"units": "Hz"}),
+                  "mode_type": ("mode", np.array(red.modes.types, dtype=str))}
+        sim = cfg.simulation
+        attrs = {"model": "full", "scheme": sim.scheme, "time_step_s": sim.time_step,
+                 "iterations": int(st[kernel.ITERATIONS]),
+                 "outer_iterations": int(st[kernel.OUTER]),
+                 "step_halvings": int(st[kernel.HALVINGS]),
+                 "steps_with_wall_contact": int(st[kernel.WALL_STEPS]),
+                 "top_speed_rad_s": omega, "static_bit_force_n": red.static_bit_force,
+                 "lift_off": sim.lift_off, "config": cfg.to_toml(),
+                 **{f"full_model_{k}": str(v) for k, v in cfg.full_model.model_dump().items()}}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _node_outer_radius(mesh) -> np.ndarray:
+    """R_o at each node: the larger of the adjacent elements' outer radii (the surface that
+    touches the wall at a section change)."""
+    r = 0.5 * mesh.outer_diameter
+    return np.maximum(np.concatenate([r[:1], r]), np.concatenate([r, r[-1:]]))
+
+
+def _probes(mesh, phi: np.ndarray, positions: np.ndarray) -> dict:
+    """Rows (n_positions, n) that give u, v, w, theta_x, theta_y, theta_z at each depth from
+    q, through the element's shape functions (Appendix A)."""
+    rows = {f: np.zeros((positions.size, phi.shape[1])) for f in FIELDS}
+    for i, x in enumerate(positions):
+        e, xi = mesh.locate(float(x))
+        N, _ = shape_functions(np.array([xi]), mesh.length[e:e + 1],
+                               mesh.shear_parameter[e:e + 1])
+        block = phi[6 * e:6 * e + 12]
+        for f in FIELDS:
+            rows[f][i] = getattr(N, f)[0, 0] @ block
+    return rows
+

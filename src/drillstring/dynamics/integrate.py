@@ -1,0 +1,145 @@
+"""Time integration of a reduced model with the bit-rock law (Appendix D) -> Response.
+
+Implicit Newmark, average acceleration (alpha_NM = 1/4, delta_NM = 1/2), with either the
+fixed-point iterations of Appendix D or Newton iterations on the exact Jacobian of the bit-rock
+law; a step whose iterations do not converge is halved (up to 12 times) before the run fails
+with a clear error naming the time.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+from tqdm.auto import tqdm
+
+from drillstring.config import BitRock, Simulation
+from drillstring.dynamics.kernels import newmark
+from drillstring.dynamics.reduced import ReducedModel
+from drillstring.interactions.bit.thesis import law_parameters
+
+__all__ = ["IntegrationError", "Response", "integrate", "not_converged", "progress_bar",
+           "step_chunks"]
+
+
+class IntegrationError(RuntimeError):
+    """The time integration could not continue (message names the time and the cause)."""
+
+
+@dataclass
+class Response:
+    """Result of a simulation: an xarray Dataset with dims (time,) and (time, mode), plus the
+    run's status.  ``dataset`` attributes hold units, the configuration and the solver."""
+
+    dataset: xr.Dataset
+    status: str
+    lift_off_time: float | None
+    lift_off_count: int
+    n_steps: int
+    wall_time_s: float
+
+    def to_netcdf(self, path) -> None:
+        self.dataset.to_netcdf(path)
+
+
+def step_chunks(n_steps: int, out_every: int, most: int = 100) -> np.ndarray:
+    """Step bounds of the compiled calls: whole output intervals, at most ``most`` chunks, so
+    that a progress bar can follow a long run."""
+    n_chunks = min(most, max(1, n_steps // (out_every * 10)))
+    bounds = np.linspace(0, n_steps // out_every, n_chunks + 1).round().astype(int) * out_every
+    bounds[-1] = n_steps
+    return bounds
+
+
+def progress_bar(t_end: float, show: bool, desc: str):
+    """Progress bar in simulated seconds."""
+    return tqdm(total=round(t_end, 6), unit="s", disable=not show, leave=False, desc=desc,
+                bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
+
+
+def not_converged(event: float, sim: Simulation, hint: str) -> IntegrationError:
+    """The error of a step that did not converge even after the halvings (names the time)."""
+    return IntegrationError(
+        f"time integration failed at t = {event:.6g} s: the {sim.scheme} iterations did not "
+        f"converge within {sim.max_iterations} iterations even after {newmark.MAX_HALVINGS} "
+        f"halvings of the step {sim.time_step:g} s; try a smaller {hint}")
+
+
+def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
+              t_end: float | None = None, progress: bool = False,
+              bitrock_germ: np.ndarray | None = None) -> Response:
+    """Integrate the reduced model from rest about u_S (q(0) = 0, every point moving down at
+    the initial axial speed and turning at Omega) over [0, t_end] (default ``sim.t_end``).
+
+    Raises
+    ------
+    IntegrationError
+        when a step does not converge even after 12 halvings (names the time).
+    """
+    t_end = sim.t_end if t_end is None else t_end
+    dt = sim.time_step
+    n_steps = round(t_end / dt)
+    out_every = max(1, round(sim.output_interval / dt))
+    if n_steps < 1:
+        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    p = law_parameters(bitrock, bitrock_germ)
+    args = (model.mass, model.damping, model.stiffness, model.source, model.bit_axial,
+            model.bit_rotation, model.top_speed, model.static_bit_force, p)
+    q = np.zeros(model.size)
+    v = model.initial_velocity.copy()
+    n_out = n_steps // out_every + 1
+    qs, vs = np.zeros((n_out, model.size)), np.zeros((n_out, model.size))
+    fs, ts, cs = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out, dtype=np.int8)
+    start = _time.perf_counter()
+    a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
+    qs[0], vs[0], cs[0] = q, v, 1
+    stored, status, event = 1, newmark.OK, -1.0
+    # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
+    # the GIL back, which a busy thread (the Monte Carlo writer) may hold for a switch interval
+    bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
+    bar = progress_bar(t_end, progress, "simulating")
+    for k0, k1 in itertools.pairwise(bounds):
+        status, stored, event = newmark.advance(
+            *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance, sim.max_iterations,
+            sim.scheme == "newton", sim.lift_off == "bounce", qs, vs, fs, ts, cs, stored)
+        bar.update(round((k1 - k0) * dt, 6))
+        if status != newmark.OK:
+            break
+    bar.close()
+    wall = _time.perf_counter() - start
+    if status == newmark.NOT_CONVERGED:
+        raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
+    t = np.arange(stored) * out_every * dt
+    if status == newmark.LIFTED_OFF:  # the last stored state is the lift-off instant
+        t[-1] = event
+    qs, vs, fs, ts, cs = qs[:stored], vs[:stored], fs[:stored], ts[:stored], cs[:stored]
+    omega_bit = model.top_speed + vs @ model.bit_rotation
+    ds = xr.Dataset(
+        {"q": (("time", "mode"), qs, {"units": "generalised (mass-normalised modes)",
+                                      "long_name": "reduced coordinates"}),
+         "q_dot": (("time", "mode"), vs, {"units": "generalised / s"}),
+         "bit_displacement": ("time", qs @ model.bit_axial,
+                              {"units": "m", "long_name": "axial bit displacement about u_S"}),
+         "rop": ("time", vs @ model.bit_axial,
+                 {"units": "m/s", "long_name": "rate of penetration u_dot_bit"}),
+         "bit_speed": ("time", omega_bit, {"units": "rad/s", "long_name": "omega_bit"}),
+         "bit_rotation": ("time", model.top_speed * t + qs @ model.bit_rotation,
+                          {"units": "rad", "long_name": "rotation of the bit theta_bit"}),
+         "weight_on_bit": ("time", -fs, {"units": "N", "long_name": "-f_bit (3-31)"}),
+         "torque_on_bit": ("time", -ts, {"units": "N m", "long_name": "-t_bit (3-31)"}),
+         "in_contact": ("time", cs, {"units": "1", "long_name": "bit on the rock"})},
+        coords={"time": ("time", t, {"units": "s"}),
+                "mode": np.arange(model.size),
+                "mode_frequency": ("mode", model.modes.frequency_hz, {"units": "Hz"}),
+                "mode_type": ("mode", np.array(model.modes.types, dtype=str))},
+        attrs={"scheme": sim.scheme, "time_step_s": dt,
+               "iterations": int(st[newmark.ITERATIONS]),
+               "step_halvings": int(st[newmark.HALVINGS]), "top_speed_rad_s": model.top_speed,
+               "static_bit_force_n": model.static_bit_force, "lift_off": sim.lift_off})
+    first = st[newmark.FIRST_LIFT]
+    return Response(dataset=ds, status="ok" if status == newmark.OK else "lifted-off",
+                    lift_off_time=None if first < 0 else float(first),
+                    lift_off_count=int(st[newmark.N_LIFT]), n_steps=n_steps, wall_time_s=wall)

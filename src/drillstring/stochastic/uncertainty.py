@@ -1,0 +1,91 @@
+"""The uncertainty of an ensemble and one realisation of it (Sections 4.1-4.4).
+
+A realisation is a pure function (model, uncertainty levels, seed, index) -> response: its
+generator is ``SeedSequence(seed, spawn_key=(index,))`` (the index-th child of
+``SeedSequence(seed).spawn``), so the numbers do not depend on the number of workers or on the
+order in which realisations finish.
+"""
+
+from __future__ import annotations
+
+import time
+from contextlib import nullcontext
+from dataclasses import dataclass
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from drillstring.config import ConfigError
+from drillstring.dynamics.integrate import IntegrationError
+from drillstring.stochastic.adapters import adapter_for
+from drillstring.stochastic.random_matrices import (
+    dispersion_bound,
+    random_reduced_matrices,
+    se_plus,
+    valid_dispersion,
+)
+from drillstring.stochastic.store import (
+    DONE,
+    FAILED,
+    INTEGRATION_FAILED,
+    LIFTED_OFF,
+    MEASURES_UNDEFINED,
+)
+
+__all__ = ["Uncertainty", "realisation"]
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Dispersion parameters: delta_G of the bit-rock law (4-16) and delta_M, delta_C, delta_K
+    of the reduced matrices (4-7)."""
+
+    bitrock: float = 0.0
+    mass: float = 0.0
+    damping: float = 0.0
+    stiffness: float = 0.0
+
+    def check(self, n_modes: int) -> None:
+        for name, d, n in (("bitrock", self.bitrock, 2), ("mass", self.mass, n_modes),
+                           ("damping", self.damping, n_modes),
+                           ("stiffness", self.stiffness, n_modes - 1)):
+            if not valid_dispersion(d, n):
+                raise ConfigError(f"--delta-{name}: {d} is outside [0, {dispersion_bound(n):.4f}) "
+                                  f"(SE+ of dimension {n}: delta < sqrt((n+1)/(n+5)))")
+
+
+def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
+    """Simulate realisation ``index``: random [G_b] (4-15) and random M_r, C_r, K_r (4-2),
+    drawn in that order from the index's own generator.
+
+    ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
+    :class:`~drillstring.dynamics.full.FullString` or their adapter
+    (:mod:`drillstring.stochastic.adapters`), which runs the solver and gives the rows."""
+    adapter = adapter_for(model)
+    spec = adapter.spec
+    mass, damping, stiffness = adapter.matrices()
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
+    # the eigen-decompositions of large reduced matrices (full model: 166) depend on the BLAS
+    # thread count at round-off: one thread, as in the Dask workers
+    with threadpool_limits(limits=1) if adapter.single_blas_thread else nullcontext():
+        germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
+        m, c, k = random_reduced_matrices(mass, damping, stiffness,
+                                          (uncertainty.mass, uncertainty.damping,
+                                           uncertainty.stiffness), rng)
+    out = {"index": index, "status": DONE, "failure": 0, "reason": "", "germ": germ}
+    start = time.perf_counter()
+    try:
+        response = adapter.simulate(germ, (m, c, k))
+    except IntegrationError as err:
+        return {**out, "status": FAILED, "failure": INTEGRATION_FAILED, "reason": str(err)}
+    ds = response.dataset
+    out["series"] = {q: ds[q].values for q in (*spec.series, *spec.fields)}
+    if response.status != "ok":
+        return {**out, "status": FAILED, "failure": LIFTED_OFF,
+                "reason": f"bit lifted off at t = {response.lift_off_time:.4g} s"}
+    try:
+        out["summary"] = adapter.summarize(response)
+    except ValueError as err:
+        return {**out, "status": FAILED, "failure": MEASURES_UNDEFINED, "reason": str(err)}
+    out["wall_time_s"] = time.perf_counter() - start
+    return out
