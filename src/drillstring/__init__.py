@@ -2,14 +2,65 @@
 
 Implements the methodology of T. G. Ritto, R. Sampaio and C. Soize (2010), *Numerical analysis
 of the nonlinear dynamics of a drill-string with uncertainty modeling*, PUC-Rio.
+
+The public API (``import drillstring as dst``): configurations (:func:`thesis_config`,
+:func:`axial_torsional_config`, :func:`load_config`, :func:`with_overrides`), one function per
+analysis returning a typed result (:func:`modes`, :func:`simulate`, :func:`monte_carlo`,
+:func:`statistics`, :func:`identify`, :func:`optimize`, :func:`convergence`, :func:`sweep`),
+and the linear string model (:class:`DrillString`).  Names are imported on first use, so
+``import drillstring`` (and the command line's start-up) stays cheap.
 """
 
-from drillstring.config import Config, ConfigError, load_config
-from drillstring.fem.fluid import FluidTerms
-from drillstring.fem.linear_string import DrillString, Matrices
-from drillstring.fem.modes import Modes, mac
-from drillstring.fem.prestress import Prestress
+from __future__ import annotations
+
+import importlib
 
 __version__ = "0.1.0"
-__all__ = ["Config", "ConfigError", "DrillString", "FluidTerms", "Matrices", "Modes",
-           "Prestress", "__version__", "load_config", "mac"]
+
+# public name -> the module that defines it (imported on first access, PEP 562)
+_EXPORTS = {
+    "Config": "drillstring.config",
+    "ConfigError": "drillstring.config",
+    "axial_torsional_config": "drillstring.config",
+    "load_config": "drillstring.config",
+    "thesis_config": "drillstring.config",
+    "with_overrides": "drillstring.config",
+    "DrillString": "drillstring.fem.linear_string",
+    "Matrices": "drillstring.fem.linear_string",
+    "FluidTerms": "drillstring.fem.fluid",
+    "Modes": "drillstring.fem.modes",
+    "mac": "drillstring.fem.modes",
+    "Prestress": "drillstring.fem.prestress",
+    "ModalResult": "drillstring.api.modes",
+    "modes": "drillstring.api.modes",
+    "SimulationResult": "drillstring.api.simulation",
+    "simulate": "drillstring.api.simulation",
+    "Uncertainty": "drillstring.stochastic.uncertainty",
+    "MonteCarloResult": "drillstring.api.stochastic",
+    "StatisticsResult": "drillstring.api.stochastic",
+    "monte_carlo": "drillstring.api.stochastic",
+    "statistics": "drillstring.api.stochastic",
+    "IdentificationResult": "drillstring.api.identification",
+    "identify": "drillstring.api.identification",
+    "OptimizationResult": "drillstring.api.studies",
+    "ConvergenceResult": "drillstring.api.studies",
+    "SweepResult": "drillstring.api.studies",
+    "optimize": "drillstring.api.studies",
+    "convergence": "drillstring.api.studies",
+    "sweep": "drillstring.api.studies",
+}
+
+__all__ = ["__version__", *sorted(_EXPORTS)]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value   # later lookups skip this function
+        return value
+    raise AttributeError(f"module 'drillstring' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__
+

@@ -15,8 +15,15 @@ from typing import Annotated, Any, Literal
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-__all__ = ["MATERIAL_PRESETS", "Config", "ConfigError", "axial_torsional_config", "default_config",
-           "load_config", "with_overrides"]
+__all__ = [
+    "MATERIAL_PRESETS",
+    "Config",
+    "ConfigError",
+    "axial_torsional_config",
+    "load_config",
+    "thesis_config",
+    "with_overrides",
+]
 
 
 class ConfigError(ValueError):
@@ -330,8 +337,10 @@ def load_config(path: str | Path | None = None) -> Config:
     return Config.from_toml(p.read_text())
 
 
-def default_config() -> Config:
-    """The thesis case of Chapter 3 (Appendix F)."""
+def thesis_config() -> Config:
+    """The thesis case of Chapter 3 (Appendix F): the full 3D model's reference case of
+    Section 3.7.2 (1400 m of drill pipe, 200 m of drill collar, mud, stabilizer, 100 kN on the
+    bit, 50 RPM at the top)."""
     return Config()
 
 
