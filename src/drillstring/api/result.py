@@ -32,11 +32,13 @@ def jsonable(value: Any) -> Any:
 
 class Result:
     """Base of the analysis results (scipy's ``OptimizeResult`` convention: attributes, not
-    string-keyed dicts).  A subclass defines :meth:`to_dict` (the JSON content) and, where
-    the analysis has figures, ``plot(out_dir) -> list[Path]``."""
+    string-keyed dicts).  A subclass narrows :meth:`to_dict` (the JSON content) where some
+    attributes are not JSON (datasets, models) and, where the analysis has figures, defines
+    ``plot(out_dir) -> list[Path]``."""
 
     def to_dict(self) -> dict:
-        raise NotImplementedError(f"{type(self).__name__} defines no JSON content")
+        """The public attributes (override to leave out what is not JSON)."""
+        return {k: v for k, v in vars(self).items() if not k.startswith("_")}
 
     def to_json(self, indent: int | None = 2) -> str:
         """The result as JSON text: what the command's ``--json`` prints."""
