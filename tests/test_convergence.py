@@ -121,8 +121,8 @@ def test_convergence_command_writes_json_and_figure(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, needle", [
-    (["convergence", "--elements", "56"], "at least two meshes"),
-    (["convergence", "--modes", "5,167"], "fewer than"),
+    (["convergence", "--elements", "56"], "--elements: '56' gives a single mesh"),
+    (["convergence", "--modes", "5,167"], "--modes: 5 modes is fewer than"),
     (["convergence", "--elements", "28,56", "--set", "nope=1"], "unknown key"),
 ])
 def test_convergence_bad_input_is_one_line(argv, needle, capsys, tmp_path):

@@ -261,8 +261,8 @@ def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
     np.testing.assert_allclose(obs["log_likelihood"], out["experiments"][0]["log_likelihood"],
                                atol=1e-6)
     assert obs["experiments"][0]["units"]["bit_speed"] == "rpm"
-    for args, msg in ((["--observed-window", "140:160"], "outside the record"),
-                      (["--observed-window", "110:120"], "lasts 10 s")):
+    for args, msg in ((["--observed-window", "140:160"], "--observed-window: the window [140,"),
+                      (["--observed-window", "110:120"], "--observed-window: (110, 120) s lasts")):
         r = run_identify("--observed", str(csv), "--out", str(tmp_path / "x"), *common, *args)
         assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1
     csv.write_text("time [s],speed [rpm]\n0,1\n1,2\n2,3\n")
@@ -272,9 +272,9 @@ def test_identify_cli_end_to_end_synthetic_and_observed(tmp_path):
                      "--samples", "8", "--ensembles", str(tmp_path / "few"), "--workers", "1")
     assert r.returncode == 2 and "at least 13 per δ" in r.stderr
     # input errors come before any ensemble is simulated (a fresh ensembles folder stays absent)
-    for args, msg in ((["--observed", str(tmp_path / "none.csv")], "file not found"),
+    for args, msg in ((["--observed", str(tmp_path / "none.csv")], "--observed: file not found"),
                       (["--synthetic-delta", "0.06", "--deltas", "0.02,0.9"], "--deltas: [0.9]"),
-                      (["--synthetic-delta", "0.7"], "--synthetic-delta: [0.7]")):
+                      (["--synthetic-delta", "0.7"], "--synthetic-delta: 0.7 lies outside")):
         fresh = tmp_path / "fresh"
         r = run_identify(*args, "--samples", "20", "--t-end", "30", "--window", "10:30",
                          "--ensembles", str(fresh), "--workers", "1", "--out",

@@ -15,7 +15,7 @@ import xarray as xr
 
 from drillstring.config import ConfigError, axial_torsional_config, with_overrides
 from drillstring.stochastic.runner import run_montecarlo
-from drillstring.stochastic.store import QUANTITIES, open_store
+from drillstring.stochastic.store import DONE, QUANTITIES, open_store
 from drillstring.stochastic.uncertainty import Uncertainty
 from helpers import assert_same_store
 
@@ -65,9 +65,10 @@ def test_rerun_computes_nothing_and_mixing_settings_is_refused(cfg, reference):
     for kw in ({"seed": 4}, {"samples": 13}, {"unc": Uncertainty(bitrock=0.06)},
                {"cfg": with_overrides(cfg, ["operation.static_bit_force=95e3"])}):
         args = {"cfg": cfg, "unc": UNC, "samples": 12, "seed": 3, **kw}
-        with pytest.raises(ConfigError, match="refusing to mix"):
+        with pytest.raises(ConfigError, match="refusing to mix") as info:
             run_montecarlo(args["cfg"], args["unc"], args["samples"], args["seed"], reference,
                            workers=1)
+        assert "--" not in str(info.value)   # a library error names no command-line flag
 
 
 def _wait_done(store: Path, at_least: int, timeout: float = 120.0) -> int:
@@ -148,11 +149,11 @@ def test_real_dask_cluster_survives_a_killed_worker(cfg, reference, tmp_path):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["--delta-bitrock", "0.9"], "--delta-bitrock"),
-    (["--delta-mass", "-0.1"], "--delta-mass"),
+    (["--delta-bitrock", "0.9"], "--delta-bitrock: 0.9 is outside [0, 0.6547)"),
+    (["--delta-mass", "-0.1"], "--delta-mass: -0.1 is outside"),
     (["--samples", "0"], "--samples"),
-    (["--scheduler", "tcp://127.0.0.1:9"], "--scheduler"),
-    (["--flush-interval", "-1"], "--flush-interval"),
+    (["--scheduler", "tcp://127.0.0.1:9"], "--scheduler: 'tcp://127.0.0.1:9' cannot be reached"),
+    (["--flush-interval", "-1"], "--flush-interval: -1.0 is not a finite number"),
 ])
 def test_bad_input_one_line(args, needle, tmp_path):
     base = {"--samples": "2"}
@@ -275,17 +276,18 @@ def test_writer_rows_cut_short_and_rewritten(cfg, reference, tmp_path):
     germ = np.eye(2)
 
     def row(index, series, summary, status):
-        return {"index": index, "status": status, "failure": 0 if status == 1 else 1,
-                "reason": "" if status == 1 else "test", "germ": germ + index,
+        return {"index": index, "status": status,
+                "failure": mc.NO_FAILURE if status == mc.DONE else mc.LIFTED_OFF,
+                "reason": "" if status == mc.DONE else "test", "germ": germ + index,
                 **({"series": series} if series is not None else {}),
                 **({"summary": summary} if summary is not None else {})}
 
     full = {q: np.full(nt, 7.0) for q in QUANTITIES}
     writer = _RowWriter(store, nt)
-    writer([row(4, full, dict.fromkeys(mc.SUMMARY, 1.0), 1),
-            row(5, full, dict.fromkeys(mc.SUMMARY, 2.0), 1)])
+    writer([row(4, full, dict.fromkeys(mc.SUMMARY, 1.0), mc.DONE),
+            row(5, full, dict.fromkeys(mc.SUMMARY, 2.0), mc.DONE)])
     short = {q: np.arange(5.0) for q in QUANTITIES}
-    writer([row(4, short, None, 2), row(5, None, None, 2)])
+    writer([row(4, short, None, mc.FAILED), row(5, None, None, mc.FAILED)])
     ds = open_store(store).load()
     for q in QUANTITIES:
         np.testing.assert_array_equal(ds[q].values[4, :5], np.arange(5.0))
@@ -293,8 +295,9 @@ def test_writer_rows_cut_short_and_rewritten(cfg, reference, tmp_path):
         assert np.isnan(ds[q].values[[0, 1, 2, 3, 6]]).all()
     for name in mc.SUMMARY:
         assert np.isnan(ds[name].values[[4, 5]]).all()
-    np.testing.assert_array_equal(ds["status"].values, [0, 0, 0, 0, 2, 2, 0, 0, 0, 0, 0, 0])
-    np.testing.assert_array_equal(ds["failure"].values[4:6], [1, 1])
+    p_, f_ = mc.PENDING, mc.FAILED
+    np.testing.assert_array_equal(ds["status"].values, [p_, p_, p_, p_, f_, f_, *[p_] * 6])
+    np.testing.assert_array_equal(ds["failure"].values[4:6], [mc.LIFTED_OFF] * 2)
     np.testing.assert_array_equal(ds["bitrock_germ"].values[5], germ + 5)
 
 
@@ -343,5 +346,5 @@ def test_statistics_state_what_they_exclude(reference):
         assert attrs["n_realisations"] == s["n_done"]
         assert attrs["n_excluded_failed"] == s["n_failed"]
         assert attrs["n_pending"] == 0
-    kept = int((ds["lift_off_count"].values[ds["status"].values == 1] > 0).sum())
+    kept = int((ds["lift_off_count"].values[ds["status"].values == DONE] > 0).sum())
     assert s["n_lifted_off_kept"] == kept

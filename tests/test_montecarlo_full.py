@@ -13,7 +13,7 @@ from drillstring.config import Config, ConfigError, with_overrides
 from drillstring.dynamics.integrate import IntegrationError
 from drillstring.stochastic.adapters import FULL
 from drillstring.stochastic.runner import run_montecarlo
-from drillstring.stochastic.store import open_store
+from drillstring.stochastic.store import FAILED, INTEGRATION_FAILED, PENDING, open_store
 from drillstring.stochastic.uncertainty import Uncertainty
 from helpers import assert_same_store, run_drillstring
 
@@ -78,7 +78,7 @@ def test_resume_computes_only_the_missing_rows(cfg, reference, tmp_path):
     store = tmp_path / "resumed.zarr"
     shutil.copytree(reference, store)
     # as after a kill: row 1 written but its status flag (written last) not yet
-    zarr.open_group(str(store), mode="r+")["status"][1] = 0
+    zarr.open_group(str(store), mode="r+")["status"][1] = PENDING
     counts = run_montecarlo(cfg, UNC, 3, 5, store, workers=1, model="full")
     assert counts["computed_now"] == 1 and counts["done"] == 3
     assert_same_store(reference, store)
@@ -108,10 +108,10 @@ def test_a_failed_realisation_is_recorded(cfg, tmp_path, monkeypatch):
     store = tmp_path / "flaky.zarr"
     counts = run_montecarlo(cfg, Uncertainty(bitrock=0.1), 4, 1, store, workers=1, model="full")
     ds = open_store(store)
-    failed = np.flatnonzero(ds["status"].values == 2)
+    failed = np.flatnonzero(ds["status"].values == FAILED)
     assert counts["failed"] == failed.size > 0 and counts["done"] + counts["failed"] == 4
     assert np.all(ds["bitrock_germ"].values[failed, 0, 0] > 1.0)
-    assert np.all(ds["failure"].values[failed] == 2)
+    assert np.all(ds["failure"].values[failed] == INTEGRATION_FAILED)
     assert np.isnan(ds["radial"].values[failed]).all()
     reasons = json.loads(ds.attrs["failures"])
     assert set(reasons) == {str(i) for i in failed} and "test" in next(iter(reasons.values()))

@@ -27,7 +27,26 @@ __all__ = [
 
 
 class ConfigError(ValueError):
-    """Invalid configuration; the message is one line naming the field and the reason."""
+    """Invalid input: a configuration key or an argument of a library function.
+
+    The message is one line naming the parameter and the reason, e.g. ``level = 1.5 is
+    outside (0, 1)`` or ``config: simulation.time_step: Input should be greater than 0``.
+
+    Attributes
+    ----------
+    parameter : the name of what is wrong, as a Python caller wrote it: a function's
+        argument (``"level"``, ``"samples"``), an attribute (``"uncertainty.bitrock"``) or a
+        configuration key (``"simulation.time_step"``); None when no single parameter is at
+        fault.  The message starts with it (after ``config:`` for a configuration key).  The
+        command line uses it to name its flag.
+    """
+
+    def __init__(self, message: str, parameter: str | None = None) -> None:
+        super().__init__(message)
+        self.parameter = parameter
+
+    def __reduce__(self):   # keeps the parameter across processes (Dask workers)
+        return type(self), (str(self), self.parameter)
 
 
 Positive = Annotated[float, Field(gt=0)]
@@ -299,7 +318,8 @@ class Config(_Model):
         try:
             return cls.model_validate(data)
         except ValidationError as err:
-            raise ConfigError(_one_line(err)) from None
+            loc = ".".join(str(p) for p in err.errors()[0]["loc"])
+            raise ConfigError(_one_line(err), parameter=loc or None) from None
 
     @classmethod
     def from_toml(cls, text: str) -> Config:
@@ -385,10 +405,10 @@ def with_overrides(cfg: Config, assignments: list[str]) -> Config:
             where = ".".join(parts[: depth + 1])
             if isinstance(node, list):
                 if not part.isdigit() or int(part) >= len(node):
-                    raise ConfigError(f"config: {where}: no such list entry")
+                    raise ConfigError(f"config: {where}: no such list entry", parameter=where)
                 part = int(part)  # type: ignore[assignment]
             elif not isinstance(node, dict) or part not in node:
-                raise ConfigError(f"config: {where}: unknown key")
+                raise ConfigError(f"config: {where}: unknown key", parameter=where)
             if last:
                 if parts == ["material"] and isinstance(value, str):
                     value = _material_preset(value, node[part])
@@ -403,5 +423,5 @@ def _material_preset(name: str, current: dict[str, Any]) -> dict[str, Any]:
     key = name.strip().lower()
     if key not in MATERIAL_PRESETS:
         raise ConfigError(f"config: material: unknown preset {name!r} (choose from "
-                          f"{', '.join(MATERIAL_PRESETS)})")
+                          f"{', '.join(MATERIAL_PRESETS)})", parameter="material")
     return {**current, **MATERIAL_PRESETS[key]}

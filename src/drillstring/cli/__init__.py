@@ -83,11 +83,15 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except (ConfigError, IntegrationError, OSError, ValueError, np.linalg.LinAlgError) as err:
+        from drillstring.cli.errors import message
+
         if args.verbose:
             traceback.print_exc()
         name = "" if isinstance(err, ConfigError | IntegrationError) \
             else f"{type(err).__name__}: "
-        print(f"drillstring: error: {name}{err} (hint: {_hint(err, args.command)})",
+        # the library names the parameter (err.parameter); the command line names its flag
+        text = message(err, parser, args.command)
+        print(f"drillstring: error: {name}{text} (hint: {_hint(err, args.command)})",
               file=sys.stderr)
         return 2 if isinstance(err, ConfigError) else 1
 

@@ -26,6 +26,7 @@ from drillstring.identification.observation import (
     DEFAULT_QUANTITIES,
     stacked_observations,
 )
+from drillstring.stochastic.store import DONE, FAILED, MEASURES_UNDEFINED
 
 __all__ = ["DEFAULT_DELTAS", "EXPERIMENT_SEED_OFFSET", "RUN_DEFAULTS", "Ensemble", "Experiment",
            "compute_stores", "ensemble_store", "experiment_store", "frequency_grid",
@@ -51,9 +52,11 @@ def frequency_grid(band: tuple[float, float] = BAND, n_omega: int = N_OMEGA) -> 
     """ω_1 .. ω_nω sampling the band B, Hz, both ends included (Section 4.6)."""
     f0, f1 = (float(v) for v in band)
     if not (np.isfinite(f0) and np.isfinite(f1) and 0.0 <= f0 < f1):
-        raise ConfigError(f"--band: need 0 <= f0 < f1 (Hz), got [{f0}, {f1}]")
+        raise ConfigError(f"band = ({f0}, {f1}) Hz does not satisfy 0 <= f0 < f1",
+                          parameter="band")
     if n_omega < 2:
-        raise ConfigError(f"--n-omega: need at least 2 frequencies, got {n_omega}")
+        raise ConfigError(f"n_omega = {n_omega} is below 2 (at least two frequencies)",
+                          parameter="n_omega")
     return np.linspace(f0, f1, int(n_omega))
 
 
@@ -100,11 +103,11 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
 
 
 def _usable(ds) -> NDArray:
-    """Realisations whose records are complete: done, or failed only because the
-    measures were undefined (code 3: the bit does not advance; the random law can make steady
-    drilling stable and pull the bit back, the record itself is valid)."""
+    """Realisations whose records are complete: done, or failed only because the measures
+    were undefined (MEASURES_UNDEFINED: the bit does not advance; the random law can make
+    steady drilling stable and pull the bit back, the record itself is valid)."""
     status, code = ds["status"].values, ds["failure"].values
-    return (status == 1) | ((status == 2) & (code == 3))
+    return (status == DONE) | ((status == FAILED) & (code == MEASURES_UNDEFINED))
 
 
 @dataclass
@@ -120,7 +123,7 @@ class Ensemble:
     time: NDArray  # the model's output times in the window, s
     conv: NDArray  # conv(n_s) (4-19)
     n_requested: int
-    n_not_advancing: int  # failed with code 3 but used
+    n_not_advancing: int  # failed with MEASURES_UNDEFINED but used
     quantities: tuple[str, ...] = DEFAULT_QUANTITIES
     scales: NDArray = field(default_factory=lambda: np.ones(1))
 
@@ -128,8 +131,8 @@ class Ensemble:
 def _missing(ds, store, quantities) -> None:
     lost = [q for q in quantities if q not in ds.variables]
     if lost:
-        raise ConfigError(f"{store}: the store holds no {', '.join(lost)} series; --observe "
-                          "needs them")
+        raise ConfigError(f"observe: the store {store} holds no {', '.join(lost)} series",
+                          parameter="observe")
 
 
 def load_ensemble(store: str | Path, delta: float, frequencies: NDArray,
@@ -149,7 +152,7 @@ def load_ensemble(store: str | Path, delta: float, frequencies: NDArray,
                              frequencies)
     det = stacked_observations(t, {q: ds[f"deterministic_{q}"].values for q in quantities},
                                quantities, window, frequencies)
-    n_nonadv = int(((ds["status"].values == 2) & ok).sum())
+    n_nonadv = int(((ds["status"].values == FAILED) & ok).sum())
     return Ensemble(float(delta), Path(store), W, det, t[inside], convergence(ds),
                     int(ds.sizes["sample"]), n_nonadv, tuple(quantities),
                     np.ones(len(quantities)))
@@ -210,8 +213,9 @@ def observed_experiment(rec, cfg: Config, t_model: NDArray,
     length = float(t_model[-1] - t_model[0])
     a, b = (float(t_model[0]), float(t_model[-1])) if window is None else window
     if abs((b - a) - length) > 1e-6 * length + 1e-9:
-        raise ConfigError(f"--observed-window: [{a:g}, {b:g}] s lasts {b - a:g} s; the model's "
-                          f"window lasts {length:g} s and the spectra (4-20) scale with it")
+        raise ConfigError(f"observed_window = ({a:g}, {b:g}) s lasts {b - a:g} s; the model's "
+                          f"window lasts {length:g} s and the spectra (4-20) scale with it",
+                          parameter="observed_window")
     x = {q: on_model_grid(rec, t_model - t_model[0] + a, float(frequencies.max()), q)
          for q in quantities}
     info = {"file": rec.source, "units": rec.units, "assumed_units": rec.assumed_units,

@@ -124,7 +124,7 @@ def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, fold
             raise ConfigError(f"identification: δ = {e.delta:g} has {len(e.observations)} usable "
                               f"realisations; at least {need} per δ are needed (covariance "
                               f"(4-24) and KDE from >= {lk.MIN_SAMPLES} in each of the {folds} "
-                              "cross-validation folds): raise --samples")
+                              "cross-validation folds): more realisations per δ are needed")
     reds = [lk.reduce(W) for W in Ws]
     n_eps = [lk.n_red_for_accuracy(r, epsilon) for r in reds]
     rank = min(r.n_red for r in reds)
@@ -144,7 +144,8 @@ def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, fold
     if L_cv.shape[2] < n_use:
         raise ConfigError(f"identification: N_red = {n_use} components, but a cross-validation "
                           f"fold's ensemble has rank {L_cv.shape[2]} (nearly identical "
-                          "realisations): raise --samples or lower --n-red")
+                          "realisations): more realisations per δ or fewer components are "
+                          "needed")
     n_cv = min(n_cv, L_cv.shape[2])
     tau, cov, cov_raw = lk.calibrate_temperature(L_cv[:, :, n_use - 1], truth, grid, level)
     tau_unc = lk.calibrate_temperature(L_cv[:, :, n_cv - 1], truth, grid, level)
@@ -239,33 +240,38 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     observe = tuple(observe)
     grid = sorted({round(float(d), 12) for d in deltas})
     if len(grid) < 2 or grid[0] <= 0.0:
-        raise ConfigError(f"--deltas: need at least two positive candidates, got {deltas}")
+        raise ConfigError(f"deltas = {list(deltas)} holds fewer than two positive candidates",
+                          parameter="deltas")
     if (synthetic_delta is None) == (observed is None):
-        raise ConfigError("identify: give exactly one of --synthetic-delta and --observed")
+        raise ConfigError("identify: give exactly one of synthetic_delta (synthetic "
+                          "experiments) and observed (a measured record)")
     from drillstring.identification.records import read_observed
     from drillstring.stochastic.random_matrices import dispersion_bound, valid_dispersion
 
     # every input error before the ensembles, which take minutes to hours: the dispersions of
     # the 2 x 2 germ (4-16) and the measured file
-    for name, values in (("--deltas", grid), ("--synthetic-delta", [synthetic_delta])):
+    for name, values in (("deltas", grid), ("synthetic_delta", [synthetic_delta])):
         bad = [d for d in values if d is not None and not valid_dispersion(d, 2)]
         if bad:
-            raise ConfigError(f"{name}: {bad} outside [0, {dispersion_bound(2):.4f}) (the SE+ "
-                              "germ of the bit-rock law, dimension 2: delta < sqrt(3/7))")
+            what = f"deltas: {bad} lie" if name == "deltas" else f"synthetic_delta = {bad[0]} lies"
+            raise ConfigError(f"{what} outside [0, {dispersion_bound(2):.4f}) (the SE+ germ of "
+                              "the bit-rock law, dimension 2: delta < sqrt(3/7))",
+                              parameter=name)
     record = None if observed is None else read_observed(observed, observe)
     need = required_samples(int(options.get("folds", 5)))
     if samples < need:
-        raise ConfigError(f"--samples: {samples} realisations per δ; at least {need} per δ are "
+        raise ConfigError(f"samples = {samples} realisations per δ; at least {need} per δ are "
                           f"needed (covariance (4-24) and KDE from >= {lk.MIN_SAMPLES} in each "
-                          "cross-validation fold)")
+                          "cross-validation fold)", parameter="samples")
     f = frequency_grid(band, n_omega)
     jobs = [(d, samples, seed, ensemble_store(directory, d, samples, seed, model))
             for d in grid]
     if synthetic_delta is not None:
         es = seed + EXPERIMENT_SEED_OFFSET if experiment_seed is None else int(experiment_seed)
         if es == seed:
-            raise ConfigError("--experiment-seed: must differ from --seed (independent "
-                              "experiments)")
+            raise ConfigError(f"experiment_seed = {es} is the ensembles' seed; the synthetic "
+                              "experiments must be independent of the ensembles",
+                              parameter="experiment_seed")
         jobs.append((float(synthetic_delta), experiments, es,
                      experiment_store(directory, synthetic_delta, experiments, es, model)))
     start = time.perf_counter()

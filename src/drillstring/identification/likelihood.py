@@ -103,8 +103,7 @@ def reduce(W: ArrayLike, n_red: int | None = None) -> Reduction:
     n = W.shape[0]
     if n < MIN_SAMPLES:
         raise ConfigError(f"identification: {n} usable realisations; the covariance (4-24) and "
-                          f"the densities of the Y_k need at least {MIN_SAMPLES} per δ (raise "
-                          "--samples)")
+                          f"the densities of the Y_k need at least {MIN_SAMPLES} per δ")
     mean = W.mean(axis=0)
     _, s, vt = np.linalg.svd((W - mean) / np.sqrt(n - 1), full_matrices=False)
     lam = s**2
@@ -124,7 +123,7 @@ def n_red_for_accuracy(red: Reduction, epsilon: float) -> int:
     """Smallest N with 1 - Σ_{k<=N} λ_k / tr[C] <= ε (4-30; printed as an arg max, whose largest
     admissible N would always be n_ω)."""
     if not 0.0 < epsilon < 1.0:
-        raise ConfigError(f"--epsilon: must lie in (0, 1), got {epsilon}")
+        raise ConfigError(f"epsilon = {epsilon} is outside (0, 1)", parameter="epsilon")
     return int(np.argmax(red.error() <= epsilon)) + 1
 
 
@@ -179,7 +178,8 @@ def component_terms(red: Reduction, W_ensemble: NDArray, w_exp: ArrayLike,
     projections (4-27) and the experiment's projections (4-31).  ``kind="density"`` subtracts
     ½ log10 λ_k (see the module docstring).  Shape (..., N_red); L is their sum."""
     if kind not in ("density", "thesis"):
-        raise ConfigError(f"--likelihood: expected 'density' or 'thesis', got {kind!r}")
+        raise ConfigError(f"kind = {kind!r} is neither 'density' nor 'thesis'",
+                          parameter="kind")
     y_ens, y = red.project(W_ensemble), red.project(w_exp)
     terms = np.stack([np.asarray(kde_log10_density(y_ens[:, k], y[..., k]))
                       for k in range(red.n_red)], axis=-1)
@@ -290,7 +290,7 @@ def credible_interval(grid: ArrayLike, post: ArrayLike, level: float = 0.9
     """Highest-posterior-density set on the grid: the fewest candidates whose posterior mass
     reaches ``level``.  Returns (lo, hi, mass), [lo, hi] the hull of that set."""
     if not 0.0 < level < 1.0:
-        raise ConfigError(f"--level: must lie in (0, 1), got {level}")
+        raise ConfigError(f"level = {level} is outside (0, 1)", parameter="level")
     g, p = np.asarray(grid, dtype=float), np.asarray(post, dtype=float)
     order = np.argsort(-p, kind="stable")
     k = min(int(np.searchsorted(np.cumsum(p[order]), level - 1e-12)) + 1, g.size)

@@ -54,13 +54,14 @@ def parse_quantities(text: str | Sequence[str]) -> tuple[str, ...]:
     names = [s.strip() for s in (text.split(",") if isinstance(text, str) else text)]
     names = [n.replace("-", "_") for n in names if n]
     if not names:
-        raise ConfigError("--observe: name at least one quantity")
+        raise ConfigError("observe: name at least one quantity", parameter="observe")
     unknown = [n for n in names if n not in QUANTITIES]
     if unknown:
-        raise ConfigError(f"--observe: unknown quantity {', '.join(unknown)}; choose among "
-                          f"{', '.join(QUANTITIES)}")
+        raise ConfigError(f"observe: unknown quantity {', '.join(unknown)}; choose among "
+                          f"{', '.join(QUANTITIES)}", parameter="observe")
     if len(set(names)) != len(names):
-        raise ConfigError(f"--observe: a quantity is repeated in {','.join(names)}")
+        raise ConfigError(f"observe: a quantity is repeated in {','.join(names)}",
+                          parameter="observe")
     return tuple(names)
 
 
@@ -151,6 +152,6 @@ def block_scales(ensembles: Sequence[ArrayLike], n_quantities: int) -> NDArray:
         traces.append(blocks.var(axis=0, ddof=1).sum(axis=1))
     s = np.sqrt(np.mean(traces, axis=0))
     if not np.all(s > 0.0):
-        raise ConfigError("--observe: an observed quantity does not vary in the ensembles "
-                          f"(scales {s.tolist()}); drop it")
+        raise ConfigError("observe: an observed quantity does not vary in the ensembles "
+                          f"(scales {s.tolist()}); drop it", parameter="observe")
     return s

@@ -5,7 +5,7 @@ Formats
 CSV : one header line naming the columns, then one row per sample; comma, semicolon or tab
     separated; lines starting with ``#`` are comments.  The columns needed are ``time`` and
     every observed quantity (``bit_speed`` by default; ``rop``, ``weight_on_bit``,
-    ``torque_on_bit`` with ``--observe``; case-insensitive, a space may replace the
+    ``torque_on_bit`` when observed (``quantities``); case-insensitive, a space may replace the
     underscore), each with its unit in brackets or parentheses, e.g.
     ``time [s],bit_speed [rpm],weight_on_bit [kN]``.  Other columns are ignored.
 NetCDF : variables (or coordinates) ``time`` and the observed quantities, 1-D along the same
@@ -143,7 +143,7 @@ def read_observed(path: str | Path, quantities: tuple[str, ...] = ("bit_speed",)
     """
     p = Path(path)
     if not p.is_file():
-        raise ConfigError(f"--observed: file not found: {p}")
+        raise ConfigError(f"observed: file not found: {p}", parameter="observed")
     reader = _read_netcdf if p.suffix.lower() in (".nc", ".nc4", ".netcdf") else _read_csv
     values, units = reader(p, tuple(quantities))
     si = {"time": "s", **SI}
@@ -175,13 +175,14 @@ def on_model_grid(record: ObservedRecord, t_grid: NDArray, f_max: float,
     t, x = record.time, record.series[quantity]
     tol = 1e-9 * (t[-1] - t[0])
     if t_grid[0] < t[0] - tol or t_grid[-1] > t[-1] + tol:
-        raise ConfigError(f"--observed: the window [{t_grid[0]:g}, {t_grid[-1]:g}] s is "
-                          f"outside the record [{t[0]:g}, {t[-1]:g}] s (choose it with "
-                          "--observed-window)")
+        raise ConfigError(f"observed_window: the window [{t_grid[0]:g}, {t_grid[-1]:g}] s is "
+                          f"outside the record [{t[0]:g}, {t[-1]:g}] s of {record.source}",
+                          parameter="observed_window")
     dt_rec = float(np.max(np.diff(t)))
     if dt_rec >= 0.5 / f_max:
-        raise ConfigError(f"--observed: the record is sampled every {dt_rec:g} s, too coarsely "
-                          f"for the band up to {f_max:g} Hz (needs < {0.5 / f_max:g} s)")
+        raise ConfigError(f"observed: the record {record.source} is sampled every {dt_rec:g} s, "
+                          f"too coarsely for the band up to {f_max:g} Hz (needs < "
+                          f"{0.5 / f_max:g} s)", parameter="observed")
     dt = float(np.median(np.diff(t_grid)))
     if float(np.median(np.diff(t))) >= dt / 2:
         return np.interp(t_grid, t, x)
@@ -193,11 +194,13 @@ def on_model_grid(record: ObservedRecord, t_grid: NDArray, f_max: float,
 
 def check_mean_speed(bit_speed: NDArray, top_speed: float, tolerance: float = 0.2) -> float:
     """The mean bit speed must equal the top speed Ω (rad/s) on average (the string cannot wind
-    up indefinitely); a large mismatch is a unit error (rpm read as rad/s) or the wrong --rpm.
+    up indefinitely); a large mismatch is a unit error (rpm read as rad/s) or the wrong top
+    speed.
     Returns the ratio of the means."""
     ratio = float(np.mean(bit_speed) / top_speed)
     if abs(ratio - 1.0) > tolerance:
-        raise ConfigError(f"--observed: mean bit speed {np.mean(bit_speed):.4g} rad/s is "
+        raise ConfigError(f"observed: mean bit speed {np.mean(bit_speed):.4g} rad/s is "
                           f"{ratio:.3g} x the model's top speed {top_speed:.4g} rad/s; check "
-                          "the units of the bit_speed column (rad/s or rpm) and --rpm")
+                          "the units of the bit_speed column (rad/s or rpm) and the top speed "
+                          "(operation.top_speed_hz)", parameter="observed")
     return ratio

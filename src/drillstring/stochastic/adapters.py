@@ -195,7 +195,8 @@ def make_adapter(model: str, cfg: Config):
         adapter = FullAdapter(FullString(cfg))
         adapter.n_modes  # noqa: B018  (build the reduced model once, before shipping it)
         return adapter
-    raise ConfigError(f"--model: unknown model {model!r}; expected one of {', '.join(MODELS)}")
+    raise ConfigError(f"model = {model!r} is not a model (expected one of "
+                      f"{', '.join(MODELS)})", parameter="model")
 
 
 def adapter_for(model):

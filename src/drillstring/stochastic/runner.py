@@ -84,19 +84,20 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     Returns counts: requested, done, failed, computed now.
     """
     if samples < 1:
-        raise ConfigError(f"--samples: must be at least 1 (got {samples})")
+        raise ConfigError(f"samples = {samples} is below 1 (at least one realisation)",
+                          parameter="samples")
     if not (np.isfinite(flush_interval) and flush_interval >= 0.0):
-        raise ConfigError(f"--flush-interval: must be a finite number >= 0 s "
-                          f"(got {flush_interval})")
+        raise ConfigError(f"flush_interval = {flush_interval} is not a finite number >= 0 s",
+                          parameter="flush_interval")
     path = Path(store)
     if model not in MODELS:
-        raise ConfigError(f"--model: unknown model {model!r}; expected one of "
-                          f"{', '.join(MODELS)}")
+        raise ConfigError(f"model = {model!r} is not a model (expected one of "
+                          f"{', '.join(MODELS)})", parameter="model")
     if path.exists():   # refuse another model's store before building this one
         got = spec_of(open_store(path)).name
         if got != model:
             raise ConfigError(f"store {path} holds the {got} model, not {model}; refusing to "
-                              "mix realisations (use a new --out, or the same --model)")
+                              "mix realisations (use a new store, or the same model)")
     adapter = make_adapter(model, cfg)
     unc.check(adapter.n_modes)
     if path.exists():
@@ -106,7 +107,7 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
         for key, value in want.items():
             if ds.attrs.get(key) != value:
                 raise ConfigError(f"store {path} was created with another {key}; refusing to "
-                                  "mix realisations (use a new --out, or the same settings)")
+                                  "mix realisations (use a new store, or the same settings)")
     else:
         det = adapter.simulate().dataset if deterministic is None else deterministic
         _create_store(path, cfg, unc, seed, samples, det, adapter.spec)
@@ -212,7 +213,8 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         try:
             client = Client(scheduler, timeout="5s")
         except (OSError, TimeoutError) as err:
-            raise ConfigError(f"--scheduler: cannot reach {scheduler}: {err}") from None
+            raise ConfigError(f"scheduler = {scheduler!r} cannot be reached: {err}",
+                              parameter="scheduler") from None
         cluster = None
     else:
         import dask

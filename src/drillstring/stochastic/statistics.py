@@ -16,7 +16,7 @@ import xarray as xr
 
 from drillstring.post.spectra import fourier_modulus
 from drillstring.stochastic.adapters import spec_of
-from drillstring.stochastic.store import DONE, FAILED, FAILURES
+from drillstring.stochastic.store import DONE, FAILED, FAILURES, PENDING
 
 __all__ = ["convergence", "envelopes", "spectrum_envelopes", "summary_statistics"]
 
@@ -30,7 +30,7 @@ def _counts(ds: xr.Dataset) -> dict:
     status = ds["status"].values
     return {"n_realisations": int((status == DONE).sum()),
             "n_excluded_failed": int((status == FAILED).sum()),
-            "n_pending": int((status == 0).sum())}
+            "n_pending": int((status == PENDING).sum())}
 
 
 def convergence(ds: xr.Dataset, quantity: str = "bit_speed") -> np.ndarray:
@@ -96,7 +96,7 @@ def summary_statistics(ds: xr.Dataset) -> dict:
                 for c in FAILURES if (codes[status == FAILED] == c).any()}
     out = {"model": spec.name, "n_requested": int(status.size), "n_done": int(done.size),
            "n_failed": int((status == FAILED).sum()),
-           "n_pending": int((status == 0).sum()), "excluded": excluded,
+           "n_pending": int((status == PENDING).sum()), "excluded": excluded,
            "failure_reasons": failures,
            # kept, not excluded: with lift_off = 'bounce' a bit that leaves the rock and comes
            # back is a valid realisation (dropping those would bias the statistics)

@@ -4,8 +4,9 @@ One store holds an ensemble: the configuration, uncertainty levels and seed that
 (attributes), the deterministic response, and per realisation (``sample``) the stored series,
 the scalar summary measures (one ``measures`` (sample, measure) array), the germ [G_b] and two
 flags: ``status`` (:data:`PENDING`, :data:`DONE`, :data:`FAILED`) and, for a failed one,
-``failure`` (a key of :data:`FAILURES`).  The layout of each model is its
-:class:`~drillstring.stochastic.adapters.StoreSpec`.
+``failure`` (a key of :data:`FAILURES`; :data:`NO_FAILURE` otherwise).  These constants are
+the one definition of both flags: compare with them, never with bare numbers.  The layout of
+each model is its :class:`~drillstring.stochastic.adapters.StoreSpec`.
 """
 
 from __future__ import annotations
@@ -22,14 +23,15 @@ from drillstring.config import Config, ConfigError
 from drillstring.stochastic.adapters import AXIAL_TORSIONAL, StoreSpec
 
 __all__ = ["DONE", "FAILED", "FAILURES", "INTEGRATION_FAILED", "LIFTED_OFF",
-           "MEASURES_UNDEFINED", "PENDING", "QUANTITIES", "SUMMARY", "open_store"]
+           "MEASURES_UNDEFINED", "NO_FAILURE", "PENDING", "QUANTITIES", "SUMMARY", "open_store"]
 
 QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
 SUMMARY = AXIAL_TORSIONAL.summary
 #: ``status`` of a realisation in a store (Zarr's fill value 0 is PENDING).
 PENDING, DONE, FAILED = 0, 1, 2
-#: ``failure`` code of a FAILED realisation, and its meaning.
-LIFTED_OFF, INTEGRATION_FAILED, MEASURES_UNDEFINED = 1, 2, 3
+#: ``failure`` code of a FAILED realisation, and its meaning; NO_FAILURE (0, Zarr's fill value)
+#: for the others.
+NO_FAILURE, LIFTED_OFF, INTEGRATION_FAILED, MEASURES_UNDEFINED = 0, 1, 2, 3
 FAILURES = {LIFTED_OFF: "bit lifted off (simulation.lift_off = 'stop')",
             INTEGRATION_FAILED: "integration failed",
             MEASURES_UNDEFINED: "measures undefined in the window (e.g. the bit does not advance)"}
@@ -110,7 +112,8 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
                             dask.array.full((n, 2, 2), np.nan, chunks=(n, 2, 2)),
                             {"long_name": "[G_b] of the random bit-rock law (4-15)"})
     zeros = dask.array.zeros(n, dtype=np.int8, chunks=n)    # Zarr's fill value 0 = PENDING
-    data["status"] = ("sample", zeros, {"flag_values": "0 pending, 1 done, 2 failed"})
+    data["status"] = ("sample", zeros,
+                      {"flag_values": f"{PENDING} pending, {DONE} done, {FAILED} failed"})
     data["failure"] = ("sample", zeros, {"codes": json.dumps(FAILURES)})
     attrs = {**_identity(cfg, unc, seed, samples), "drillstring_version": __version__,
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",

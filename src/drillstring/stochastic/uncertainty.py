@@ -30,6 +30,7 @@ from drillstring.stochastic.store import (
     INTEGRATION_FAILED,
     LIFTED_OFF,
     MEASURES_UNDEFINED,
+    NO_FAILURE,
 )
 
 __all__ = ["Uncertainty", "realisation"]
@@ -46,12 +47,21 @@ class Uncertainty:
     stiffness: float = 0.0
 
     def check(self, n_modes: int) -> None:
+        """Each dispersion within the range of its SE+ ensemble (4-7, 4-16): the 2 x 2 germ of
+        the bit-rock law, ``n_modes`` x ``n_modes`` reduced mass and damping matrices and the
+        stiffness without its rigid-body mode.
+
+        Raises
+        ------
+        ConfigError : naming the attribute, e.g. ``uncertainty.bitrock``.
+        """
         for name, d, n in (("bitrock", self.bitrock, 2), ("mass", self.mass, n_modes),
                            ("damping", self.damping, n_modes),
                            ("stiffness", self.stiffness, n_modes - 1)):
             if not valid_dispersion(d, n):
-                raise ConfigError(f"--delta-{name}: {d} is outside [0, {dispersion_bound(n):.4f}) "
-                                  f"(SE+ of dimension {n}: delta < sqrt((n+1)/(n+5)))")
+                raise ConfigError(f"uncertainty.{name} = {d} is outside "
+                                  f"[0, {dispersion_bound(n):.4f}) for SE+ of dimension {n} "
+                                  "(delta < sqrt((n+1)/(n+5)))", parameter=f"uncertainty.{name}")
 
 
 def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
@@ -72,7 +82,7 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
         m, c, k = random_reduced_matrices(mass, damping, stiffness,
                                           (uncertainty.mass, uncertainty.damping,
                                            uncertainty.stiffness), rng)
-    out = {"index": index, "status": DONE, "failure": 0, "reason": "", "germ": germ}
+    out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ}
     start = time.perf_counter()
     try:
         response = adapter.simulate(germ, (m, c, k))

@@ -144,7 +144,8 @@ def _split(total: int, counts: list[int]) -> tuple[int, ...]:
     remainders, at least one per section)."""
     n = len(counts)
     if total < n:
-        raise ConfigError(f"--elements: {total} elements cannot mesh {n} sections")
+        raise ConfigError(f"elements: {total} elements cannot mesh {n} sections",
+                          parameter="elements")
     share = np.asarray(counts, float) / sum(counts) * total
     out = np.maximum(np.floor(share).astype(int), 1)
     while out.sum() < total:
@@ -157,7 +158,7 @@ def _split(total: int, counts: list[int]) -> tuple[int, ...]:
 def _tokens(text: str, name: str) -> list[str]:
     items = [t.strip() for t in text.split(",") if t.strip()]
     if not items:
-        raise ConfigError(f"--{name}: empty list")
+        raise ConfigError(f"{name} = {text!r} is an empty list", parameter=name)
     return items
 
 
@@ -166,13 +167,13 @@ def _range(token: str, name: str) -> list[int]:
     try:
         vals = [int(p) for p in parts]
     except ValueError:
-        raise ConfigError(f"--{name}: expected integers, A:B:STEP or A+B, got {token!r}") \
-            from None
+        raise ConfigError(f"{name}: {token!r} is none of N, START:STOP:STEP or A+B (integers)",
+                          parameter=name) from None
     if len(vals) == 1:
         return vals
     if len(vals) != 3 or vals[2] < 1 or vals[0] > vals[1]:
-        raise ConfigError(f"--{name}: a range is START:STOP:STEP with START <= STOP and "
-                          f"STEP >= 1, got {token!r}")
+        raise ConfigError(f"{name}: {token!r} is not a range START:STOP:STEP with START <= "
+                          "STOP and STEP >= 1", parameter=name)
     return list(range(vals[0], vals[1] + 1, vals[2]))
 
 
@@ -186,16 +187,18 @@ def parse_elements(text: str, cfg: Config) -> list[tuple[int, ...]]:
             try:
                 split = tuple(int(p) for p in tok.split("+"))
             except ValueError:
-                raise ConfigError(f"--elements: expected A+B, got {tok!r}") from None
+                raise ConfigError(f"elements: {tok!r} is not of the form A+B (integers)",
+                                  parameter="elements") from None
             if len(split) != len(counts) or min(split) < 1:
-                raise ConfigError(f"--elements: {tok!r} needs {len(counts)} positive counts "
-                                  "(one per section)")
+                raise ConfigError(f"elements: {tok!r} needs {len(counts)} positive counts "
+                                  "(one per section)", parameter="elements")
             out.append(split)
         else:
             out += [_split(n, counts) for n in _range(tok, "elements")]
     out = sorted(set(out), key=lambda s: (sum(s), s))
     if len(out) < 2:
-        raise ConfigError("--elements: a convergence study needs at least two meshes")
+        raise ConfigError(f"elements = {text!r} gives a single mesh; a convergence study "
+                          "needs at least two", parameter="elements")
     return out
 
 
@@ -211,7 +214,8 @@ def parse_modes(text: str) -> list[int | str]:
     ints = sorted(v for v in out if isinstance(v, int))
     res: list[int | str] = [*ints, *([ALL_MODES] if ALL_MODES in out else [])]
     if len(res) < 2:
-        raise ConfigError("--modes: a convergence study needs at least two bases")
+        raise ConfigError(f"modes = {text!r} gives a single basis; a convergence study needs "
+                          "at least two", parameter="modes")
     return res
 
 
@@ -221,7 +225,8 @@ def mesh_variants(cfg: Config, meshes: list[tuple[int, ...]],
     modes on every mesh; Appendix E: about 3 x the excitation frequency), or, when it is
     None or 0, the mode counts of ``cfg.simulation.modes`` on every mesh."""
     if len(meshes[0]) != len(cfg.sections):
-        raise ConfigError(f"--elements: {len(cfg.sections)} sections, got {meshes[0]}")
+        raise ConfigError(f"meshes: {meshes[0]} has {len(meshes[0])} counts for "
+                          f"{len(cfg.sections)} sections", parameter="meshes")
     basis = (f"simulation.modes.max_frequency_hz={max_frequency_hz!r}",) \
         if max_frequency_hz else ()
     return [Variant(label="+".join(map(str, m)), elements=m,
@@ -243,8 +248,8 @@ def mode_variants(cfg: Config, counts: list[int | str]) -> list[Variant]:
                                elements=elements))
             continue
         if n < fixed:
-            raise ConfigError(f"--modes: {n} modes is fewer than the {fixed} rigid, axial and "
-                              "torsional modes of simulation.modes")
+            raise ConfigError(f"counts: {n} modes is fewer than the {fixed} rigid, axial and "
+                              "torsional modes of simulation.modes", parameter="counts")
         out.append(Variant(label=str(n), elements=elements, n_modes=int(n),
                            overrides=(f"simulation.modes.lateral={n - fixed}",
                                       "simulation.modes.max_frequency_hz=0.0")))
@@ -335,8 +340,8 @@ def run_study(cfg: Config, variants: list[Variant], kind: str, t_end: float = 20
                          "simulation.time_step and output_interval needed)")
     keep = np.flatnonzero(t >= t_from - 1e-9)
     if keep.size == 0:
-        raise ConfigError(f"--from {t_from} s: no stored instant after it (the runs end at "
-                          f"{t[-1]:g} s)")
+        raise ConfigError(f"t_from = {t_from} s is after the last stored instant (the runs "
+                          f"end at {t[-1]:g} s)", parameter="t_from")
     meshes = [Mesh.from_config(c) for c in cfgs]
     x, w = common_grid(meshes)
     study = ConvergenceStudy(kind=kind, quantity=quantity, t_end=float(t_end),

@@ -23,6 +23,7 @@ from drillstring.config import Config, ConfigError, Integrity, with_overrides
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import IntegrationError, integrate
 from drillstring.post.measures import CYCLE_CHOICES, summarize
+from drillstring.stochastic.store import DONE, FAILED
 
 __all__ = [
     "best_point",
@@ -37,7 +38,8 @@ __all__ = [
 
 
 def parse_grid(text: str, name: str) -> list[float]:
-    """'80:120:10' (start:stop:step, stop included) or '80,100,120' -> values."""
+    """'80:120:10' (start:stop:step, stop included) or '80,100,120' -> values.  ``name``: the
+    parameter the grid is for (``rpm``, ``fc``, ``deltas``), named by the errors."""
     try:
         if ":" in text:
             start, stop, step = (float(v) for v in text.split(":"))
@@ -48,10 +50,11 @@ def parse_grid(text: str, name: str) -> list[float]:
         else:
             values = [float(v) for v in text.split(",")]
     except ValueError:
-        raise ConfigError(f"--{name}: expected START:STOP:STEP with STEP > 0 and STOP >= START, "
-                          f"or a comma-separated list, got {text!r}") from None
+        raise ConfigError(f"{name} = {text!r} is neither START:STOP:STEP with STEP > 0 and "
+                          "STOP >= START nor a comma-separated list", parameter=name) from None
     if not values or any(not np.isfinite(v) or v <= 0 for v in values):
-        raise ConfigError(f"--{name}: values must be positive numbers, got {text!r}")
+        raise ConfigError(f"{name} = {text!r} holds a value that is not a positive number",
+                          parameter=name)
     return values
 
 
@@ -179,7 +182,7 @@ def robust_measures(ds, limits: Integrity, p_risk: float, cycles: str | None = N
     """J = E{R} (4-49, 4-50) and the three chance constraints of (4-60) at one grid point,
     from its Monte Carlo store."""
     status = ds["status"].values
-    done = status == 1
+    done = status == DONE
     n = int(status.size)
     cycles = cycles or limits.cycles
     definition = definition or limits.stick_slip_definition
@@ -202,7 +205,7 @@ def robust_measures(ds, limits: Integrity, p_risk: float, cycles: str | None = N
                               "damage": damage["probability_ci95"],
                               "stick_slip": ss["probability_ci95"]},
             "feasible": stress["satisfied"] and damage["satisfied"] and ss["satisfied"],
-            "n_done": int(done.sum()), "n_failed": int((status == 2).sum())}
+            "n_done": int(done.sum()), "n_failed": int((status == FAILED).sum())}
 
 
 def point_store(store_dir: Path, rpm: float, fc: float) -> Path:

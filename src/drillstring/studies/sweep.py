@@ -55,8 +55,8 @@ def split_values(text: str) -> list[str]:
         cur.append(ch)
     out.append("".join(cur).strip())
     if quote or depth != 0 or any(not v for v in out):
-        raise ConfigError(f"--set: cannot split {text!r} into values V1,V2,... (empty value "
-                          "or unbalanced brackets/quotes)")
+        raise ConfigError(f"sets: cannot split {text!r} into values V1,V2,... (empty value "
+                          "or unbalanced brackets/quotes)", parameter="sets")
     return out
 
 
@@ -64,7 +64,7 @@ def parse_set(text: str) -> tuple[str, list[str]]:
     """``KEY=V1,V2,...`` -> (KEY, [V1, V2, ...])."""
     key, sep, raw = text.partition("=")
     if not sep or not key.strip() or not raw.strip():
-        raise ConfigError(f"--set: {text!r} is not of the form KEY=V1,V2,...")
+        raise ConfigError(f"sets: {text!r} is not of the form KEY=V1,V2,...", parameter="sets")
     return key.strip(), split_values(raw)
 
 
@@ -76,23 +76,26 @@ class Variant:
 
 
 def build_variants(sets: list[tuple[str, list[str]]], combine: str = "product") -> list[Variant]:
-    """The variants of the ``--set`` options: their cartesian ``product`` or ``zip`` (lists of
-    equal length; single values are held fixed in both)."""
+    """The variants of ``sets``, (KEY, [V1, V2, ...]) pairs (:func:`parse_set`): their
+    cartesian ``product`` or ``zip`` (lists of equal length; single values are held fixed in
+    both)."""
     if combine not in ("product", "zip"):
-        raise ConfigError(f"--combine: expected product or zip, got {combine!r}")
+        raise ConfigError(f"combine = {combine!r} is neither 'product' nor 'zip'",
+                          parameter="combine")
     keys = [k for k, _ in sets]
     dup = {k for k in keys if keys.count(k) > 1}
     if dup:
-        raise ConfigError(f"--set: {sorted(dup)[0]} given twice")
+        raise ConfigError(f"sets: {sorted(dup)[0]} given twice", parameter="sets")
     if not sets:
-        raise ConfigError("--set: nothing to sweep (give --set KEY=V1,V2,...)")
+        raise ConfigError("sets: nothing to sweep (give at least one KEY with its values)",
+                          parameter="sets")
     if combine == "product":
         combos = list(itertools.product(*(v for _, v in sets)))
     else:
         lengths = {len(v) for _, v in sets if len(v) > 1}
         if len(lengths) > 1:
-            raise ConfigError(f"--combine zip: the lists have different lengths "
-                              f"{sorted(lengths)}")
+            raise ConfigError(f"combine = 'zip' pairs lists of one length; these have "
+                              f"different lengths {sorted(lengths)}", parameter="combine")
         n = lengths.pop() if lengths else 1
         combos = [tuple(v[i] if len(v) > 1 else v[0] for _, v in sets) for i in range(n)]
     varying = [k for k, v in sets if len(v) > 1] or keys
@@ -204,10 +207,12 @@ def run_sweep(base: Config, variants: list[Variant], model: str = "full",
     with its error; invalid overrides raise ConfigError before anything runs.
     """
     if model not in ("full", "axial-torsional"):
-        raise ConfigError(f"--model: expected full or axial-torsional, got {model!r}")
+        raise ConfigError(f"model = {model!r} is neither 'full' nor 'axial-torsional'",
+                          parameter="model")
     window = (0.5 * t_end, t_end) if window is None else tuple(window)
     if not 0.0 <= window[0] < window[1] <= t_end:
-        raise ConfigError(f"--window: need 0 <= t0 < t1 <= t_end ({t_end} s), got {window}")
+        raise ConfigError(f"window = {window} s does not satisfy 0 <= t0 < t1 <= t_end "
+                          f"({t_end} s)", parameter="window")
     start = time.perf_counter()
     cfgs = variant_configs(base, variants)
     res: list[dict] = [{}] * len(cfgs)

@@ -112,13 +112,14 @@ def plot_radial_envelopes(ds: xr.Dataset, out_dir: str | Path, level: float = 0.
     import json
 
     from drillstring.stochastic.statistics import envelopes
+    from drillstring.stochastic.store import DONE
 
     out_dir = Path(out_dir)
     t0, t1 = json.loads(ds.attrs["window"])
     t = ds["time"].values
     w = (t >= t0) & (t <= t1)
     env = envelopes(ds, "radial", level)
-    done = np.flatnonzero(ds["status"].values == 1)[:n_realisations]
+    done = np.flatnonzero(ds["status"].values == DONE)[:n_realisations]
     clearance = ds["clearance"].values if "clearance" in ds.coords else None
     paths = []
     for j, x in enumerate(ds["position"].values):

@@ -23,6 +23,7 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
     import json
 
     from drillstring.stochastic.statistics import convergence, envelopes, spectrum_envelopes
+    from drillstring.stochastic.store import DONE
 
     out_dir = Path(out_dir)
     t0, t1 = json.loads(ds.attrs["window"])
@@ -52,7 +53,7 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.3)
         paths.append(_save(fig, out_dir / f"envelope_{q}.png"))
-    done = np.flatnonzero(ds["status"].values == 1)[:n_realisations]
+    done = np.flatnonzero(ds["status"].values == DONE)[:n_realisations]
     fig, ax = plt.subplots(figsize=(8, 3.8))
     for i in done:
         ax.plot(t[w], ds["bit_speed"].values[i][w] * 60 / (2 * np.pi), lw=0.7,
