@@ -226,3 +226,32 @@ def test_dominant_frequency_near_first_torsional_mode(operating_point):
     f_wob = dominant_frequency(ds.time.values, ds.weight_on_bit.values,
                                *cfg.simulation.window, f_max=5.0)
     assert f_wob == pytest.approx(f, rel=1e-3)
+
+
+# ------------------------------------------------------------- one interface for both models
+
+def test_both_models_simulate_through_the_same_signature():
+    import inspect
+
+    from drillstring.dynamics.full import FullString
+
+    assert inspect.signature(AxialTorsionalString.simulate) == \
+        inspect.signature(FullString.simulate)
+
+
+def test_simulate_is_the_integration_of_the_reduced_model_and_takes_the_random_hooks():
+    # the method only wires the configuration to the integrator: the same numbers bit for bit;
+    # the identity germ and the deterministic matrices reproduce them, a stiffer K_r does not
+    cfg = axial_torsional_config()
+    model = AxialTorsionalString(cfg)
+    red = model.reduced()
+    ref = integrate(red, cfg.simulation, cfg.bitrock, t_end=2.0).dataset
+    a = model.simulate(t_end=2.0)
+    assert a.status == "ok" and a.n_steps == 2000
+    b = model.simulate(t_end=2.0, bitrock_germ=np.eye(2),
+                       matrices=(red.mass, red.damping, red.stiffness)).dataset
+    c = model.simulate(t_end=2.0, matrices=(red.mass, red.damping, 1.05 * red.stiffness))
+    for name in ("q", "bit_speed", "weight_on_bit"):
+        np.testing.assert_array_equal(a.dataset[name].values, ref[name].values)
+        np.testing.assert_array_equal(b[name].values, ref[name].values)
+    assert np.abs(c.dataset.bit_speed.values - ref.bit_speed.values).max() > 1e-6

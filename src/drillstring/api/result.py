@@ -1,15 +1,18 @@
-"""What every analysis result shares: named attributes, a short repr, JSON."""
+"""What every analysis result shares: named attributes, a short repr, JSON, and the
+provenance written into a run folder."""
 
 from __future__ import annotations
 
 import json
 import math
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["Result", "jsonable"]
+__all__ = ["Provenance", "Result", "jsonable", "python_call", "write_run_folder"]
 
 
 def jsonable(value: Any) -> Any:
@@ -28,6 +31,64 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, Path):
         return str(value)
     return value
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """Where a result came from: what a run folder's ``run.json`` records of the call.
+
+    Attributes
+    ----------
+    command : the analysis, as the command line names it ("modes", "simulate", ...); the
+        report picks its headline table from it
+    argv : the command line, or, for a call from Python, one string: the call itself
+        (``drillstring.simulate(t_end=20.0)``)
+    started : start of the analysis, ``time.time()``
+    wall_time_s : its duration, s (None: measured up to the moment the folder is written, as
+        the command line does)
+    """
+
+    command: str
+    argv: list[str] = field(default_factory=list)
+    started: float = field(default_factory=time.time)
+    wall_time_s: float | None = None
+
+    @classmethod
+    def of_call(cls, command: str, call: str, started: float) -> Provenance:
+        """The provenance of a Python call that began at ``started`` and ends now."""
+        return cls(command=command, argv=[call], started=started,
+                   wall_time_s=time.time() - started)
+
+
+def python_call(function: str, config_given: bool, **options: Any) -> str:
+    """The text of a call, e.g. ``drillstring.simulate(config, t_end=20.0)``: the options
+    that were given (not None, not empty); the configuration itself is in ``config.toml``."""
+    args = ["config"] if config_given else []
+    args += [f"{k}={v!r}" for k, v in options.items()
+             if v is not None and not (isinstance(v, list | tuple) and not v)]
+    return f"drillstring.{function}({', '.join(args)})"
+
+
+def write_run_folder(out_dir: str | Path, provenance: Provenance, *, model: str | None,
+                     defaults: str, config, results: list[str], seed: int | None = None,
+                     extra: dict[str, Any] | None = None, report: bool = False) -> list[Path]:
+    """Write ``run.json`` and ``config.toml`` (:mod:`drillstring.output.runfolder`) and, with
+    ``report``, ``report.html`` (:func:`drillstring.output.report.build_report`) into
+    ``out_dir``; returns the paths written."""
+    from drillstring.output.runfolder import CONFIG_FILE, write_run
+
+    out = Path(out_dir)
+    written = [write_run(out, command=provenance.command, argv=provenance.argv, model=model,
+                         defaults=defaults, config=config, started=provenance.started,
+                         wall_time_s=provenance.wall_time_s, seed=seed, results=results,
+                         extra=extra)]
+    if config is not None:
+        written.append(out / CONFIG_FILE)
+    if report:
+        from drillstring.output.report import build_report
+
+        written.append(Path(build_report(out)))
+    return written
 
 
 class Result:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
 import sys
 import time
 from pathlib import Path
@@ -65,22 +67,56 @@ def debug(args, message: str) -> None:
         print(message, file=sys.stderr)
 
 
+def provenance(args):
+    """The :class:`~drillstring.api.result.Provenance` of a command: its name, its command
+    line, its start (``args.argv`` and ``args.started``, set by :func:`drillstring.cli.main`);
+    the wall time runs until the run folder is written."""
+    from drillstring.api.result import Provenance
+
+    return Provenance(command=args.command, argv=list(getattr(args, "argv", [])),
+                      started=getattr(args, "started", None) or time.time())
+
+
+def saved(args, written: list[Path]) -> None:
+    """Say where the provenance (``--verbose``) and the report are, from the paths that a
+    result's ``save`` (or :func:`finish`) wrote."""
+    for path in written:
+        if path.name == "run.json":
+            debug(args, f"provenance: {path}")
+        elif path.suffix == ".html":
+            info(args, f"report: {path}")
+
+
 def finish(args, out_dir: Path, *, model: str | None, defaults: str, config: Config | None,
            seed: int | None = None, results: list[str] | None = None,
            extra: dict[str, Any] | None = None) -> None:
     """Write ``run.json`` and ``config.toml`` into the run folder (see
     :mod:`drillstring.output.runfolder`) and, with ``--report``, the HTML report."""
-    from drillstring.output.runfolder import write_run
+    from drillstring.api.result import write_run_folder
 
-    path = write_run(out_dir, command=args.command, argv=getattr(args, "argv", []),
-                     model=model, defaults=defaults, config=config,
-                     started=getattr(args, "started", None) or time.time(), seed=seed,
-                     results=results, extra=extra)
-    debug(args, f"provenance: {path}")
-    if getattr(args, "report", False):
-        from drillstring.output.report import build_report
+    saved(args, write_run_folder(out_dir, provenance(args), model=model, defaults=defaults,
+                                 config=config, seed=seed, results=results or [], extra=extra,
+                                 report=getattr(args, "report", False)))
 
-        info(args, f"report: {build_report(out_dir)}")
+
+@contextlib.contextmanager
+def log_to_stderr(args):
+    """Within the block, the INFO messages of the ``drillstring`` logger (what the analysis
+    is doing) go to stderr as plain lines, unless ``--quiet``."""
+    logger = logging.getLogger("drillstring")
+    if getattr(args, "quiet", False):
+        yield
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
 
 
 def progress_bar(args, desc: str, total: int | None = None, unit: str = "it"):

@@ -9,6 +9,7 @@ prestressed state), the bit is free; the prestress (4-44) is solved with the top
 
 from __future__ import annotations
 
+import dataclasses
 from functools import cached_property
 
 import numpy as np
@@ -16,6 +17,7 @@ import scipy.sparse as sp
 from threadpoolctl import threadpool_limits
 
 from drillstring.config import Config, axial_torsional_config
+from drillstring.dynamics.integrate import Response, integrate
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
 from drillstring.fem import assembly
 from drillstring.fem import axial_torsional_element as at
@@ -125,6 +127,29 @@ class AxialTorsionalString:
                       static_bit_force=cfg.operation.static_bit_force,
                       initial_axial_speed=cfg.operation.initial_axial_speed,
                       axial_dofs=self.dof(np.arange(self.mesh.n_nodes), "u"))
+
+    def simulate(self, t_end: float | None = None, progress: bool = False,
+                 bitrock_germ: np.ndarray | None = None,
+                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Response:
+        """Integrate the reduced model (4-46) from rest about u_S over [0, t_end] (default
+        ``simulation.t_end``): every point moving down at the initial axial speed and turning
+        at the top speed (:func:`drillstring.dynamics.integrate.integrate`).
+
+        ``bitrock_germ`` is the 2 x 2 germ [G_b] of the random bit-rock law (4-15) and
+        ``matrices`` random reduced (M_r, C_r, K_r) (4-2) replacing the deterministic ones,
+        as for :meth:`drillstring.dynamics.full.FullString.simulate` (the same interface).
+
+        Raises
+        ------
+        IntegrationError
+            when a step does not converge even after 12 halvings (names the time).
+        """
+        cfg, red = self.config, self.reduced()
+        if matrices is not None:
+            m, c, k = (np.ascontiguousarray(a, dtype=float) for a in matrices)
+            red = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
+        return integrate(red, cfg.simulation, cfg.bitrock, t_end=t_end, progress=progress,
+                         bitrock_germ=bitrock_germ)
 
     def element_forces(self, du: np.ndarray, dtheta: np.ndarray, element: int
                        ) -> tuple[np.ndarray, np.ndarray]:

@@ -263,7 +263,9 @@ def _config_section(text: str | None, run: dict) -> str:
 
 def _provenance(run: dict, run_dir: Path) -> str:
     argv = run.get("argv")
-    d = {"command line": shlex.join(argv) if isinstance(argv, list) else None,
+    # a run saved from Python records its call as the one string of argv
+    line = (argv[0] if len(argv) == 1 else shlex.join(argv)) if isinstance(argv, list) else None
+    d = {"command line": line,
          "command": run.get("command"), "model": run.get("model"),
          "drillstring version": run.get("drillstring_version"),
          "python version": run.get("python_version"), "date (UTC)": run.get("date_utc"),

@@ -6,9 +6,11 @@ its own files (``summary.json``, ``grid.json``, figures ...) every command write
 ``run.json``
     provenance, one JSON object with the keys of :data:`RUN_KEYS`:
     ``schema`` ("drillstring-run/1"), ``command`` (e.g. "simulate"), ``argv`` (the command
-    line, a list of strings), ``model`` ("3d" or "axial-torsional"), ``defaults`` (the name of
-    the configuration the values are compared with: "thesis" for :class:`Config` (Appendix F)
-    or "axial-torsional" for :func:`axial_torsional_config` (Table 4.1)), ``drillstring_version``,
+    line, a list of strings; for a result saved from Python, one string: the call, e.g.
+    ``drillstring.simulate(t_end=20.0)``), ``model`` ("3d", "full" or "axial-torsional"),
+    ``defaults`` (the name of the configuration the values are compared with: "thesis" for
+    :class:`Config` (Appendix F) or "axial-torsional" for :func:`axial_torsional_config`
+    (Table 4.1)), ``drillstring_version``,
     ``python_version``, ``date_utc`` (start, ISO 8601), ``wall_time_s``, ``seed`` (an int, or
     null for a deterministic run), ``results`` (the main result files, relative names) and
     ``extra`` (anything else the command wants to record, an object).

@@ -21,7 +21,6 @@ full (Sections 3.7 and 4.6, :class:`drillstring.dynamics.full.FullString`)
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -88,9 +87,9 @@ def spec_of(ds: xr.Dataset) -> StoreSpec:
 
 
 class AxialTorsionalAdapter:
-    """Realisations of the axial-torsional model: :func:`drillstring.dynamics.integrate.integrate`
-    on
-    the random reduced model, measures of :func:`drillstring.post.measures.summarize` (the
+    """Realisations of the axial-torsional model:
+    :meth:`drillstring.dynamics.axial_torsional.AxialTorsionalString.simulate` on the random
+    reduced model, measures of :func:`drillstring.post.measures.summarize` (the
     stress uses the deterministic basis with the random coordinates, U = [Phi] Q)."""
 
     spec = AXIAL_TORSIONAL
@@ -112,13 +111,7 @@ class AxialTorsionalAdapter:
         return red.mass, red.damping, red.stiffness
 
     def simulate(self, germ=None, matrices=None):
-        from drillstring.dynamics.integrate import integrate
-
-        cfg, red = self.config, self.model.reduced()
-        if matrices is not None:
-            m, c, k = matrices
-            red = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
-        return integrate(red, cfg.simulation, cfg.bitrock, bitrock_germ=germ)
+        return self.model.simulate(bitrock_germ=germ, matrices=matrices)
 
     def positions(self) -> np.ndarray | None:
         return None

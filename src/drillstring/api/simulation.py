@@ -1,0 +1,408 @@
+"""Nonlinear dynamics at one operating point: :func:`simulate` -> :class:`SimulationResult`.
+
+Two models with one interface (their ``simulate`` method): the axial-torsional model of
+Section 4.7.1 (:class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, Table 4.1
+case) and the full 3D model of Chapter 3 (:class:`~drillstring.dynamics.full.FullString`,
+Section 3.7.2, Appendix F case).  The measures over the steady window are computed here:
+:func:`drillstring.post.measures.summarize` and
+:func:`drillstring.post.full_summary.summarize_full`.
+
+>>> import drillstring
+>>> r = drillstring.simulate(t_end=10.0)
+>>> r.status, r.summary["n_steps"]
+('ok', 10000)
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Literal
+
+import xarray as xr
+
+from drillstring import __version__
+from drillstring.api.result import (
+    Provenance,
+    Result,
+    jsonable,
+    python_call,
+    write_run_folder,
+)
+from drillstring.config import (
+    Config,
+    ConfigError,
+    axial_torsional_config,
+    thesis_config,
+    with_overrides,
+)
+
+__all__ = ["FULL_VARIANTS", "MODELS", "SimulationResult", "simulate", "simulation_config"]
+
+log = logging.getLogger(__name__)
+
+MODELS = ("axial-torsional", "full")
+Model = Literal["axial-torsional", "full"]
+# variants of the full model to run beside it (Figs 3.22-3.24): name -> configuration overrides
+FULL_VARIANTS: dict[str, list[str]] = {
+    "no-fluid": ["full_model.fluid=false"],
+    "linear-structure": ["full_model.geometric_nonlinearity=false"],
+}
+# summary keys shown by SimulationResult.text()
+_SHOWN = {"axial-torsional": ("status", "mean_rop_m_s", "stick_slip_factor", "max_von_mises_pa",
+                              "fatigue_damage", "fundamental_frequency_hz", "bit_lift_off",
+                              "lift_off_time_s", "n_steps", "wall_time_s"),
+          "full": ("status", "mean_rop_m_s", "fundamental_frequency_hz",
+                   "first_torsional_frequency_hz", "stick_slip_field_index",
+                   "max_nodes_on_wall", "bit_lift_off", "n_steps", "wall_time_s")}
+_SHOWN_AT_POSITION = ("axial_speed_frequency_hz", "rotation_speed_frequency_hz",
+                      "v_frequency_hz", "theta_z_frequency_hz", "radial_max_steady_m")
+
+
+def _check_model(model: str) -> None:
+    if model not in MODELS:
+        raise ConfigError(f"model: unknown model {model!r}; expected one of "
+                          f"{', '.join(MODELS)}")
+
+
+def _variants(compare: str | Sequence[str] | None) -> list[str]:
+    names = [compare] if isinstance(compare, str) else list(compare or [])
+    for name in names:
+        if name not in FULL_VARIANTS:
+            raise ConfigError(f"compare: unknown variant {name!r}; expected one of "
+                              f"{', '.join(FULL_VARIANTS)}")
+    return names
+
+
+def simulation_config(config: Config | None = None, *, model: Model = "axial-torsional",
+                      t_end: float | None = None, rpm: float | None = None,
+                      fc: float | None = None, dt: float | None = None,
+                      scheme: str | None = None, lift_off: str | None = None,
+                      fluid: bool | None = None,
+                      geometric_nonlinearity: bool | None = None) -> Config:
+    """The configuration :func:`simulate` runs: ``config`` (default: the case of ``model``)
+    with the options applied (see :func:`simulate` for their meaning).
+
+    A ``t_end`` shorter than the end of the steady window moves the window to
+    [0.6 t_end, t_end]; a ``dt`` longer than the output interval makes it the output
+    interval (both logged at INFO level on the ``drillstring`` logger).
+
+    Examples
+    --------
+    >>> from drillstring.api.simulation import simulation_config
+    >>> cfg = simulation_config(t_end=20.0, rpm=90.0)
+    >>> cfg.simulation.window, cfg.operation.top_speed_hz
+    ([12.0, 20.0], 1.5)
+    """
+    _check_model(model)
+    full = model == "full"
+    if not full and (fluid is not None or geometric_nonlinearity is not None):
+        raise ConfigError("fluid and geometric_nonlinearity: options of model='full'")
+    cfg = config if config is not None else (thesis_config() if full
+                                             else axial_torsional_config())
+    over = []
+    if rpm is not None:
+        over.append(f"operation.top_speed_hz={float(rpm) / 60.0!r}")
+    if fc is not None:
+        over.append(f"operation.static_bit_force={float(fc)!r}")
+    if fluid is not None:
+        over.append(f"full_model.fluid={str(bool(fluid)).lower()}")
+    if geometric_nonlinearity is not None:
+        over.append(f"full_model.geometric_nonlinearity={str(bool(geometric_nonlinearity)).lower()}")
+    sim = cfg.simulation
+    if t_end is not None:
+        t_end = float(t_end)
+        over.append(f"simulation.t_end={t_end!r}")
+        if 0 < t_end < sim.window[1]:  # keep a window inside the shorter run
+            over.append(f"simulation.window=[{0.6 * t_end!r}, {t_end!r}]")
+            log.info(f"note: window set to [{0.6 * t_end:g}, {t_end:g}] s to fit t_end")
+    if dt is not None:
+        dt = float(dt)
+        over.append(f"simulation.time_step={dt!r}")
+        if dt > sim.output_interval:
+            over.append(f"simulation.output_interval={dt!r}")
+    if scheme is not None:
+        over.append(f'simulation.scheme="{scheme}"')
+    if lift_off is not None:
+        over.append(f'simulation.lift_off="{lift_off}"')
+    return with_overrides(cfg, over)
+
+
+def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
+             t_end: float | None = None, rpm: float | None = None, fc: float | None = None,
+             dt: float | None = None, scheme: Literal["newton", "fixed-point"] | None = None,
+             lift_off: Literal["bounce", "stop"] | None = None, fluid: bool | None = None,
+             geometric_nonlinearity: bool | None = None,
+             compare: str | Sequence[str] | None = None,
+             progress: bool = False) -> SimulationResult:
+    """Simulate the drill string at one operating point and measure the steady response.
+
+    Parameters
+    ----------
+    config : Config, optional
+        The drill string and its settings; default :func:`~drillstring.config.
+        axial_torsional_config` (Table 4.1) for the axial-torsional model and
+        :func:`~drillstring.config.thesis_config` (Appendix F) for the full model.
+    model : {"axial-torsional", "full"}
+        The axial-torsional model of Section 4.7.1 (Eqs 4-35 to 4-47) or the full 3D model of
+        Chapter 3 (Eq. 3-46 reduced by 3-48 to 3-51).
+    t_end : float, optional
+        Simulated time, s (default ``simulation.t_end``: 100 s, full model 250 s).  A shorter
+        run than the steady window moves the window to [0.6 t_end, t_end].
+    rpm : float, optional
+        Top speed Omega, RPM (sets ``operation.top_speed_hz``).
+    fc : float, optional
+        Static reaction of the rock on the bit f_c, N (``operation.static_bit_force``).
+    dt : float, optional
+        Time step, s (``simulation.time_step``; default 1e-3).
+    scheme : {"newton", "fixed-point"}, optional
+        Iterations of the implicit Newmark step (Appendix D; ``simulation.scheme``).
+    lift_off : {"bounce", "stop"}, optional
+        When the bit leaves the rock: go on with the bit off the rock, or stop the run
+        (``simulation.lift_off``).
+    fluid : bool, optional
+        Full model: with the drilling fluid (M_f, C_f, K_f, the axial fluid force;
+        ``full_model.fluid``).
+    geometric_nonlinearity : bool, optional
+        Full model: with the geometric and gyroscopic forces f_se, f_ke (3-11, 3-26);
+        False leaves the bit-rock law and the wall contact the only nonlinearities.
+    compare : str or sequence of str, optional
+        Full model: also run these variants (``"no-fluid"``, ``"linear-structure"``;
+        Figs 3.22-3.24); their responses are :attr:`SimulationResult.comparisons` and their
+        measures ``summary["compare_<name>"]``.
+    progress : bool
+        Show a progress bar (tqdm) on stderr.
+
+    Returns
+    -------
+    SimulationResult
+        The response (an xarray Dataset), the summary measures, the configuration.
+
+    Raises
+    ------
+    ConfigError
+        for invalid options or configuration (the message names the setting).
+    IntegrationError
+        when a time step does not converge even after 12 halvings (names the time).
+
+    Examples
+    --------
+    >>> import drillstring
+    >>> r = drillstring.simulate(t_end=20.0, rpm=90.0, fc=95e3)
+    >>> r.summary["rpm"], r.summary["fc_n"], r.window
+    (90.0, 95000.0, (12.0, 20.0))
+    >>> r.dataset["bit_speed"].attrs["units"]
+    'rad/s'
+    """
+    started = time.time()
+    _check_model(model)
+    variants = _variants(compare)
+    if variants and model != "full":
+        raise ConfigError("compare: variants of model='full' only")
+    cfg = simulation_config(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
+                            scheme=scheme, lift_off=lift_off, fluid=fluid,
+                            geometric_nonlinearity=geometric_nonlinearity)
+    if model == "full":
+        result = _simulate_full(cfg, variants, progress)
+    else:
+        result = _simulate_axial_torsional(cfg, progress)
+    call = python_call("simulate", config is not None,
+                       model=None if model == "axial-torsional" else model, t_end=t_end,
+                       rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
+                       geometric_nonlinearity=geometric_nonlinearity, compare=variants)
+    result._provenance = Provenance.of_call("simulate", call, started)
+    return result
+
+
+def _simulate_axial_torsional(cfg: Config, progress: bool) -> SimulationResult:
+    from drillstring.dynamics.axial_torsional import AxialTorsionalString
+    from drillstring.post.measures import critical_stress, summarize
+
+    model = AxialTorsionalString(cfg)
+    response = model.simulate(progress=progress)
+    window = tuple(cfg.simulation.window)
+    ds = response.dataset
+    sigma, axial, torque, e = critical_stress(model, response, cfg.integrity)
+    ds["von_mises"] = ("time", sigma, {"units": "Pa", "long_name": "von Mises stress at the "
+                                       f"critical point (element {e}, Appendix I)"})
+    ds["critical_axial_force"] = ("time", axial, {"units": "N", "long_name": "tension > 0"})
+    ds["critical_torque"] = ("time", torque, {"units": "N m"})
+    if response.status == "ok":
+        measures = summarize(model, response, cfg.integrity, window)
+    else:
+        measures = {"status": response.status, "bit_lift_off": True,
+                    "lift_off_time_s": response.lift_off_time, "n_steps": response.n_steps,
+                    "wall_time_s": response.wall_time_s}
+    summary = {"status": response.status, "model": "axial-torsional",
+               "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
+               **measures}
+    ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
+                     "summary": json.dumps(jsonable(summary))})
+    return SimulationResult("axial-torsional", cfg, response, summary, window)
+
+
+def _run_full(cfg: Config, label: str, progress: bool):
+    from drillstring.dynamics.full import FullString
+
+    model = FullString(cfg)
+    log.info(f"simulating {label}: {cfg.simulation.t_end:g} s, "
+             f"{model.reduced_model.reduced.size} modes, dt = {cfg.simulation.time_step:g} s")
+    return model, model.simulate(progress=progress)
+
+
+def _simulate_full(cfg: Config, variants: list[str], progress: bool) -> SimulationResult:
+    from drillstring.post.full_summary import summarize_full
+
+    model, response = _run_full(cfg, "the full 3D model", progress)
+    ds = response.dataset
+    window = tuple(cfg.simulation.window)
+    if ds.time.values[-1] < window[1]:        # lifted off early: measure what there is
+        window = (0.6 * float(ds.time.values[-1]), float(ds.time.values[-1]))
+    # the basis holds the lowest torsional modes: no second eigen-solution unless it has none
+    red = model.reduced_model.reduced
+    torsional = red.modes.frequencies_of("torsional")
+    if torsional.size == 0:
+        torsional = model.string.modes(fluid_terms=model.fluid_terms).frequencies_of("torsional")
+    summary = {"status": response.status, "model": "full",
+               "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
+               "fluid": cfg.full_model.fluid,
+               "geometric_nonlinearity": cfg.full_model.geometric_nonlinearity,
+               **summarize_full(ds, window, float(torsional[0])),
+               "bit_lift_off": response.lift_off_time is not None,
+               "lift_off_time_s": response.lift_off_time,
+               "lift_off_count": response.lift_off_count,
+               "n_steps": response.n_steps, "wall_time_s": response.wall_time_s,
+               "n_modes": int(red.size)}
+    ds.attrs.update({"drillstring_version": __version__,
+                     "summary": json.dumps(jsonable(summary))})
+    comparisons = {}
+    for name in variants:
+        _, r = _run_full(with_overrides(cfg, FULL_VARIANTS[name]), name, progress)
+        comparisons[name] = r.dataset
+        summary[f"compare_{name}"] = summarize_full(r.dataset, window)
+    return SimulationResult("full", cfg, response, summary, window, comparisons)
+
+
+class SimulationResult(Result):
+    """The response of one simulation and its measures (returned by :func:`simulate`), the
+    same for both models.
+
+    Attributes
+    ----------
+    model : str
+        ``"axial-torsional"`` or ``"full"``.
+    config : Config
+        The configuration simulated (options applied).
+    dataset : xarray.Dataset
+        The response, as written to ``response.nc``: dims ``time`` (and ``mode``; the full
+        model also ``position``, the output depths), units in the variables' attributes, the
+        configuration and the summary (JSON) in ``attrs``.  Axial-torsional: ``rop``,
+        ``bit_speed``, ``weight_on_bit``, ``torque_on_bit``, ``von_mises`` at the critical
+        point...; full: also ``radial``, ``v``, ``w``, ``wall_force``... per position.
+    summary : dict
+        The measures written to ``summary.json``: ``status``, ``model``, ``rpm``, ``fc_n``,
+        the mean rate of penetration ``mean_rop_m_s`` (4-50), the stick-slip factor (4-57),
+        the largest von Mises stress and the fatigue damage (axial-torsional), the
+        frequencies and lateral measures at each position (full), ``n_steps``,
+        ``wall_time_s``...
+    status : str
+        ``"ok"``, or ``"lifted-off"`` when the run stopped at a lift-off of the bit.
+    window : tuple of float
+        The steady window (t0, t1) of the measures and figures, s.
+    lift_off_time : float or None
+        First time the bit left the rock, s.
+    n_steps : int
+        Time steps integrated.
+    wall_time_s : float
+        Wall time of the integration, s.
+    comparisons : dict of str to xarray.Dataset
+        Full model: the responses of the ``compare`` variants (``response_<name>.nc``).
+    """
+
+    def __init__(self, model: str, config: Config, response, summary: dict,
+                 window: tuple[float, float], comparisons: dict[str, xr.Dataset] | None = None):
+        self.model = model
+        self.config = config
+        self.dataset = response.dataset
+        self.summary = summary
+        self.status = response.status
+        self.window = (float(window[0]), float(window[1]))
+        self.lift_off_time = response.lift_off_time
+        self.n_steps = response.n_steps
+        self.wall_time_s = response.wall_time_s
+        self.comparisons = dict(comparisons or {})
+        self._provenance = Provenance("simulate")
+
+    def to_dict(self) -> dict:
+        """The summary (what ``summary.json`` holds)."""
+        return self.summary
+
+    def text(self) -> str:
+        """The headline measures, one ``key: value`` line each (what ``drillstring simulate``
+        prints)."""
+        s = self.summary
+        width = 26 if self.model == "axial-torsional" else 30
+        lines = [f"{k:>{width}}: {s[k]}" for k in _SHOWN[self.model] if k in s]
+        if self.model == "full":
+            p0 = s["positions"][0]
+            at = f" @{p0['x_m']:g} m"
+            lines += [f"{k + at:>{width}}: {p0[k]}" for k in _SHOWN_AT_POSITION]
+        return "\n".join(lines)
+
+    def plot(self, out_dir: str | Path) -> list[Path]:
+        """Write the figures of ``drillstring simulate`` into ``out_dir`` and return their
+        paths.  Axial-torsional (Figs 4.17-4.20): ``bit_axial.png``, ``bit_speed.png``,
+        ``weight_on_bit.png``, ``von_mises.png``, ``bit_speed_spectrum.png``; full (Figs
+        3.13-3.24): the radial response, the speeds and lateral motion at each position and
+        their spectra, the bit, and with comparisons ``comparison.png``."""
+        out = Path(out_dir)
+        if self.model == "full":
+            from drillstring.output.plots.full import plot_full_comparison, plot_full_simulation
+
+            written = plot_full_simulation(self.dataset, self.window, out)
+            if self.comparisons:
+                written += plot_full_comparison({"reference": self.dataset, **self.comparisons},
+                                                self.window, out)
+            return written
+        from drillstring.output.plots.simulation import plot_simulation
+
+        return plot_simulation(self.dataset, self.dataset["von_mises"].values,
+                               self.window if self.status == "ok" else None, out,
+                               {"stress_limit": self.config.integrity.stress_limit})
+
+    def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
+             provenance: Provenance | None = None) -> list[Path]:
+        """Write the run folder of ``drillstring simulate --out DIR``: ``response.nc``
+        (:attr:`dataset`), ``summary.json`` (:meth:`to_json`), the figures of :meth:`plot`,
+        ``response_<name>.nc`` per comparison, ``run.json`` and ``config.toml`` (see
+        :mod:`drillstring.output.runfolder`) and, with ``report``, ``report.html``.
+
+        ``provenance`` replaces the record of the call (the command line passes its own).
+        Returns the paths written.
+        """
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        self.dataset.to_netcdf(out / "response.nc")
+        written = [out / "response.nc"]
+        for name, ds in self.comparisons.items():
+            ds.to_netcdf(out / f"response_{name}.nc")
+            written.append(out / f"response_{name}.nc")
+        (out / "summary.json").write_text(self.to_json() + "\n")
+        written.append(out / "summary.json")
+        if plot:
+            written += self.plot(out)
+        full = self.model == "full"
+        written += write_run_folder(out, provenance or self._provenance, model=self.model,
+                                    defaults="thesis" if full else "axial-torsional",
+                                    config=self.config,
+                                    results=["summary.json", "response.nc"], report=report)
+        return written
+
+    def _repr_fields(self) -> dict:
+        s = self.summary
+        return {"model": self.model, "status": self.status, "rpm": s["rpm"], "fc_n": s["fc_n"],
+                "mean_rop_m_s": s.get("mean_rop_m_s"), "window": self.window,
+                "n_steps": self.n_steps}
