@@ -13,6 +13,25 @@ hooks:
   - docs/hooks/config_reference.py
 exclude_docs: |
   hooks/
+plugins:
+  - search
+  # docs/api.md: the API reference, generated from the numpydoc docstrings of src/drillstring
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            docstring_section_style: table
+            heading_level: 3
+            show_root_heading: true
+            show_root_full_path: false
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            members_order: source
+            filters: ["!^_"]
+            merge_init_into_class: true
 markdown_extensions:
   - admonition
   - tables
@@ -41,10 +60,12 @@ nav:
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
       - Robust optimisation: robust-optimization.md
+  - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md
   - Examples: examples.md
   - Configuration reference: configuration.md
+  - API reference: api.md
   - Thesis typos and interpretations: interpretation.md
 extra_css:
   - stylesheets/extra.css

@@ -1,4 +1,4 @@
-"""Modal analysis: :func:`modes` -> :class:`ModalResult` (Section 3.7.1, Eqs 3-47 and 3-52).
+"""Modal analysis: ``modes()`` -> ``ModalResult`` (Section 3.7.1, Eqs 3-47 and 3-52).
 
 >>> import drillstring
 >>> r = drillstring.modes(count=90)              # the thesis case, Appendix F
@@ -63,7 +63,7 @@ def modes(config: Config | None = None, *, count: int | None = None,
     Parameters
     ----------
     config : Config, optional
-        The drill string; default :func:`~drillstring.config.thesis_config` (Appendix F).
+        The drill string; default ``thesis_config()`` (Appendix F).
     count : int, optional
         Number of lowest modes, rigid-body modes included (default: all).
     fluid_terms : FluidTerms or bool
@@ -73,10 +73,10 @@ def modes(config: Config | None = None, *, count: int | None = None,
         Include the geometric stiffness K_g(u_S) (3-25) of the prestressed state (3-45).
     compare : str or Config, optional
         Also compute a variant of the model and associate its modes with these by MAC
-        (3-52): a name of :data:`VARIANTS` (``"no-fluid"``, ``"no-prestress"``,
+        (3-52): a name of ``VARIANTS`` (``"no-fluid"``, ``"no-prestress"``,
         ``"added-mass"``, ...), a ``KEY=VALUE`` override of the configuration
         (``"fluid.inlet_flow_velocity=10.0"``) or another configuration; see
-        :meth:`ModalResult.compare`.
+        ``ModalResult.compare()``.
 
     Returns
     -------
@@ -122,7 +122,7 @@ def modes(config: Config | None = None, *, count: int | None = None,
 
 
 class ModalResult(Result):
-    """The normal modes of one variant of the model (returned by :func:`modes`).
+    """The normal modes of one variant of the model (returned by ``modes()``).
 
     Attributes
     ----------
@@ -137,7 +137,7 @@ class ModalResult(Result):
         ``"rigid"``, ``"axial"``, ``"torsional"`` or ``"lateral"`` per mode.
     stable : ndarray of bool
         False where omega^2 < 0 (the linearised system is unstable; the frequency is then
-        imaginary and shown with an ``i`` in :meth:`table`).
+        imaginary and shown with an ``i`` in ``table()``).
     shapes : ndarray
         Mass-normalised mode shapes in columns over all 6 n_nodes DOFs (u, v, theta_z, w,
         theta_y, theta_x per node; zero at fixed DOFs).
@@ -150,7 +150,7 @@ class ModalResult(Result):
     comparison : ModalComparison or None
         The comparison asked for by ``modes(compare=...)``.
     modes : Modes
-        The underlying :class:`drillstring.Modes` (eigenvalues, energy shares, lateral
+        The underlying ``drillstring.Modes`` (eigenvalues, energy shares, lateral
         pairs).
     prestress : Prestress
         The prestressed state u_S (3-45) the modes are computed about.
@@ -198,7 +198,7 @@ class ModalResult(Result):
         Parameters
         ----------
         variant : str, Config or ModalResult
-            A name of :data:`VARIANTS` (the same string with other fluid terms or prestress),
+            A name of ``VARIANTS`` (the same string with other fluid terms or prestress),
             a ``KEY=VALUE`` override of this configuration, another configuration (same
             fluid terms and prestress), or modes already computed.
         count : int, optional
@@ -243,8 +243,8 @@ class ModalResult(Result):
         return self.modes.table()
 
     def text(self) -> str:
-        """What ``drillstring modes`` prints: the string, its prestress, :meth:`table` and,
-        with a comparison, the association of :meth:`ModalComparison.table`."""
+        """What ``drillstring modes`` prints: the string, its prestress, ``table()`` and,
+        with a comparison, the association of ``ModalComparison.table()``."""
         xn = self.neutral_point_m
         lines = [f"drill string: {self.config.length:.1f} m, "
                  f"{self._string.mesh.n_elements} elements; {self.variant}",
@@ -295,8 +295,8 @@ class ModalResult(Result):
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write a run folder as ``drillstring modes --out DIR`` does: ``modes.json``
-        (:meth:`to_json`), the figures of :meth:`plot`, ``run.json`` and ``config.toml``
-        (see :mod:`drillstring.output.runfolder`) and, with ``report``, ``report.html``.
+        (``to_json()``), the figures of ``plot()``, ``run.json`` and ``config.toml``
+        (see ``drillstring.output.runfolder``) and, with ``report``, ``report.html``.
 
         ``provenance`` replaces the record of the call (the command line passes its own).
         Returns the paths written.
@@ -322,13 +322,13 @@ class ModalResult(Result):
 
 
 class ModalComparison(Result):
-    """Two variants of the model compared mode by mode (:meth:`ModalResult.compare`), as in
+    """Two variants of the model compared mode by mode (``ModalResult.compare()``), as in
     Tables 3.1 and 3.4 to 3.7.
 
     Attributes
     ----------
     spec : str
-        The variant asked for (a name of :data:`VARIANTS`, a ``KEY=VALUE`` override,
+        The variant asked for (a name of ``VARIANTS``, a ``KEY=VALUE`` override,
         ``"configuration"`` or ``"modes"``).
     variant : str
         What the other model includes.

@@ -39,13 +39,17 @@ class Provenance:
 
     Attributes
     ----------
-    command : the analysis, as the command line names it ("modes", "simulate", ...); the
-        report picks its headline table from it
-    argv : the command line, or, for a call from Python, one string: the call itself
-        (``drillstring.simulate(t_end=20.0)``)
-    started : start of the analysis, ``time.time()``
-    wall_time_s : its duration, s (None: measured up to the moment the folder is written, as
-        the command line does)
+    command : str
+        The analysis, as the command line names it (``"modes"``, ``"simulate"``, ...); the
+        report picks its headline table from it.
+    argv : list of str
+        The command line, or, for a call from Python, one string: the call itself
+        (``drillstring.simulate(t_end=20.0)``).
+    started : float
+        Start of the analysis, ``time.time()``.
+    wall_time_s : float or None
+        Its duration, s (None: measured up to the moment the folder is written, as the
+        command line does).
     """
 
     command: str
@@ -72,8 +76,8 @@ def python_call(function: str, config_given: bool, **options: Any) -> str:
 def write_run_folder(out_dir: str | Path, provenance: Provenance, *, model: str | None,
                      defaults: str, config, results: list[str], seed: int | None = None,
                      extra: dict[str, Any] | None = None, report: bool = False) -> list[Path]:
-    """Write ``run.json`` and ``config.toml`` (:mod:`drillstring.output.runfolder`) and, with
-    ``report``, ``report.html`` (:func:`drillstring.output.report.build_report`) into
+    """Write ``run.json`` and ``config.toml`` (``drillstring.output.runfolder``) and, with
+    ``report``, ``report.html`` (``drillstring.output.report.build_report()``) into
     ``out_dir``; returns the paths written."""
     from drillstring.output.runfolder import CONFIG_FILE, write_run
 
@@ -93,7 +97,7 @@ def write_run_folder(out_dir: str | Path, provenance: Provenance, *, model: str 
 
 class Result:
     """Base of the analysis results (scipy's ``OptimizeResult`` convention: attributes, not
-    string-keyed dicts).  A subclass narrows :meth:`to_dict` (the JSON content) where some
+    string-keyed dicts).  A subclass narrows ``to_dict()`` (the JSON content) where some
     attributes are not JSON (datasets, models) and, where the analysis has figures, defines
     ``plot(out_dir) -> list[Path]``."""
 

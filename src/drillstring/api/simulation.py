@@ -1,11 +1,11 @@
-"""Nonlinear dynamics at one operating point: :func:`simulate` -> :class:`SimulationResult`.
+"""Nonlinear dynamics at one operating point: ``simulate()`` -> ``SimulationResult``.
 
 Two models with one interface (their ``simulate`` method): the axial-torsional model of
-Section 4.7.1 (:class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, Table 4.1
-case) and the full 3D model of Chapter 3 (:class:`~drillstring.dynamics.full.FullString`,
-Section 3.7.2, Appendix F case).  The measures over the steady window are computed here:
-:func:`drillstring.post.measures.summarize` and
-:func:`drillstring.post.full_summary.summarize_full`.
+Section 4.7.1 (``drillstring.dynamics.axial_torsional.AxialTorsionalString``, Table 4.1 case)
+and the full 3D model of Chapter 3 (``drillstring.dynamics.full.FullString``, Section 3.7.2,
+Appendix F case).  The measures over the steady window are computed here:
+``drillstring.post.measures.summarize()`` and
+``drillstring.post.full_summary.summarize_full()``.
 
 >>> import drillstring
 >>> r = drillstring.simulate(t_end=10.0)
@@ -83,8 +83,8 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
                       scheme: str | None = None, lift_off: str | None = None,
                       fluid: bool | None = None,
                       geometric_nonlinearity: bool | None = None) -> Config:
-    """The configuration :func:`simulate` runs: ``config`` (default: the case of ``model``)
-    with the options applied (see :func:`simulate` for their meaning).
+    """The configuration ``simulate()`` runs: ``config`` (default: the case of ``model``)
+    with the options applied (see ``simulate()`` for their meaning).
 
     A ``t_end`` shorter than the end of the steady window moves the window to
     [0.6 t_end, t_end]; a ``dt`` longer than the output interval makes it the output
@@ -143,12 +143,12 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
     Parameters
     ----------
     config : Config, optional
-        The drill string and its settings; default :func:`~drillstring.config.
-        axial_torsional_config` (Table 4.1) for the axial-torsional model and
-        :func:`~drillstring.config.thesis_config` (Appendix F) for the full model.
-    model : {"axial-torsional", "full"}
-        The axial-torsional model of Section 4.7.1 (Eqs 4-35 to 4-47) or the full 3D model of
-        Chapter 3 (Eq. 3-46 reduced by 3-48 to 3-51).
+        The drill string and its settings; default ``axial_torsional_config()`` (Table
+        4.1) for the axial-torsional model and ``thesis_config()`` (Appendix F) for the full
+        model.
+    model : str
+        ``"axial-torsional"``: the axial-torsional model of Section 4.7.1 (Eqs 4-35 to 4-47);
+        ``"full"``: the full 3D model of Chapter 3 (Eq. 3-46 reduced by 3-48 to 3-51).
     t_end : float, optional
         Simulated time, s (default ``simulation.t_end``: 100 s, full model 250 s).  A shorter
         run than the steady window moves the window to [0.6 t_end, t_end].
@@ -158,11 +158,12 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         Static reaction of the rock on the bit f_c, N (``operation.static_bit_force``).
     dt : float, optional
         Time step, s (``simulation.time_step``; default 1e-3).
-    scheme : {"newton", "fixed-point"}, optional
-        Iterations of the implicit Newmark step (Appendix D; ``simulation.scheme``).
-    lift_off : {"bounce", "stop"}, optional
-        When the bit leaves the rock: go on with the bit off the rock, or stop the run
-        (``simulation.lift_off``).
+    scheme : str, optional
+        Iterations of the implicit Newmark step (Appendix D; ``simulation.scheme``):
+        ``"newton"`` or ``"fixed-point"``.
+    lift_off : str, optional
+        When the bit leaves the rock (``simulation.lift_off``): ``"bounce"`` goes on with
+        the bit off the rock, ``"stop"`` ends the run.
     fluid : bool, optional
         Full model: with the drilling fluid (M_f, C_f, K_f, the axial fluid force;
         ``full_model.fluid``).
@@ -171,7 +172,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         False leaves the bit-rock law and the wall contact the only nonlinearities.
     compare : str or sequence of str, optional
         Full model: also run these variants (``"no-fluid"``, ``"linear-structure"``;
-        Figs 3.22-3.24); their responses are :attr:`SimulationResult.comparisons` and their
+        Figs 3.22-3.24); their responses are ``SimulationResult.comparisons`` and their
         measures ``summary["compare_<name>"]``.
     progress : bool
         Show a progress bar (tqdm) on stderr.
@@ -287,7 +288,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool) -> Simulati
 
 
 class SimulationResult(Result):
-    """The response of one simulation and its measures (returned by :func:`simulate`), the
+    """The response of one simulation and its measures (returned by ``simulate()``), the
     same for both models.
 
     Attributes
@@ -376,9 +377,9 @@ class SimulationResult(Result):
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write the run folder of ``drillstring simulate --out DIR``: ``response.nc``
-        (:attr:`dataset`), ``summary.json`` (:meth:`to_json`), the figures of :meth:`plot`,
+        (``dataset``), ``summary.json`` (``to_json()``), the figures of ``plot()``,
         ``response_<name>.nc`` per comparison, ``run.json`` and ``config.toml`` (see
-        :mod:`drillstring.output.runfolder`) and, with ``report``, ``report.html``.
+        ``drillstring.output.runfolder``) and, with ``report``, ``report.html``.
 
         ``provenance`` replaces the record of the call (the command line passes its own).
         Returns the paths written.
