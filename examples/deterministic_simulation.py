@@ -13,18 +13,9 @@ and a run folder with its HTML report (``report.html``).  The command-line equiv
 from __future__ import annotations
 
 import argparse
-import json
-import sys
-import time
 from pathlib import Path
 
-from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.dynamics.axial_torsional import AxialTorsionalString
-from drillstring.dynamics.integrate import integrate
-from drillstring.output import plots
-from drillstring.output.report import build_report
-from drillstring.output.runfolder import write_run
-from drillstring.post.measures import critical_stress, summarize
+import drillstring
 
 
 def main() -> None:
@@ -34,31 +25,15 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=100.0, help="simulated time, s")
     ap.add_argument("--out", type=Path, default=Path("out/examples/simulation"))
     args = ap.parse_args()
-    started = time.time()
 
-    # The Table 4.1 case at the chosen operating point; the window is the last 40 % of the run.
-    cfg = with_overrides(axial_torsional_config(), [
-        f"operation.top_speed_hz={args.rpm / 60.0!r}",
-        f"operation.static_bit_force={args.fc!r}",
-        f"simulation.t_end={args.t_end!r}",
-        f"simulation.window=[{0.6 * args.t_end!r}, {args.t_end!r}]"])
-    model = AxialTorsionalString(cfg)
-    response = integrate(model.reduced(), cfg.simulation, cfg.bitrock)
-    window = tuple(cfg.simulation.window)
-    summary = summarize(model, response, cfg.integrity, window)
-    sigma, _, _, _ = critical_stress(model, response, cfg.integrity)
-
+    # The Table 4.1 case at the chosen operating point; a run shorter than the window (60, 100)
+    # s is measured over its last 40 %.
+    sim = drillstring.simulate(rpm=args.rpm, fc=args.fc, t_end=args.t_end)
     for key in ("mean_rop_m_s", "stick_slip_factor", "max_von_mises_pa", "fatigue_damage",
                 "fundamental_frequency_hz", "bit_lift_off"):
-        print(f"{key:>26}: {summary[key]}")
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    plots.plot_simulation(response.dataset, sigma, window, args.out,
-                          {"stress_limit": cfg.integrity.stress_limit})
-    write_run(args.out, command="simulate", argv=["python", *sys.argv],
-              model="axial-torsional", defaults="axial-torsional", config=cfg,
-              started=started, results=["summary.json"])
-    print(f"report: {build_report(args.out)}")
+        print(f"{key:>26}: {sim.summary[key]}")
+    written = sim.save(args.out, report=True)   # response.nc, summary.json, figures, report
+    print(f"report: {written[-1]}")
 
 
 if __name__ == "__main__":

@@ -234,7 +234,7 @@ class ModalResult(Result):
             spec, terms, prestress = variant, self._terms, self._prestress_on
         else:
             raise ConfigError(f"compare: unknown variant {variant!r}; expected one of "
-                              f"{', '.join(VARIANTS)}, KEY=VALUE or a Config")
+                              f"{', '.join(VARIANTS)}, or a KEY=VALUE override")
         return ModalComparison(self, ModalResult(other, other.modes(count, terms, prestress),
                                                  terms, prestress, count), spec)
 

@@ -4,9 +4,10 @@ One module per command family; each exposes ``add_parser(sub)``, which registers
 sub-command(s) and sets ``func`` (the function ``run(args) -> int`` that executes it). To add
 a command, write a module that follows this pattern and list it in ``COMMAND_MODULES``; it
 gets ``--quiet``/``--verbose`` (``args.quiet``, ``args.verbose``), ``args.argv`` and
-``args.started`` for free. An analysis command writes its results into a run folder and ends
-with :func:`drillstring.cli.common.finish` (``run.json``, ``config.toml``, ``--report``; see
-:mod:`drillstring.output.runfolder`).
+``args.started`` for free. An analysis command parses, calls the API (:mod:`drillstring.api`),
+prints, and writes its run folder with the result's ``save`` (``provenance=common.provenance(
+args)``, ``report=args.report``) or, without one, :func:`drillstring.cli.common.finish`
+(``run.json``, ``config.toml``, ``--report``; see :mod:`drillstring.output.runfolder`).
 
 Errors are one line on stderr with exit status 2 (bad input) or 1 (a failed computation),
 ending with a hint; never a traceback, unless ``--verbose``.
