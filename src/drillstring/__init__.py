@@ -34,6 +34,8 @@ _EXPORTS = {
     "ModalResult": "drillstring.api.modes",
     "modes": "drillstring.api.modes",
     "SimulationResult": "drillstring.api.simulation",
+    "IntegrationError": "drillstring.dynamics.integrate",
+    "ModalComparison": "drillstring.api.modes",
     "simulate": "drillstring.api.simulation",
     "Uncertainty": "drillstring.stochastic.uncertainty",
     "MonteCarloResult": "drillstring.api.stochastic",
