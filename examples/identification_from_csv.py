@@ -22,12 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring.config import axial_torsional_config
-from drillstring.identification import ensembles, estimator
-from drillstring.output import plots
-from drillstring.stochastic.runner import run_montecarlo
-from drillstring.stochastic.store import open_store
-from drillstring.stochastic.uncertainty import Uncertainty
+import drillstring as dst
 
 DELTA_TRUE = 0.06
 RIG_CLOCK = 3600.0  # the record starts one hour into the rig's log (s)
@@ -35,8 +30,8 @@ RIG_CLOCK = 3600.0  # the record starts one hour into the rig's log (s)
 
 def write_synthetic_record(cfg, path: Path, store: Path) -> None:
     """One realisation at delta_true, as a rig would log it: time in s, bit speed in RPM."""
-    run_montecarlo(cfg, Uncertainty(bitrock=DELTA_TRUE), 1, 12345, store, workers=1)
-    ds = open_store(store)
+    ds = dst.monte_carlo(cfg, samples=1, delta_bitrock=DELTA_TRUE, seed=12345, out=store,
+                         workers=1).dataset
     t, w = ds["time"].values, ds["bit_speed"].values[0]            # s, rad/s
     rpm = w * 60.0 / (2.0 * np.pi)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -56,24 +51,23 @@ def main() -> None:
     args = ap.parse_args()
 
     window = (10.0, args.t_end)  # the first 10 s (the transient) are left out
-    cfg = ensembles.identification_config(axial_torsional_config(), args.t_end, window)
+    cfg = dst.with_overrides(dst.axial_torsional_config(), [
+        f"simulation.t_end={args.t_end!r}", f"simulation.window=[{window[0]!r}, {window[1]!r}]"])
     csv = args.out / "rig.csv"
     write_synthetic_record(cfg, csv, args.out / "record.zarr")
     print(f"measured record (synthetic): {csv}")
 
-    ident = estimator.run(
-        cfg, [0.02, 0.06, 0.1], args.samples, 0, args.out / "ensembles", observed=csv,
-        observed_window=(window[0] + RIG_CLOCK, window[1] + RIG_CLOCK),
-        workers=args.workers, bootstrap=20)
-    s = ident.summary
-    e = s["experiments"][0]
-    lo, hi = e["credible_interval"]
-    print(f"candidates {s['delta_grid']}, N_red = {s['n_red']}: log-likelihood "
-          + ", ".join(f"{v:.3g}" for v in s["log_likelihood"]))
-    print(f"delta_opt = {e['delta_opt']:g}, {s['level']:.0%} credible interval [{lo:g}, {hi:g}]"
-          f" (the record was drawn at delta = {DELTA_TRUE})")
+    ident = dst.identify(
+        cfg, observed=csv, observed_window=(window[0] + RIG_CLOCK, window[1] + RIG_CLOCK),
+        deltas=[0.02, 0.06, 0.1], samples=args.samples, t_end=args.t_end, window=window,
+        ensembles=args.out / "ensembles", workers=args.workers, bootstrap=20)
+    lo, hi = ident.credible_interval
+    print(f"candidates {ident.delta_grid.tolist()}, N_red = {ident.n_red}: log-likelihood "
+          + ", ".join(f"{v:.3g}" for v in ident.log_likelihood))
+    print(f"delta_opt = {ident.delta_opt:g}, {ident.level:.0%} credible interval "
+          f"[{lo:g}, {hi:g}] (the record was drawn at delta = {DELTA_TRUE})")
     (args.out / "identification.json").write_text(ident.to_json() + "\n")
-    written = plots.plot_identification(ident, args.out)
+    written = ident.plot(args.out)
     print(f"identification.json and {len(written)} figures in {args.out}")
 
 

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -75,31 +74,30 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def table(study: dict) -> str:
+def table(study) -> str:
     """Text table: one row per variant, ER_r against the reference (and the previous mesh)."""
-    fields = study["fields"]
-    kind = study["kind"]
-    neg = study.get("negligible", [])
+    fields = study.fields
+    neg = study.negligible
     head = f"{'case':>10} {'n_el':>5} {'modes':>5} " + " ".join(
         f"{f + ('*' if f in neg else ''):>9}" for f in fields) \
         + f" {'max':>9} {'ok':>3} {'wall s':>7}"
-    lines = [f"ER_r of the {study['quantity']} vs {study['reference']} (E-4/E-7), "
-             f"{study['t_from']:g}-{study['t_end']:g} s, {study['n_instants']} instants, "
-             f"{study['n_points']} points", head]
-    for r in study["records"]:
-        errs = " ".join(f"{r['reference'][f]:9.2e}" for f in fields)
-        lines.append(f"{r['label']:>10} {r['total_elements']:5d} {r['n_modes']:5d} {errs} "
-                     f"{r['max_reference']:9.2e} {'yes' if r['converged'] else 'no':>3} "
-                     f"{r['wall_time_s']:7.1f}")
-    if kind == "elements":
+    lines = [f"ER_r of the {study.quantity} vs {study.reference} (E-4/E-7), "
+             f"{study.t_from:g}-{study.t_end:g} s, {study.n_instants} instants, "
+             f"{study.n_points} points", head]
+    for r in study.records:
+        errs = " ".join(f"{getattr(r.reference, f):9.2e}" for f in fields)
+        lines.append(f"{r.label:>10} {r.total_elements:5d} {r.n_modes:5d} {errs} "
+                     f"{r.max_reference:9.2e} {'yes' if r.converged else 'no':>3} "
+                     f"{r.wall_time_s:7.1f}")
+    if study.kind == "elements":
         lines.append("ER_r vs the next coarser mesh (E-3/E-4, normalised by the finer):")
-        for r in study["records"][1:]:
-            errs = " ".join(f"{r['previous'][f]:9.2e}" for f in fields)
-            lines.append(f"{r['label']:>10} {r['total_elements']:5d} {r['n_modes']:5d} {errs} "
-                         f"{r['max_previous']:9.2e} "
-                         f"{'yes' if r['max_previous'] < study['criterion'] else 'no':>3}")
+        for r in study.records[1:]:
+            errs = " ".join(f"{getattr(r.previous, f):9.2e}" for f in fields)
+            lines.append(f"{r.label:>10} {r.total_elements:5d} {r.n_modes:5d} {errs} "
+                         f"{r.max_previous:9.2e} "
+                         f"{'yes' if r.max_previous < study.criterion else 'no':>3}")
     lines.append("time mean of ||u_r^ref||_{1,2}: " + ", ".join(
-        f"{f} {study['reference_norm'][f]:.3g}" for f in fields)
+        f"{f} {getattr(study.reference_norm, f):.3g}" for f in fields)
         + " (E-2 as printed, x in m)")
     if neg:
         lines.append(f"* negligible (below 1e-3 of its lateral partner): {', '.join(neg)}; "
@@ -108,38 +106,30 @@ def table(study: dict) -> str:
 
 
 def run(args) -> int:
-    from drillstring.config import ConfigError, with_overrides
-    from drillstring.output.plots.studies import plot_convergence
-    from drillstring.studies import convergence as cv
+    from drillstring.api.studies import convergence
 
-    cfg = load(args)
-    if args.elements is not None:
-        kind = "elements"
-        variants = cv.mesh_variants(cfg, cv.parse_elements(args.elements, cfg),
-                                    args.max_frequency)
-    else:
-        kind = "modes"
-        variants = cv.mode_variants(cfg, cv.parse_modes(args.modes))
-    for v in variants:  # every variant valid before anything runs
-        with_overrides(cfg, list(v.overrides))
-    info(args, f"convergence ({kind}): {len(variants)} runs of {args.t_end:g} s on "
-               f"{min(args.workers, len(variants))} worker(s)")
-    if args.t_from >= args.t_end:
-        raise ConfigError(f"--from ({args.t_from} s) must be below --t-end ({args.t_end} s)")
-    study = cv.run_study(cfg, variants, kind, t_end=args.t_end, quantity=args.quantity,
-                         t_from=args.t_from,
-                         workers=min(args.workers, len(variants)),
-                         progress=progress(args, "runs", "run"))
-    data = study.to_dict()
+    kind = "elements" if args.elements is not None else "modes"
+    bar = progress(args, "runs", "run")
+
+    def report(k, n):
+        if k == 0:
+            info(args, f"convergence ({kind}): {n} runs of {args.t_end:g} s on "
+                       f"{min(args.workers, n)} worker(s)")
+        bar(k, n)
+
+    study = convergence(load(args), elements=args.elements, modes=args.modes,
+                        t_end=args.t_end, quantity=args.quantity, t_from=args.t_from,
+                        max_frequency=args.max_frequency, workers=args.workers,
+                        progress=report)
     args.out.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(data, indent=2) + "\n"
+    text = study.to_json() + "\n"
     (args.out / "convergence.json").write_text(text)
-    fig = plot_convergence(data, args.out / "convergence.png")
+    fig, = study.plot(args.out)
     if args.json:
         sys.stdout.write(text)
     else:
-        print(table(data))
+        print(table(study))
         info(args, f"results in {args.out}/ (convergence.json, {fig.name})")
-    finish(args, args.out, model="3d", defaults="thesis", config=cfg,
+    finish(args, args.out, model="3d", defaults="thesis", config=study.config,
            results=["convergence.json"], extra={"kind": kind, "t_end_s": args.t_end})
     return 0

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
@@ -13,13 +11,12 @@ from drillstring.cli.common import (
     add_workers_args,
     finish,
     load,
-    operating_overrides,
     pair,
     positive_float,
     positive_int,
 )
 from drillstring.cli.common import progress as progress_callback
-from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
+from drillstring.config import ConfigError
 
 
 def add_parser(sub) -> None:
@@ -96,66 +93,53 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring.identification import ensembles, estimator
-    from drillstring.identification.observation import parse_quantities
-    from drillstring.output import plots
-    from drillstring.studies.optimize import parse_grid
+    from drillstring.api.identification import identify
+    from drillstring.api.stochastic import default_config
 
     if any(o.split("=")[0].strip() in ("simulation.t_end", "simulation.window")
            for o in args.overrides):
         raise ConfigError("identify: set the run length and window with --t-end and --window")
-    if args.observed is not None and args.experiments != 1:
-        raise ConfigError("--experiments: only with --synthetic-delta")
-    observe = parse_quantities(args.observe)
-    t_end, window = ensembles.RUN_DEFAULTS[args.model]
-    base = Config() if args.model == "full" else axial_torsional_config()
-    cfg = ensembles.identification_config(
-        with_overrides(load(args, base), operating_overrides(args)),
-        t_end if args.t_end is None else args.t_end,
-        window if args.window is None else pair(args.window, "window"))
-    deltas = sorted({round(d, 12) for d in parse_grid(args.deltas, "deltas")})
-    prior = None if args.prior == "uniform" else 1.0 / np.array(deltas)
-
     bars: dict = {}
 
     def progress(name, k, n):
         bars.setdefault(name, progress_callback(args, f"monte carlo {name}", "realisation"))(k, n)
 
-    ident = estimator.run(
-        cfg, deltas, args.samples, args.seed, args.ensembles or args.out / "ensembles",
-        synthetic_delta=args.synthetic_delta, experiments=args.experiments,
-        experiment_seed=args.experiment_seed, observed=args.observed,
+    s = identify(
+        load(args, default_config(args.model)), ensembles=args.ensembles or args.out / "ensembles",
+        model=args.model, rpm=args.rpm, fc=args.fc, synthetic_delta=args.synthetic_delta,
+        observed=args.observed, observe=args.observe,
         observed_window=None if args.observed_window is None
         else pair(args.observed_window, "observed-window"),
-        band=pair(args.band, "band"), n_omega=args.n_omega, workers=args.workers,
-        scheduler=args.scheduler, progress=progress, epsilon=args.epsilon, n_red=args.n_red,
-        cap=args.n_red_cap, kind=args.likelihood, bootstrap=args.bootstrap, level=args.level,
-        refine=args.refine, prior=prior, model=args.model, observe=observe)
-    ident.summary["prior"] = args.prior
+        deltas=args.deltas, samples=args.samples, experiments=args.experiments, seed=args.seed,
+        experiment_seed=args.experiment_seed, t_end=args.t_end,
+        window=None if args.window is None else pair(args.window, "window"),
+        band=pair(args.band, "band"), n_omega=args.n_omega, epsilon=args.epsilon,
+        n_red=args.n_red, n_red_cap=args.n_red_cap, likelihood=args.likelihood,
+        bootstrap=args.bootstrap, level=args.level, prior=args.prior, refine=args.refine,
+        workers=args.workers, scheduler=args.scheduler, progress=progress)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "identification.json").write_text(ident.to_json() + "\n")
-    written = plots.plot_identification(ident, args.out)
+    (args.out / "identification.json").write_text(s.to_json() + "\n")
+    written = s.plot(args.out)
     finish(args, args.out, model=args.model,
-           defaults="thesis" if args.model == "full" else "axial-torsional", config=cfg,
+           defaults="thesis" if args.model == "full" else "axial-torsional", config=s.config,
            seed=args.seed, results=["identification.json"],
            extra={"synthetic_delta": args.synthetic_delta, "experiment_seed":
                   args.experiment_seed, "observed": None if args.observed is None
-                  else str(args.observed), "samples": args.samples, "deltas": deltas,
-                  "observe": list(observe)})
-    s = ident.summary
+                  else str(args.observed), "samples": args.samples,
+                  "deltas": s.delta_grid.tolist(), "observe": s.observation.quantities})
     if args.json:
-        print(ident.to_json())
+        print(s.to_json())
         return 0
-    print(f"{s['model']} model; observed {s['observation']['quantity']}; candidates "
-          f"{s['delta_grid']}; N_red = {s['n_red']} (N_epsilon = "
-          f"{s['n_red_epsilon']} for epsilon = {s['epsilon']:g}, cap {s['n_red_cap']}); "
-          f"likelihood {s['likelihood']}, tempering tau = {s['temperature']:g} (held-out "
-          f"coverage {s['calibration']['coverage']:.2f})")
-    for e in s["experiments"]:
-        lo, hi = e["credible_interval"]
-        print(f"  {e['label']}: delta_opt = {e['delta_opt']:g}"
-              + (f" (refined {e['delta_opt_refined']:.4g})" if "delta_opt_refined" in e else "")
-              + f", {s['level']:.0%} HPD [{lo:g}, {hi:g}]"
-              + ("" if e["delta_true"] is None else f", delta_true = {e['delta_true']:g}"))
+    print(f"{s.model} model; observed {s.observation.quantity}; candidates "
+          f"{s.delta_grid.tolist()}; N_red = {s.n_red} (N_epsilon = "
+          f"{s.n_red_epsilon} for epsilon = {s.epsilon:g}, cap {s.n_red_cap}); "
+          f"likelihood {s.likelihood}, tempering tau = {s.temperature:g} (held-out "
+          f"coverage {s.calibration.coverage:.2f})")
+    for e in s.experiments:
+        lo, hi = e.credible_interval
+        print(f"  {e.label}: delta_opt = {e.delta_opt:g}"
+              + ("" if e.delta_opt_refined is None else f" (refined {e.delta_opt_refined:.4g})")
+              + f", {s.level:.0%} HPD [{lo:g}, {hi:g}]"
+              + ("" if e.delta_true is None else f", delta_true = {e.delta_true:g}"))
     print(f"identification.json and {len(written)} figures in {args.out}/")
     return 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -13,10 +14,8 @@ from drillstring.cli.common import (
     finish,
     info,
     load,
-    operating_overrides,
     positive_int,
 )
-from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 from drillstring.stochastic.runner import FLUSH_INTERVAL
 
 # --model -> the configuration whose values count as defaults (run.json "defaults")
@@ -67,14 +66,9 @@ def add_parser(sub) -> None:
 
 
 def run_montecarlo(args) -> int:
+    from drillstring.api.stochastic import default_config, monte_carlo
     from drillstring.cli.common import progress_bar
-    from drillstring.stochastic.runner import run_montecarlo
-    from drillstring.stochastic.uncertainty import Uncertainty
 
-    base = Config() if args.model == "full" else axial_torsional_config()
-    cfg = with_overrides(load(args, base), operating_overrides(args))
-    unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
-                      damping=args.delta_damping, stiffness=args.delta_stiffness)
     bar = None   # opened when the computing starts: bad input gets its one line alone
 
     def progress(done, total, rate):
@@ -85,13 +79,17 @@ def run_montecarlo(args) -> int:
         bar.set_postfix_str(f"{rate * 60:.1f}/min")
         bar.refresh()
 
-    counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
-                            args.scheduler, progress, model=args.model,
-                            flush_interval=args.flush_interval)
+    result = monte_carlo(
+        load(args, default_config(args.model)), rpm=args.rpm, fc=args.fc,
+        samples=args.samples, out=args.out, model=args.model,
+        delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
+        delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness, seed=args.seed,
+        flush_interval=args.flush_interval, workers=args.workers, scheduler=args.scheduler,
+        progress=progress)
     if bar is not None:
         bar.close()
-    _record_run(args, cfg)
-    print(json.dumps(counts))
+    _record_run(args)
+    print(result.to_json())
     if args.report:
         from drillstring.output.report import build_report
 
@@ -99,7 +97,7 @@ def run_montecarlo(args) -> int:
     return 0
 
 
-def _record_run(args, cfg: Config) -> None:
+def _record_run(args) -> None:
     """The provenance of the (last) run that filled the store, as its ``run`` attribute (the
     ``run.json`` object of :mod:`drillstring.output.runfolder`; a store holds no other files)."""
     import zarr
@@ -115,41 +113,36 @@ def _record_run(args, cfg: Config) -> None:
 
 
 def run_stats(args) -> int:
-    from drillstring.output import plots
-    from drillstring.stochastic.statistics import summary_statistics
-    from drillstring.stochastic.store import open_store
+    from drillstring.api.stochastic import statistics
 
-    if not 0.0 < args.level < 1.0:
-        raise ConfigError(f"--level: must lie in (0, 1), got {args.level}")
-    ds = open_store(args.store)
-    out = summary_statistics(ds)
+    out = statistics(args.store, level=args.level)
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(out.to_json())
     else:
-        print(f"{args.store} ({out['model']} model): {out['n_done']} done, "
-              f"{out['n_failed']} failed, {out['n_pending']} pending of {out['n_requested']}; "
-              f"uncertainty {out['uncertainty']}, seed {out['seed']}")
-        print(f"  n_lifted_off_kept: {out['n_lifted_off_kept']} (the bit lifted off and came "
+        print(f"{args.store} ({out.model} model): {out.n_done} done, "
+              f"{out.n_failed} failed, {out.n_pending} pending of {out.n_requested}; "
+              f"uncertainty {dataclasses.asdict(out.uncertainty)}, seed {out.seed}")
+        print(f"  n_lifted_off_kept: {out.n_lifted_off_kept} (the bit lifted off and came "
               "back; kept in the statistics)")
-        for reason, n in out["excluded"].items():
+        for reason, n in out.excluded.items():
             print(f"  excluded from the statistics: {n} ({reason})")
-        width = max([26, *map(len, out["measures"])])
-        for key, m in out["measures"].items():
-            cov = "-" if m["cov"] is None else f"{m['cov']:.3g}"
-            lo, hi = (("inf" if v is None else f"{v:.4g}") for v in (m["p05"], m["p95"]))
-            print(f"  {key:>{width}}: mean {m['mean']:.6g} {m['units']}, CoV {cov}, "
-                  f"5-95 % [{lo}, {hi}]" + (f" ({m['n_infinite']} infinite)"
-                                            if m["n_infinite"] else "")
-                  + (f" ({m['n_undefined']} undefined)" if m.get("n_undefined") else ""))
+        width = max([26, *map(len, out.measures)])
+        for key, m in out.measures.items():
+            cov = "-" if m.cov is None else f"{m.cov:.3g}"
+            lo, hi = (("inf" if v is None else f"{v:.4g}") for v in (m.p05, m.p95))
+            print(f"  {key:>{width}}: mean {m.mean:.6g} {m.units}, CoV {cov}, "
+                  f"5-95 % [{lo}, {hi}]" + (f" ({m.n_infinite} infinite)"
+                                            if m.n_infinite else "")
+                  + (f" ({m.n_undefined} undefined)" if m.n_undefined else ""))
     if args.plot:
-        written = plots.plot_montecarlo(ds, args.plot, args.level) if out["n_done"] > 0 else []
-        (args.plot / "statistics.json").write_text(json.dumps(out, indent=2) + "\n")
+        written = out.plot(args.plot)
+        args.plot.mkdir(parents=True, exist_ok=True)
+        (args.plot / "statistics.json").write_text(out.to_json() + "\n")
         info(args, f"statistics.json and {len(written)} figures in {args.plot}/")
-        finish(args, args.plot, model=out["model"], defaults=_DEFAULTS[out["model"]],
-               config=Config.from_toml(ds.attrs["config"]), seed=int(ds.attrs["seed"]),
-               results=["statistics.json"],
+        finish(args, args.plot, model=out.model, defaults=_DEFAULTS[out.model],
+               config=out.config, seed=int(out.seed), results=["statistics.json"],
                extra={"store": str(args.store), "level": args.level,
-                      "montecarlo_run": json.loads(ds.attrs.get("run", "{}"))})
+                      "montecarlo_run": out.run})
     elif args.report:
         from drillstring.output.report import build_report
 

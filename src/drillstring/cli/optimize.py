@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-import json
 from pathlib import Path
 
 from drillstring.cli.common import (
@@ -15,7 +13,7 @@ from drillstring.cli.common import (
     positive_int,
     progress,
 )
-from drillstring.config import Config, ConfigError, axial_torsional_config
+from drillstring.config import axial_torsional_config
 
 
 def add_parser(sub) -> None:
@@ -58,109 +56,49 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring.studies import optimize
+    from drillstring.api.studies import optimize
 
-    cfg = load(args, axial_torsional_config())
-    rpms, fcs = optimize.parse_grid(args.rpm, "rpm"), optimize.parse_grid(args.fc, "fc")
-    det = _deterministic_optimum(args, cfg, rpms, fcs)
-    out = det if args.deterministic else _robust_optimum(args, cfg, rpms, fcs, det)
-    finish(args, args.out, model="axial-torsional", defaults="axial-torsional", config=cfg,
-           seed=None if args.deterministic else args.seed, results=["grid.json"],
-           extra={"mode": out["mode"], "rpm_grid": rpms, "fc_grid_n": fcs})
+    bars: dict = {}
+
+    def report(stage, k, n):
+        bars.setdefault(stage, progress(args, stage, "point"))(k, n)
+
+    out = optimize(load(args, axial_torsional_config()), robust=args.robust, rpm=args.rpm,
+                   fc=args.fc, refine=args.refine, samples=args.samples, p_risk=args.p_risk,
+                   delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
+                   delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness,
+                   seed=args.seed, store=args.store or args.out / "stores",
+                   workers=args.workers, scheduler=args.scheduler, progress=report)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "grid.json").write_text(out.to_json() + "\n")
+    out.plot(args.out)
+    finish(args, args.out, model="axial-torsional", defaults="axial-torsional",
+           config=out.config, seed=None if args.deterministic else args.seed,
+           results=["grid.json"],
+           extra={"mode": out.mode, "rpm_grid": out.rpm_grid, "fc_grid_n": out.fc_grid})
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(out.to_json())
         return 0
-    limits = cfg.integrity
-    print(f"{out['mode']} optimisation; damage cycles: {limits.cycles}; stick-slip: "
+    limits = out.config.integrity
+    print(f"{out.mode} optimisation; damage cycles: {limits.cycles}; stick-slip: "
           f"{limits.stick_slip_definition}" + (f"; P_risk = {args.p_risk}, quantities below "
                                                f"are {1 - args.p_risk:.0%} quantiles"
                                                if args.robust else ""))
     print(f"{'RPM':>6} {'f_c (kN)':>9} {'J (m/h)':>8} {'ss':>6} {'damage':>9} "
           f"{'stress (MPa)':>12} {'feasible':>8}")
-    for g in out["grid"]:
-        if g.get("J_m_s") is None or "error" in g:
-            print(f"{g['rpm']:>6g} {g['fc_n'] / 1e3:>9g}  failed: {g.get('error', '')}")
+    for g in out.grid:
+        if g.J_m_s is None or g.error is not None:
+            print(f"{g.rpm:>6g} {g.fc_n / 1e3:>9g}  failed: {g.error or ''}")
             continue
         cells = [("-" if v is None else fmt.format(v * sc))
-                 for v, fmt, sc in ((g["stick_slip"], "{:.3f}", 1), (g["damage"], "{:.3g}", 1),
-                                    (g["max_stress_pa"], "{:.1f}", 1e-6))]
-        print(f"{g['rpm']:>6g} {g['fc_n'] / 1e3:>9g} {g['J_m_s'] * 3600:>8.3f} {cells[0]:>6} "
-              f"{cells[1]:>9} {cells[2]:>12} {'yes' if g['feasible'] else 'no':>8}")
-    for key, label in (("optimum", out["mode"]), ("deterministic_optimum", "deterministic")):
-        if key in out and (key == "optimum" or args.robust):
-            best = out[key]
-            print(f"{label} optimum: " + ("no feasible point on this grid" if best is None
-                  else f"{best['rpm']:g} RPM, f_c = {best['fc_n'] / 1e3:g} kN, "
-                       f"J = {best['J_m_s'] * 3600:.3f} m/h"))
+                 for v, fmt, sc in ((g.stick_slip, "{:.3f}", 1), (g.damage, "{:.3g}", 1),
+                                    (g.max_stress_pa, "{:.1f}", 1e-6))]
+        print(f"{g.rpm:>6g} {g.fc_n / 1e3:>9g} {g.J_m_s * 3600:>8.3f} {cells[0]:>6} "
+              f"{cells[1]:>9} {cells[2]:>12} {'yes' if g.feasible else 'no':>8}")
+    for best, label in ((out.optimum, out.mode),
+                        *([(out.deterministic_optimum, "deterministic")] if args.robust else [])):
+        print(f"{label} optimum: " + ("no feasible point on this grid" if best is None
+              else f"{best.rpm:g} RPM, f_c = {best.fc_n / 1e3:g} kN, "
+                   f"J = {best.J_m_s * 3600:.3f} m/h"))
     print(f"grid.json and figures in {args.out}/")
     return 0
-
-
-def _deterministic_optimum(args, cfg: Config, rpms, fcs) -> dict:
-    from drillstring.output import plots
-    from drillstring.studies import optimize
-
-    limits = cfg.integrity
-    report = progress(args, "deterministic grid", "point")
-    records = optimize.run_grid(cfg, rpms, fcs, args.workers, report)
-    best = optimize.best_point(records, limits)
-    if args.refine and best is not None:
-        r2, f2 = optimize.refined_axes(rpms, fcs, best)
-        seen = {(r["rpm"], r["fc_n"]) for r in records}
-        extra = [(r, f) for r in r2 for f in f2 if (r, f) not in seen]
-        records += optimize.run_pairs(cfg, extra, args.workers, report)
-        best = optimize.best_point(records, limits)
-    feasible = [optimize.is_feasible(r, limits) for r in records]
-    grid = [{"rpm": r["rpm"], "fc_n": r["fc_n"], "J_m_s": r.get("J_m_s"),
-             "stick_slip": r.get("stick_slip"), "damage": r.get("damage"),
-             "max_stress_pa": r.get("max_stress_pa"), "feasible": ok,
-             **{k: r[k] for k in ("damage_by_cycles", "stick_slip_by_definition",
-                                  "bit_lift_off", "error") if k in r}}
-            for r, ok in zip(records, feasible, strict=True)]
-    out = {"mode": "deterministic", "cycles": limits.cycles,
-           "stick_slip_definition": limits.stick_slip_definition,
-           "limits": {"stress_pa": limits.stress_limit, "damage": limits.damage_limit,
-                      "stick_slip": limits.stick_slip_limit},
-           "grid": grid, "optimum": best,
-           "optimum_by_choice": optimize.optima_by_choice(records, limits)}
-    if args.deterministic:
-        args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "grid.json").write_text(json.dumps(out, indent=2) + "\n")
-        plots.plot_optimization(records, limits, best, feasible, args.out)
-    return out
-
-
-def _robust_optimum(args, cfg: Config, rpms, fcs, det: dict) -> dict:
-    from drillstring.output import plots
-    from drillstring.stochastic.store import open_store
-    from drillstring.stochastic.uncertainty import Uncertainty
-    from drillstring.studies import optimize
-
-    if not 0.0 < args.p_risk < 1.0:
-        raise ConfigError(f"--p-risk: must lie in (0, 1), got {args.p_risk}")
-    unc = Uncertainty(bitrock=args.delta_bitrock, mass=args.delta_mass,
-                      damping=args.delta_damping, stiffness=args.delta_stiffness)
-    store_dir = args.store or args.out / "stores"
-    records = optimize.run_robust_grid(cfg, unc, rpms, fcs, args.samples, args.seed, store_dir,
-                                       args.p_risk, args.workers, args.scheduler,
-                                       progress(args, "robust grid", "point"))
-    ok = [r for r in records if r["feasible"]]
-    best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
-    best = None if best is None else {"rpm": best["rpm"], "fc_n": best["fc_n"],
-                                      "J_m_s": best["J_m_s"]}
-    out = {"mode": "robust", "p_risk": args.p_risk, "samples": args.samples,
-           "seed": args.seed, "uncertainty": dataclasses.asdict(unc),
-           "cycles": cfg.integrity.cycles,
-           "stick_slip_definition": cfg.integrity.stick_slip_definition,
-           "limits": det["limits"], "grid": records, "optimum": best,
-           "deterministic_optimum": det["optimum"],
-           "optimum_by_choice": optimize.robust_optima_by_choice(records),
-           "deterministic_optimum_by_choice": det["optimum_by_choice"],
-           "deterministic_grid": det["grid"]}
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "grid.json").write_text(json.dumps(out, indent=2) + "\n")
-    plots.plot_optimization(records, cfg.integrity, best, [r["feasible"] for r in records],
-                            args.out, deterministic_optimum=det["optimum"], robust=True)
-    centre = records[len(records) // 2]
-    plots.plot_montecarlo(open_store(centre["store"]), args.out / "centre_point")
-    return out

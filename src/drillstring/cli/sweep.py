@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -56,73 +55,52 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def table(result: dict) -> str:
-    n = max([7, *(len(r["label"]) for r in result["records"])])
-    lines = [f"{result['model']} model, window {result['window'][0]:g}-"
-             f"{result['window'][1]:g} s, ROP_ref = 10 m/h, t_bit,ref of "
-             f"{result['reference_variant']!r}",
+def table(result) -> str:
+    n = max([7, *(len(r.label) for r in result.records)])
+    lines = [f"{result.model} model, window {result.window[0]:g}-"
+             f"{result.window[1]:g} s, ROP_ref = 10 m/h, t_bit,ref of "
+             f"{result.reference_variant!r}",
              f"{'variant':<{n}} {'ROP/ROP_ref':>11} {'ROP m/h':>8} {'f0 Hz':>7} "
              f"{'w_bit rad/s':>11} {'t/t_ref':>7} {'WOB kN':>7} {'wall s':>7}"]
-    for r in result["records"]:
-        if r["status"] != "ok":
-            lines.append(f"{r['label']:<{n}} failed: {r.get('error', r['status'])}")
+    for r in result.records:
+        if r.status != "ok":
+            lines.append(f"{r.label:<{n}} failed: {r.error or r.status}")
             continue
-        tr = r["torque_ratio"]
-        lines.append(f"{r['label']:<{n}} {r['dimensionless_rop']:11.4f} "
-                     f"{r['mean_rop_m_s'] * 3600:8.3f} {r['fundamental_frequency_hz']:7.4f} "
-                     f"{r['mean_bit_speed_rad_s']:11.3f} "
+        tr = r.torque_ratio
+        lines.append(f"{r.label:<{n}} {r.dimensionless_rop:11.4f} "
+                     f"{r.mean_rop_m_s * 3600:8.3f} {r.fundamental_frequency_hz:7.4f} "
+                     f"{r.mean_bit_speed_rad_s:11.3f} "
                      f"{'-' if tr is None else f'{tr:.3f}':>7} "
-                     f"{r['mean_weight_on_bit_n'] / 1e3:7.1f} {r['wall_time_s']:7.1f}")
+                     f"{r.mean_weight_on_bit_n / 1e3:7.1f} {r.wall_time_s:7.1f}")
     return "\n".join(lines)
 
 
-def _netcdf(result: dict, path: Path) -> None:
-    import numpy as np
-    import xarray as xr
-
-    ok = [i for i, r in enumerate(result["records"]) if r["status"] == "ok"]
-    if not ok:
-        return
-    s = [result["series"][i] for i in ok]
-    n_t = min(x["time"].size for x in s)
-    ds = xr.Dataset(
-        {"bit_speed": (("variant", "time"), np.stack([x["bit_speed"][:n_t] for x in s]),
-                       {"units": "rad/s"}),
-         "rop": (("variant", "time"), np.stack([x["rop"][:n_t] for x in s]), {"units": "m/s"}),
-         "spectrum": (("variant", "frequency"), np.stack([x["spectrum"] for x in s]),
-                      {"units": "s", "long_name": "|FT of omega_bit / mean(omega_bit)|"})},
-        coords={"variant": [result["records"][i]["label"] for i in ok],
-                "time": ("time", s[0]["time"][:n_t], {"units": "s"}),
-                "frequency": ("frequency", s[0]["frequency"], {"units": "Hz"})})
-    ds.to_netcdf(path)
-
-
 def run(args) -> int:
-    from drillstring.config import axial_torsional_config, load_config
-    from drillstring.output.plots.studies import plot_sweep
-    from drillstring.studies import sweep as sw
+    from drillstring.api.stochastic import default_config
+    from drillstring.api.studies import sweep
+    from drillstring.config import load_config
 
     full = args.model == "full"
-    base = load_config(args.config) if args.config else (
-        load_config(None) if full else axial_torsional_config())
     t_end = args.t_end if args.t_end is not None else (60.0 if full else 100.0)
-    window = pair(args.window, "window") if args.window else None
-    sets = [sw.parse_set(s) for s in args.sets]
-    variants = sw.build_variants(sets, args.combine)
-    sw.variant_configs(base, variants)  # every variant valid before anything runs
-    workers = min(args.workers, len(variants))
-    info(args, f"sweep: {len(variants)} variants of {t_end:g} s ({args.model}) on {workers} "
-               "worker(s)")
-    result = sw.run_sweep(base, variants, model=args.model, t_end=t_end, window=window,
-                          workers=workers, progress=progress(args, "variants", "run"))
-    x_key, x_label = sw.abscissa(sets)
-    result["abscissa"] = {"key": x_key, "label": x_label}
+    bar = progress(args, "variants", "run")
+
+    def report(k, n):
+        if k == 0:
+            info(args, f"sweep: {n} variants of {t_end:g} s ({args.model}) on "
+                       f"{min(args.workers, n)} worker(s)")
+        bar(k, n)
+
+    result = sweep(load_config(args.config) if args.config else default_config(args.model),
+                   sets=args.sets, combine=args.combine, model=args.model, t_end=t_end,
+                   window=pair(args.window, "window") if args.window else None,
+                   workers=args.workers, progress=report)
     args.out.mkdir(parents=True, exist_ok=True)
-    data = {k: v for k, v in result.items() if k != "series"}
-    text = json.dumps(data, indent=2, default=float) + "\n"
+    text = result.to_json() + "\n"
     (args.out / "sweep.json").write_text(text)
-    _netcdf(result, args.out / "sweep.nc")
-    figs = plot_sweep(result, x_key, x_label, args.out)
+    ds = result.dataset
+    if ds is not None:
+        ds.to_netcdf(args.out / "sweep.nc")
+    figs = result.plot(args.out)
     if args.json:
         sys.stdout.write(text)
     else:
@@ -130,12 +108,12 @@ def run(args) -> int:
         info(args, f"results in {args.out}/ (sweep.json, sweep.nc, "
                    f"{', '.join(f.name for f in figs)})")
     finish(args, args.out, model="3d" if full else "axial-torsional",
-           defaults="thesis" if full else "axial-torsional", config=base,
+           defaults="thesis" if full else "axial-torsional", config=result.config,
            results=["sweep.json"], extra={"sets": args.sets, "combine": args.combine,
                                           "t_end_s": t_end})
-    failed = [r for r in result["records"] if r["status"] != "ok"]
-    if failed and len(failed) == len(result["records"]):
-        print(f"drillstring: error: every variant failed ({failed[0].get('error')})",
+    failed = [r for r in result.records if r.status != "ok"]
+    if failed and len(failed) == len(result.records):
+        print(f"drillstring: error: every variant failed ({failed[0].error})",
               file=sys.stderr)
         return 1
     return 0

@@ -38,6 +38,7 @@ T_END, WINDOW, BAND, N_OMEGA, EPSILON = 160.0, (60.0, 160.0), (0.0, 1.5), 250, 1
 T_END_FULL, WINDOW_FULL = 250.0, (150.0, 250.0)   # Section 4.6 (full 3D model)
 RUN_DEFAULTS = {"axial-torsional": (T_END, WINDOW), "full": (T_END_FULL, WINDOW_FULL)}
 EXPERIMENT_SEED_OFFSET = 2**32  # experiment root seed = ensembles' seed + 2^32 by default
+EXAMPLES = 4  # realisations of the bit speed an ensemble keeps for the figures (Fig. 4.14)
 
 
 def identification_config(base: Config, t_end: float = T_END,
@@ -126,6 +127,10 @@ class Ensemble:
     n_not_advancing: int  # failed with MEASURES_UNDEFINED but used
     quantities: tuple[str, ...] = DEFAULT_QUANTITIES
     scales: NDArray = field(default_factory=lambda: np.ones(1))
+    #: the first realisations of the bit speed over the window, rad/s (n <= 4, n_t)
+    bit_speed_examples: NDArray = field(default_factory=lambda: np.zeros((0, 0)))
+    #: CoV of the bit speed at each instant of the window, std / |mean| over the realisations
+    bit_speed_cov: NDArray = field(default_factory=lambda: np.zeros(0))
 
 
 def _missing(ds, store, quantities) -> None:
@@ -153,9 +158,14 @@ def load_ensemble(store: str | Path, delta: float, frequencies: NDArray,
     det = stacked_observations(t, {q: ds[f"deterministic_{q}"].values for q in quantities},
                                quantities, window, frequencies)
     n_nonadv = int(((ds["status"].values == FAILED) & ok).sum())
+    bit = (x["bit_speed"] if "bit_speed" in x else ds["bit_speed"].values[ok])[:, inside]
+    bit = bit[np.all(np.isfinite(bit), axis=1)]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cov = bit.std(axis=0, ddof=1) / np.abs(bit.mean(axis=0)) if len(bit) > 1 \
+            else np.full(bit.shape[1], np.nan)
     return Ensemble(float(delta), Path(store), W, det, t[inside], convergence(ds),
                     int(ds.sizes["sample"]), n_nonadv, tuple(quantities),
-                    np.ones(len(quantities)))
+                    np.ones(len(quantities)), bit[:EXAMPLES], cov)
 
 
 @dataclass

@@ -27,11 +27,14 @@ from drillstring.stochastic.store import DONE, FAILED
 
 __all__ = [
     "best_point",
+    "check_p_risk",
+    "deterministic_study",
     "evaluate_point",
     "is_feasible",
     "optima_by_choice",
     "parse_grid",
     "refined_axes",
+    "robust_study",
     "run_grid",
     "run_pairs",
 ]
@@ -145,6 +148,37 @@ def refined_axes(rpms: list[float], fcs: list[float], best: dict) -> tuple[list[
     return around(rpms, best["rpm"]), around(fcs, best["fc_n"])
 
 
+def deterministic_study(cfg: Config, rpms: list[float], fcs: list[float], refine: bool = False,
+                        workers: int | None = None,
+                        progress: Callable[[int, int], None] | None = None) -> dict:
+    """The deterministic trial method (4-61) on the grid ``rpms`` x ``fcs`` (and, with
+    ``refine``, a 3 x 3 grid of half spacing around the best point), as ``grid.json``: the
+    limits, every point's measures and feasibility, the optimum, and the optimum under every
+    damage-cycle counting and stick-slip definition."""
+    limits = cfg.integrity
+    records = run_grid(cfg, rpms, fcs, workers, progress)
+    best = best_point(records, limits)
+    if refine and best is not None:
+        r2, f2 = refined_axes(rpms, fcs, best)
+        seen = {(r["rpm"], r["fc_n"]) for r in records}
+        extra = [(r, f) for r in r2 for f in f2 if (r, f) not in seen]
+        records += run_pairs(cfg, extra, workers, progress)
+        best = best_point(records, limits)
+    feasible = [is_feasible(r, limits) for r in records]
+    grid = [{"rpm": r["rpm"], "fc_n": r["fc_n"], "J_m_s": r.get("J_m_s"),
+             "stick_slip": r.get("stick_slip"), "damage": r.get("damage"),
+             "max_stress_pa": r.get("max_stress_pa"), "feasible": ok,
+             **{k: r[k] for k in ("damage_by_cycles", "stick_slip_by_definition",
+                                  "bit_lift_off", "error") if k in r}}
+            for r, ok in zip(records, feasible, strict=True)]
+    return {"mode": "deterministic", "cycles": limits.cycles,
+            "stick_slip_definition": limits.stick_slip_definition,
+            "limits": {"stress_pa": limits.stress_limit, "damage": limits.damage_limit,
+                       "stick_slip": limits.stick_slip_limit},
+            "grid": grid, "optimum": best,
+            "optimum_by_choice": optima_by_choice(records, limits)}
+
+
 # --- robust optimisation (4-49 to 4-60) ------------------------------------------------------
 
 def wilson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
@@ -228,7 +262,7 @@ def run_robust_grid(cfg: Config, unc, rpms: list[float], fcs: list[float], sampl
             point = with_overrides(cfg, [f"operation.top_speed_hz={rpm / 60.0!r}",
                                          f"operation.static_bit_force={float(fc)!r}"])
             store = point_store(store_dir, rpm, fc)
-            run_montecarlo(point, unc, samples, seed, store, client=client)
+            run_montecarlo(point, unc, samples, seed, store, workers, scheduler, client=client)
             ds = open_store(store)
             rec = {"rpm": float(rpm), "fc_n": float(fc), "store": str(store),
                    **robust_measures(ds, cfg.integrity, p_risk)}
@@ -251,3 +285,36 @@ def robust_optima_by_choice(records: list[dict]) -> list[dict]:
                         "optimum": None if best is None else
                         {"rpm": best["rpm"], "fc_n": best["fc_n"], "J_m_s": best["J_m_s"]}})
     return out
+
+
+def check_p_risk(p_risk: float) -> None:
+    """The risk level of the chance constraints (4-60) lies in (0, 1)."""
+    if not 0.0 < p_risk < 1.0:
+        raise ConfigError(f"p_risk = {p_risk} is outside (0, 1)")
+
+
+def robust_study(cfg: Config, unc, rpms: list[float], fcs: list[float], samples: int,
+                 seed: int, store_dir: Path, p_risk: float, deterministic: dict,
+                 workers: int | None = None, scheduler: str | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> dict:
+    """The robust trial method (4-60) on the grid (:func:`run_robust_grid`), as ``grid.json``:
+    every point's J = E{R} and chance constraints, the robust optimum, the optima under every
+    choice, and beside them the deterministic study ``deterministic``
+    (:func:`deterministic_study` of the same grid)."""
+    import dataclasses
+
+    check_p_risk(p_risk)
+    records = run_robust_grid(cfg, unc, rpms, fcs, samples, seed, store_dir, p_risk, workers,
+                              scheduler, progress)
+    ok = [r for r in records if r["feasible"]]
+    best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
+    return {"mode": "robust", "p_risk": p_risk, "samples": samples, "seed": seed,
+            "uncertainty": dataclasses.asdict(unc), "cycles": cfg.integrity.cycles,
+            "stick_slip_definition": cfg.integrity.stick_slip_definition,
+            "limits": deterministic["limits"], "grid": records,
+            "optimum": None if best is None else {"rpm": best["rpm"], "fc_n": best["fc_n"],
+                                                  "J_m_s": best["J_m_s"]},
+            "deterministic_optimum": deterministic["optimum"],
+            "optimum_by_choice": robust_optima_by_choice(records),
+            "deterministic_optimum_by_choice": deterministic["optimum_by_choice"],
+            "deterministic_grid": deterministic["grid"]}

@@ -1,0 +1,419 @@
+"""Identification of the bit-rock uncertainty level δ by maximum likelihood (Sections 4.5-4.6,
+Eqs. 4-20 to 4-34): ``drillstring identify``.
+
+One resumable Monte Carlo store per candidate δ (and one for synthetic experiments), the
+observation (4-20), the PCA reduction (4-24 to 4-31), the likelihood (4-33) and its optimum
+(4-34), a bootstrap band, and a posterior over the grid tempered as calibrated on held-out
+ensemble members; see :mod:`drillstring.identification.estimator`.
+
+>>> import tempfile
+>>> import drillstring as dst
+>>> ident = dst.identify(synthetic_delta=0.06, deltas=[0.03, 0.09], samples=13, t_end=6.0,
+...                      window=(2.0, 6.0), bootstrap=3, workers=1,
+...                      ensembles=tempfile.mkdtemp())
+>>> ident.delta_opt in ident.delta_grid, ident.experiments[0].delta_true
+(True, 0.06)
+>>> lo, hi = ident.credible_interval
+>>> 0.03 <= lo <= hi <= 0.09, ident.calibration.by_n_red.n_red.tolist()
+(True, [1])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from drillstring.api.records import Record
+from drillstring.api.stochastic import default_config, operating_point
+from drillstring.config import Config, ConfigError
+
+__all__ = ["Calibration", "CapEffect", "EnsembleSummary", "ExperimentResult", "GermOracle",
+           "IdentificationData", "IdentificationResult", "Observation", "OverExperiments",
+           "identify"]
+
+PRIORS = ("uniform", "log-uniform")
+
+
+class CapEffect(Record):
+    """The effect of N_red on held-out pseudo-experiments, one entry per N_red = 1, 2, ...
+
+    Attributes
+    ----------
+    n_red : the numbers of components.
+    coverage_untempered : coverage of the HPD interval without tempering (τ = 1).
+    temperature : the calibrated tempering τ.
+    log_score : mean log10 posterior of the true δ (a uniform prior gives -log10 n_δ).
+    mean_abs_error : mean |δ_opt - δ_true|.
+    """
+
+    n_red: NDArray
+    coverage_untempered: NDArray
+    temperature: NDArray
+    log_score: NDArray
+    mean_abs_error: NDArray
+    _arrays = frozenset({"n_red", "coverage_untempered", "temperature", "log_score",
+                         "mean_abs_error"})
+
+
+class Calibration(Record):
+    """The calibration of the tempering on held-out ensemble members (cross-validation).
+
+    Attributes
+    ----------
+    folds : cross-validation folds.
+    pseudo_experiments : held-out realisations scored.
+    coverage, coverage_untempered : coverage of the ``level`` HPD interval with the
+        calibrated τ, and with τ = 1.
+    temperature_uncapped : τ calibrated for the uncapped N_red.
+    by_n_red : :class:`CapEffect`, the table against N_red.
+    """
+
+    folds: int
+    pseudo_experiments: int
+    coverage: float
+    coverage_untempered: float
+    temperature_uncapped: float
+    by_n_red: CapEffect
+    _records: ClassVar = {"by_n_red": CapEffect}
+
+
+class EnsembleSummary(Record):
+    """One candidate's ensemble.
+
+    Attributes
+    ----------
+    delta : the candidate δ.
+    store : its Monte Carlo store.
+    n_requested, n_used : realisations asked for and used (complete records).
+    n_not_advancing : used realisations recorded as failed only because the bit did not advance.
+    n_epsilon : N_ε(δ), components reaching the accuracy ε (4-30).
+    error_at_n_red : PCA reconstruction error at the N_red used.
+    """
+
+    delta: float
+    store: str
+    n_requested: int
+    n_used: int
+    n_not_advancing: int
+    n_epsilon: int
+    error_at_n_red: float
+
+
+class GermOracle(Record):
+    """What the experiment's own germ [G_b] allows (synthetic experiments): the likelihood of
+    δ given the germ itself, and given its off-diagonal entry G_12 alone (the bound of what the
+    spectrum can carry), each with its optimum and credible interval."""
+
+    log_likelihood: list[float]
+    delta_opt: float
+    credible_interval: list[float]
+    offdiagonal_log_likelihood: list[float]
+    offdiagonal_delta_opt: float
+    offdiagonal_credible_interval: list[float]
+
+
+class ExperimentResult(Record):
+    """The identification from one experiment.
+
+    Attributes
+    ----------
+    label : 'synthetic <index>' or 'observed <file>'.
+    delta_true : δ of a synthetic experiment (None for a measured record).
+    store, index, seed : where a synthetic experiment comes from (else None).
+    file, units, assumed_units, record_window_s, mean_speed_over_top_speed : a measured
+        record: its file, the units of its columns, the units assumed where the header gave
+        none, the part used (s), and its mean bit speed over the top speed (else None).
+    log_likelihood : L_red(δ) on the grid (4-33, log10), with ``log_likelihood_std``,
+        ``log_likelihood_p05`` and ``log_likelihood_p95`` over the bootstrap replicates and
+        ``bootstrap_argmax_frequency`` (how often each δ is the bootstrap optimum).
+    delta_opt : the optimum (4-34).
+    posterior, credible_interval, credible_mass : the tempered posterior on the grid, its HPD
+        set at ``level`` and that set's mass.
+    log_likelihood_uncapped, delta_opt_uncapped, credible_interval_uncapped_untempered : the
+        same with N_red = N_ε (no cap) and no tempering.
+    log_likelihood_thesis, delta_opt_thesis : (4-33) as printed.
+    delta_opt_refined : the optimum refined by a local parabola (with ``refine``).
+    germ_oracle : :class:`GermOracle` (synthetic experiments).
+    """
+
+    label: str
+    delta_true: float | None
+    store: str | None = None
+    index: int | None = None
+    seed: int | None = None
+    file: str | None = None
+    units: dict[str, str] | None = None
+    assumed_units: list[str] | None = None
+    record_window_s: list[float] | None = None
+    mean_speed_over_top_speed: float | None = None
+    log_likelihood: NDArray
+    log_likelihood_std: NDArray
+    log_likelihood_p05: NDArray
+    log_likelihood_p95: NDArray
+    bootstrap_argmax_frequency: NDArray
+    delta_opt: float
+    posterior: NDArray
+    credible_interval: list[float]
+    credible_mass: float
+    log_likelihood_uncapped: NDArray
+    delta_opt_uncapped: float
+    credible_interval_uncapped_untempered: list[float]
+    log_likelihood_thesis: NDArray
+    delta_opt_thesis: float
+    delta_opt_refined: float | None = None
+    germ_oracle: GermOracle | None = None
+    _records: ClassVar = {"germ_oracle": GermOracle}
+    _arrays = frozenset({"log_likelihood", "log_likelihood_std", "log_likelihood_p05",
+                         "log_likelihood_p95", "bootstrap_argmax_frequency", "posterior",
+                         "log_likelihood_uncapped", "log_likelihood_thesis"})
+    _shown = ("label", "delta_true", "delta_opt", "credible_interval")
+
+
+class OverExperiments(Record):
+    """Over several experiments: each δ_opt, how many credible intervals contain δ_true and
+    how many exclude δ <= 0.02, of ``count``."""
+
+    delta_opt: list[float]
+    contains_delta_true: int
+    excludes_delta_le_0_02: int
+    count: int
+    _keys: ClassVar = {"excludes_delta_le_0_02": "excludes_delta_le_0.02"}
+
+
+class Observation(Record):
+    """What was observed and how (4-20).
+
+    Attributes
+    ----------
+    quantity : the observed quantities, comma-separated; ``quantities``: as a list.
+    units : units of the observation vector.
+    scales : quantity -> its scale s_q (several quantities; None for one), in ``scale_units``;
+        ``scale`` says how it is chosen.
+    window_s, t_end_s, sampling_s : the window, the simulated time and the output interval, s.
+    band_hz, n_omega : the frequency band and the number of frequencies in it.
+    mean_removed : the mean is removed before the transform.
+    """
+
+    quantity: str
+    quantities: list[str]
+    units: str
+    scales: dict[str, float] | None
+    scale_units: dict[str, str]
+    scale: str
+    window_s: list[float]
+    t_end_s: float
+    sampling_s: float
+    band_hz: list[float]
+    n_omega: int
+    mean_removed: bool
+
+
+@dataclass
+class IdentificationData:
+    """The arrays behind an identification (what the figures draw; not part of the JSON).
+
+    Attributes
+    ----------
+    frequencies : ω_1 .. ω_nω, Hz.
+    ensembles : the candidates' :class:`~drillstring.identification.ensembles.Ensemble`
+        (observations (n, m n_ω), deterministic observation, conv(n_s), a few bit-speed
+        realisations and the CoV of the bit speed over the window).
+    experiments : the :class:`~drillstring.identification.ensembles.Experiment` s.
+    reductions : the PCA :class:`~drillstring.identification.likelihood.Reduction` per δ.
+    bootstrap : bootstrap replicates of L, (B, K, n_δ).
+    log_likelihood, posteriors : L and the posterior of every experiment, (K, n_δ).
+    cross_validation : the held-out terms ``L`` (pseudo-experiments, n_δ, N) and ``truth``
+        (index of each pseudo-experiment's δ).
+    """
+
+    frequencies: NDArray
+    ensembles: list
+    experiments: list
+    reductions: list
+    bootstrap: NDArray
+    log_likelihood: NDArray
+    posteriors: NDArray
+    cross_validation: dict
+
+
+class IdentificationResult(Record):
+    """The identification of δ (:func:`identify`).
+
+    Attributes
+    ----------
+    model : 'axial-torsional' or 'full'.
+    delta_grid : the candidates δ.
+    log_likelihood, delta_opt, posterior, credible_interval : those of the first experiment
+        (``experiments[0]``).
+    n_red : components used for every δ; ``n_red_epsilon``: max_δ N_ε(δ); ``n_red_cap``: the
+        cap; ``n_red_uncapped``: min(N_ε, rank).
+    epsilon : accuracy of the reduction (4-30).
+    likelihood : 'density' or 'thesis' (4-33 as printed).
+    level : probability of the credible sets; ``credible_set`` how they are chosen.
+    prior : 'uniform' or 'log-uniform'.
+    temperature : the calibrated tempering τ of the posterior 10^(L/τ).
+    bandwidth : the kernel density estimate's bandwidth rule.
+    calibration : :class:`Calibration`.
+    bootstrap_replicates : B.
+    ensembles : :class:`EnsembleSummary` per candidate.
+    experiments : :class:`ExperimentResult` per experiment.
+    identification_time_s : wall time of the statistics, s.
+    over_experiments : :class:`OverExperiments` (several experiments; else None).
+    observation : :class:`Observation`.
+    samples, seed : realisations per candidate and the ensembles' root seed.
+    experiment_seed, synthetic_delta : the synthetic experiments' root seed and δ_true (None
+        for a measured record).
+    simulation_time_s : wall time of the Monte Carlo stores, s.
+    config : the configuration (with the run length and window of the identification).
+    data : :class:`IdentificationData`, the arrays of the figures.
+
+    ``to_json()`` is ``identification.json`` (what ``drillstring identify --json`` prints);
+    ``plot(out_dir)`` writes the command's figures.
+    """
+
+    model: str
+    delta_grid: NDArray
+    log_likelihood: NDArray
+    delta_opt: float
+    posterior: NDArray
+    credible_interval: list[float]
+    n_red: int
+    n_red_epsilon: int
+    n_red_cap: int
+    n_red_uncapped: int
+    epsilon: float
+    likelihood: str
+    level: float
+    credible_set: str
+    prior: str
+    temperature: float
+    bandwidth: str
+    calibration: Calibration
+    bootstrap_replicates: int
+    ensembles: list[EnsembleSummary]
+    experiments: list[ExperimentResult]
+    identification_time_s: float
+    over_experiments: OverExperiments | None = None
+    observation: Observation
+    samples: int
+    seed: int
+    experiment_seed: int | None
+    synthetic_delta: float | None
+    simulation_time_s: float
+    config: Config
+    data: IdentificationData
+    _records: ClassVar = {"calibration": Calibration, "ensembles": EnsembleSummary,
+                          "experiments": ExperimentResult, "over_experiments": OverExperiments,
+                          "observation": Observation}
+    _arrays = frozenset({"delta_grid", "log_likelihood", "posterior"})
+    _extra = frozenset({"config", "data"})
+    _shown = ("model", "delta_grid", "delta_opt", "credible_interval", "n_red", "temperature")
+
+    def plot(self, out_dir: str | Path) -> list[Path]:
+        """Figures of Section 4.6 (Figs 4.13-4.15) into ``out_dir``: convergence and PCA
+        error per δ, the effect of N_red, L(δ) with its bootstrap band and the posterior, the
+        intervals per experiment (several), realisations and CoV at δ_opt, and the spectrum
+        envelope at δ_opt (:func:`drillstring.output.plots.plot_identification`)."""
+        from drillstring.output.plots import plot_identification
+
+        return plot_identification(self, out_dir)
+
+
+def _grid(deltas: str | Sequence[float]) -> list[float]:
+    from drillstring.studies.optimize import parse_grid
+
+    values = parse_grid(deltas, "deltas") if isinstance(deltas, str) else list(deltas)
+    return sorted({round(float(d), 12) for d in values})
+
+
+def identify(config: Config | None = None, *, ensembles: str | Path,
+             model: str = "axial-torsional", rpm: float | None = None, fc: float | None = None,
+             synthetic_delta: float | None = None, observed: str | Path | None = None,
+             observe: str | Sequence[str] = "bit_speed",
+             observed_window: tuple[float, float] | None = None,
+             deltas: str | Sequence[float] = "0.01:0.10:0.01", samples: int = 150,
+             experiments: int = 1, seed: int = 0, experiment_seed: int | None = None,
+             t_end: float | None = None, window: tuple[float, float] | None = None,
+             band: tuple[float, float] = (0.0, 1.5), n_omega: int = 250, epsilon: float = 1e-4,
+             n_red: int | None = None, n_red_cap: int | None = None,
+             likelihood: str = "density", bootstrap: int = 100, level: float = 0.9,
+             prior: str = "uniform", refine: bool = False, workers: int | None = None,
+             scheduler: str | None = None,
+             progress: Callable[[str, int, int], None] | None = None) -> IdentificationResult:
+    """Identify the dispersion δ of the bit-rock law (4-16) by maximum likelihood (4-34) from
+    synthetic experiments (``synthetic_delta``) or a measured record (``observed``).
+
+    Parameters
+    ----------
+    config : the deterministic case (default: Table 4.1 for the axial-torsional model, the
+        thesis case for ``model="full"``); its run length and window are replaced by
+        ``t_end`` and ``window``.
+    ensembles : folder of the per-δ Monte Carlo stores (created, or reused and resumed).
+    model : 'axial-torsional' or 'full' (Section 4.6).
+    rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
+    synthetic_delta : δ_true of synthetic experiments (realisations of the model from a seed
+        independent of the ensembles').
+    observed : a measured record instead: CSV (``time [s],bit_speed [rpm]``, a column per
+        observed quantity) or NetCDF (:mod:`drillstring.identification.records`).
+    observe : observed quantities among bit_speed, rop, weight_on_bit, torque_on_bit
+        ("a,b" or a sequence; default the bit speed, the thesis' choice).
+    observed_window : (t0, t1) of the record to use, s (default the model's window; it must
+        last as long).
+    deltas : candidates: 'START:STOP:STEP', 'a,b,c' or a sequence.
+    samples : realisations per candidate.
+    experiments : number of synthetic experiments.
+    seed : root seed of the ensembles and of the bootstrap.
+    experiment_seed : root seed of the synthetic experiments (default seed + 2**32).
+    t_end, window : simulated time and observation window (t_i, t_f), s (default 160 and
+        (60, 160); 250 and (150, 250) for the full model).
+    band, n_omega : frequency band (Hz) and number of frequencies in it.
+    epsilon : accuracy of the reduction (4-30).
+    n_red : components for every δ (default min(N_ε, n_red_cap)).
+    n_red_cap : cap of N_red (default samples // 20).
+    likelihood : 'density' (of the reduced coordinates) or 'thesis' (4-33 as printed).
+    bootstrap : bootstrap replicates of L (0: none).
+    level : probability of the HPD credible interval.
+    prior : 'uniform' or 'log-uniform' over the candidates.
+    refine : refine δ_opt by a local parabola through the grid optimum.
+    workers, scheduler : local worker processes (default one per core; 1: in this process) or
+        an existing Dask scheduler.
+    progress : called as ``progress(store_name, done, total)`` while the stores fill.
+
+    Returns
+    -------
+    IdentificationResult
+    """
+    from drillstring.identification import ensembles as ens
+    from drillstring.identification import estimator
+    from drillstring.identification.observation import parse_quantities
+
+    if observed is not None and experiments != 1:
+        raise ConfigError(f"experiments = {experiments}: only synthetic experiments "
+                          "(synthetic_delta) come several at once")
+    if prior not in PRIORS:
+        raise ConfigError(f"prior = {prior!r} is not one of {', '.join(PRIORS)}")
+    quantities = parse_quantities(observe)
+    default_t_end, default_window = ens.RUN_DEFAULTS[model] if model in ens.RUN_DEFAULTS \
+        else (None, None)
+    base = operating_point(default_config(model) if config is None else config, rpm, fc)
+    cfg = ens.identification_config(base, default_t_end if t_end is None else t_end,
+                                    default_window if window is None else window)
+    grid = _grid(deltas)
+    ident = estimator.run(
+        cfg, grid, samples, seed, ensembles, synthetic_delta=synthetic_delta,
+        experiments=experiments, experiment_seed=experiment_seed, observed=observed,
+        observed_window=observed_window, band=band, n_omega=n_omega, workers=workers,
+        scheduler=scheduler, progress=progress, epsilon=epsilon, n_red=n_red, cap=n_red_cap,
+        kind=likelihood, bootstrap=bootstrap, level=level, refine=refine,
+        prior=None if prior == "uniform" else 1.0 / np.array(grid), model=model,
+        observe=quantities)
+    summary = {**ident.summary, "prior": prior}
+    data = IdentificationData(ident.frequencies, ident.ensembles, ident.experiments,
+                              ident.reductions, ident.bootstrap, ident.log_likelihood,
+                              ident.posteriors, {"L": ident.cv["L"], "truth": ident.cv["truth"]})
+    return IdentificationResult.from_dict(summary, config=cfg, data=data)

@@ -1,0 +1,272 @@
+"""Monte Carlo simulation of the stochastic models (Sections 4.1-4.4) and the statistics of its
+store (envelopes, CoV, convergence 4-19): ``drillstring montecarlo`` and ``drillstring stats``.
+
+>>> import tempfile
+>>> from pathlib import Path
+>>> import drillstring as dst
+>>> cfg = dst.with_overrides(dst.axial_torsional_config(),
+...                          ["simulation.t_end=4.0", "simulation.window=[2.0, 4.0]"])
+>>> store = Path(tempfile.mkdtemp()) / "mc.zarr"
+>>> mc = dst.monte_carlo(cfg, samples=2, delta_bitrock=0.01, out=store, workers=1)
+>>> mc.requested, mc.done + mc.failed, mc.computed_now
+(2, 2, 2)
+>>> stats = dst.statistics(mc)
+>>> stats.n_done == mc.done, stats.uncertainty.bitrock
+(True, 0.01)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from drillstring.api.records import Record
+from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
+from drillstring.stochastic.runner import FLUSH_INTERVAL
+from drillstring.stochastic.uncertainty import Uncertainty
+
+__all__ = ["Measure", "MonteCarloResult", "StatisticsResult", "monte_carlo", "statistics"]
+
+MODELS = ("axial-torsional", "full")
+
+
+def default_config(model: str) -> Config:
+    """The case an analysis of ``model`` starts from, as on the command line: Table 4.1 for
+    the axial-torsional model, the thesis case (Appendix F) for the full one."""
+    if model not in MODELS:
+        raise ConfigError(f"model = {model!r} is not a model (expected one of "
+                          f"{', '.join(MODELS)})")
+    return Config() if model == "full" else axial_torsional_config()
+
+
+def operating_point(cfg: Config, rpm: float | None = None, fc: float | None = None) -> Config:
+    """``cfg`` at the top speed ``rpm`` (RPM) and static bit force ``fc`` (N), where given."""
+    out = []
+    if rpm is not None:
+        out.append(f"operation.top_speed_hz={float(rpm) / 60.0!r}")
+    if fc is not None:
+        out.append(f"operation.static_bit_force={float(fc)!r}")
+    return with_overrides(cfg, out) if out else cfg
+
+
+class MonteCarloResult(Record):
+    """The counts of a :func:`monte_carlo` run and where its realisations are.
+
+    Attributes
+    ----------
+    requested, done, failed : realisations of the store: asked for, finished, failed (their
+        reasons are in the store; :func:`statistics` reports them).
+    computed_now : realisations this call computed (0 when the store was complete).
+    store : the Zarr store (:attr:`dataset` opens it).
+    model : 'axial-torsional' or 'full'.
+    config : the configuration of the ensemble.
+    uncertainty : the dispersions.
+    seed : the root seed.
+
+    ``to_json()`` is the line ``drillstring montecarlo`` prints (the four counts); ``plot``
+    draws the figures of :meth:`StatisticsResult.plot`.
+    """
+
+    requested: int
+    done: int
+    failed: int
+    computed_now: int
+    store: Path
+    model: str
+    config: Config
+    uncertainty: Uncertainty
+    seed: int
+    _extra = frozenset({"store", "model", "config", "uncertainty", "seed"})
+    _shown = ("requested", "done", "failed", "computed_now", "store")
+
+    def to_json(self, indent: int | None = None) -> str:
+        """The counts as JSON, on one line by default (what ``drillstring montecarlo``
+        prints)."""
+        return super().to_json(indent)
+
+    @property
+    def dataset(self):
+        """The store as an xarray Dataset (opened lazily)."""
+        from drillstring.stochastic.store import open_store
+
+        return open_store(self.store)
+
+    def statistics(self, level: float = 0.95) -> StatisticsResult:
+        """:func:`statistics` of the store."""
+        return statistics(self, level=level)
+
+    def plot(self, out_dir: str | Path, level: float = 0.95) -> list[Path]:
+        """The figures of the store's statistics (:meth:`StatisticsResult.plot`)."""
+        return self.statistics(level).plot(out_dir)
+
+
+def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
+                model: str = "axial-torsional", rpm: float | None = None,
+                fc: float | None = None, delta_bitrock: float = 0.0, delta_mass: float = 0.0,
+                delta_damping: float = 0.0, delta_stiffness: float = 0.0, seed: int = 0,
+                flush_interval: float = FLUSH_INTERVAL, workers: int | None = None,
+                scheduler: str | None = None,
+                progress: Callable[[int, int, float], None] | None = None) -> MonteCarloResult:
+    """Compute the missing realisations of the Monte Carlo store ``out`` (created if absent,
+    resumed otherwise): random [G_b] (4-15, dispersion ``delta_bitrock``, 4-16) and random
+    reduced matrices (4-7, ``delta_mass``, ``delta_damping``, ``delta_stiffness``), each
+    realisation a pure function of (configuration, dispersions, ``seed``, index).
+
+    Parameters
+    ----------
+    config : the deterministic case (default: Table 4.1 for the axial-torsional model, the
+        thesis case for ``model="full"``).
+    samples : number of realisations.
+    out : the Zarr store; calling again with the same arguments resumes it.
+    model : 'axial-torsional' or 'full' (the 3D model of Section 3.7.2).
+    rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
+    seed : root seed.
+    flush_interval : seconds (>= 0) a finished realisation may wait to be written with the
+        others finished meanwhile (a kill loses at most these).
+    workers : local worker processes (default one per core; 1: in this process).
+    scheduler : address of an existing Dask scheduler, instead of local workers.
+    progress : called as ``progress(done, samples, rate)`` (rate: realisations per second).
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    from drillstring.stochastic.runner import run_montecarlo
+
+    cfg = operating_point(default_config(model) if config is None else config, rpm, fc)
+    unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
+                      stiffness=delta_stiffness)
+    counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
+                            model=model, flush_interval=flush_interval)
+    return MonteCarloResult.from_dict(counts, store=Path(out), model=model, config=cfg,
+                                      uncertainty=unc, seed=seed)
+
+
+class Measure(Record):
+    """Statistics of one summary measure over the realisations that are done.
+
+    Attributes
+    ----------
+    mean, std : over the finite values, in ``units``.
+    units : SI units of the measure.
+    cov : std / |mean| (None when the mean is 0).
+    p05, p95 : 5 % and 95 % quantiles (nearest sample; None when infinite).
+    n_infinite : realisations with an infinite value (e.g. a damage with the mean stress
+        beyond the ultimate one); ``note`` then says what the mean covers.
+    n_undefined : realisations where the measure is undefined (NaN), if any.
+    """
+
+    mean: float
+    std: float
+    units: str
+    cov: float | None
+    p05: float | None
+    p95: float | None
+    n_infinite: int
+    note: str | None = None
+    n_undefined: int | None = None
+
+
+class StatisticsResult(Record):
+    """Statistics of a Monte Carlo store (:func:`statistics`; Section 4.4).
+
+    Attributes
+    ----------
+    model : the model of the store.
+    n_requested, n_done, n_failed, n_pending : realisations by status.
+    excluded : failure reason -> realisations left out of the statistics for it.
+    failure_reasons : index of a failed realisation -> its message.
+    n_lifted_off_kept : done realisations whose bit lifted off and came back (kept).
+    uncertainty : the dispersions of the ensemble.
+    seed : its root seed.
+    conv : conv(n_s), n_s = 1 .. n_done (4-19), rad^2/s.
+    measures : name -> :class:`Measure` of each summary measure (full model: per position,
+        ``name@<x>m``).
+    store : the store (None when given as a Dataset); ``level``: probability level of the
+        envelopes; ``config``: the configuration of the ensemble; ``run``: the provenance of
+        the run that filled it (``run.json`` content; empty if none was recorded).
+
+    ``to_json()`` is ``statistics.json`` (what ``drillstring stats --json`` prints);
+    ``plot(out_dir)`` writes the figures of ``stats --plot``.
+    """
+
+    model: str
+    n_requested: int
+    n_done: int
+    n_failed: int
+    n_pending: int
+    excluded: dict[str, int]
+    failure_reasons: dict[str, str]
+    n_lifted_off_kept: int
+    uncertainty: Uncertainty
+    seed: int
+    conv: np.ndarray
+    measures: dict[str, Measure]
+    store: Path | None
+    level: float
+    config: Config
+    run: dict
+    _record_maps: ClassVar = {"measures": Measure}
+    _arrays = frozenset({"conv"})
+    _extra = frozenset({"store", "level", "config", "run"})
+    _shown = ("model", "n_requested", "n_done", "n_failed", "n_pending", "uncertainty")
+
+    @property
+    def dataset(self):
+        """The store as an xarray Dataset (lazy)."""
+        return self._dataset
+
+    def envelopes(self, quantity: str = "bit_speed"):
+        """Mean, std, CoV, the central ``level`` envelope and the deterministic response of a
+        stored quantity at each instant (:func:`drillstring.stochastic.statistics.envelopes`)."""
+        from drillstring.stochastic.statistics import envelopes
+
+        return envelopes(self._dataset, quantity, self.level)
+
+    def spectrum_envelopes(self, quantity: str = "bit_speed"):
+        """The envelope of the modulus of the Fourier transform (4-20) over the window."""
+        from drillstring.stochastic.statistics import spectrum_envelopes
+
+        return spectrum_envelopes(self._dataset, quantity, self.level)
+
+    def plot(self, out_dir: str | Path) -> list[Path]:
+        """Figures like Figs 4.2-4.11 into ``out_dir`` (none when no realisation is done):
+        convergence (4-19), envelopes of every stored quantity, realisations and the
+        spectrum envelope of the bit speed (full model: the radial displacement too)."""
+        from drillstring.output.plots import plot_montecarlo
+
+        return plot_montecarlo(self._dataset, out_dir, self.level) if self.n_done > 0 else []
+
+
+def statistics(store: str | Path | MonteCarloResult | Any, *,
+               level: float = 0.95) -> StatisticsResult:
+    """Statistics of a Monte Carlo store (Section 4.4): counts, exclusions with their
+    reasons, conv(n_s) (4-19), and mean, CoV and 5-95 % quantiles of each summary measure.
+    Only the realisations that are done enter them.
+
+    Parameters
+    ----------
+    store : the Zarr store (path), a :class:`MonteCarloResult` or the store's Dataset.
+    level : probability level of the envelopes (figures, :meth:`StatisticsResult.envelopes`).
+    """
+    import json
+
+    import xarray as xr
+
+    from drillstring.stochastic.statistics import summary_statistics
+    from drillstring.stochastic.store import open_store
+
+    if not 0.0 < level < 1.0:
+        raise ConfigError(f"level = {level} is outside (0, 1)")
+    if isinstance(store, MonteCarloResult):
+        store = store.store
+    ds = store if isinstance(store, xr.Dataset) else open_store(store)
+    out = summary_statistics(ds)
+    out["uncertainty"] = Uncertainty(**out["uncertainty"])
+    return StatisticsResult.from_dict(
+        out, store=None if isinstance(store, xr.Dataset) else Path(store), level=level,
+        config=Config.from_toml(ds.attrs["config"]), run=json.loads(ds.attrs.get("run", "{}")),
+        _dataset=ds)
