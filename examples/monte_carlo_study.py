@@ -18,13 +18,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.output import plots
+import drillstring as dst
 from drillstring.output.report import build_report
-from drillstring.stochastic.runner import run_montecarlo
-from drillstring.stochastic.statistics import summary_statistics
-from drillstring.stochastic.store import open_store
-from drillstring.stochastic.uncertainty import Uncertainty
 
 
 def main() -> None:
@@ -39,24 +34,24 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/examples/montecarlo"))
     args = ap.parse_args()
 
-    cfg = with_overrides(axial_torsional_config(), [
+    cfg = dst.with_overrides(dst.axial_torsional_config(), [
         f"simulation.t_end={args.t_end!r}",
         f"simulation.window=[{0.5 * args.t_end!r}, {args.t_end!r}]"])
-    unc = Uncertainty(bitrock=args.delta, mass=args.delta_matrices,
-                      damping=args.delta_matrices, stiffness=args.delta_matrices)
     store = args.out / f"d{args.delta:g}_n{args.samples}.zarr"
-    counts = run_montecarlo(cfg, unc, args.samples, args.seed, store, workers=args.workers)
-    print(f"{store}: {counts}")
+    mc = dst.monte_carlo(cfg, samples=args.samples, delta_bitrock=args.delta,
+                         delta_mass=args.delta_matrices, delta_damping=args.delta_matrices,
+                         delta_stiffness=args.delta_matrices, seed=args.seed, out=store,
+                         workers=args.workers)
+    print(f"{store}: {mc.to_json()}")
 
-    ds = open_store(store)
-    stats = summary_statistics(ds)
-    conv = stats["conv"]
+    stats = dst.statistics(mc)
+    conv = stats.conv
     print(f"conv(n_s) (4-19): {conv[len(conv) // 2]:.4g} at n_s = {len(conv) // 2 + 1}, "
           f"{conv[-1]:.4g} at n_s = {len(conv)} rad^2/s")
-    for key, m in stats["measures"].items():
-        cov = "-" if m["cov"] is None else f"{m['cov']:.3g}"
-        print(f"  {key:>26}: mean {m['mean']:.5g} {m['units']}, CoV {cov}")
-    written = plots.plot_montecarlo(ds, args.out / "figures")
+    for key, m in stats.measures.items():
+        cov = "-" if m.cov is None else f"{m.cov:.3g}"
+        print(f"  {key:>26}: mean {m.mean:.5g} {m.units}, CoV {cov}")
+    written = stats.plot(args.out / "figures")
     print(f"{len(written)} figures in {args.out / 'figures'}; report: {build_report(store)}")
 
 

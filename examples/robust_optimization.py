@@ -16,13 +16,9 @@ about a minute (figures and grid.json in OUT).  Command-line equivalent:
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.output import plots
-from drillstring.stochastic.uncertainty import Uncertainty
-from drillstring.studies import optimize
+import drillstring as dst
 
 
 def main() -> None:
@@ -34,33 +30,23 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/examples/robust"))
     args = ap.parse_args()
 
-    cfg = with_overrides(axial_torsional_config(), [
+    cfg = dst.with_overrides(dst.axial_torsional_config(), [
         f"simulation.t_end={args.t_end!r}",
         f"simulation.window=[{args.t_end / 3!r}, {args.t_end!r}]"])
-    rpms, fcs = [80.0, 90.0], [90e3, 95e3]  # the feasible corner of the thesis grid
-    limits = cfg.integrity
-
-    det = optimize.run_grid(cfg, rpms, fcs, args.workers)
-    det_best = optimize.best_point(det, limits)
-
-    unc = Uncertainty(bitrock=0.005, mass=0.001, damping=0.001, stiffness=0.001)
-    records = optimize.run_robust_grid(cfg, unc, rpms, fcs, args.samples, 0,
-                                       args.out / "stores", args.p_risk, args.workers)
+    # the feasible corner of the thesis grid; the dispersions of Section 4.8 are the defaults
+    best = dst.optimize(cfg, robust=True, rpm=[80.0, 90.0], fc=[90e3, 95e3],
+                        samples=args.samples, p_risk=args.p_risk, store=args.out / "stores",
+                        workers=args.workers)
     print(f"{'RPM':>5} {'f_c (kN)':>8} {'E{ROP} (m/h)':>12} {'feasible':>8}")
-    for r in records:
-        print(f"{r['rpm']:>5g} {r['fc_n'] / 1e3:>8g} {r['J_m_s'] * 3600:>12.3f} "
-              f"{'yes' if r['feasible'] else 'no':>8}")
-    ok = [r for r in records if r["feasible"]]
-    best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
-    for label, b in (("robust", best), ("deterministic", det_best)):
+    for g in best.grid:
+        print(f"{g.rpm:>5g} {g.fc_n / 1e3:>8g} {g.J_m_s * 3600:>12.3f} "
+              f"{'yes' if g.feasible else 'no':>8}")
+    for label, b in (("robust", best.optimum), ("deterministic", best.deterministic_optimum)):
         print(f"{label} optimum: " + ("none feasible" if b is None else
-              f"{b['rpm']:g} RPM, f_c = {b['fc_n'] / 1e3:g} kN, J = {b['J_m_s'] * 3600:.3f} m/h"))
+              f"{b.rpm:g} RPM, f_c = {b.fc_n / 1e3:g} kN, J = {b.J_m_s * 3600:.3f} m/h"))
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "grid.json").write_text(json.dumps(
-        {"mode": "robust", "grid": records, "optimum": best, "deterministic_optimum": det_best},
-        indent=2, default=str) + "\n")
-    plots.plot_optimization(records, limits, best, [r["feasible"] for r in records], args.out,
-                            deterministic_optimum=det_best, robust=True)
+    (args.out / "grid.json").write_text(best.to_json() + "\n")
+    best.plot(args.out)
     print(f"grid.json and figures in {args.out}")
 
 

@@ -14,8 +14,8 @@ ensemble members; see :mod:`drillstring.identification.estimator`.
 >>> ident.delta_opt in ident.delta_grid, ident.experiments[0].delta_true
 (True, 0.06)
 >>> lo, hi = ident.credible_interval
->>> 0.03 <= lo <= hi <= 0.09, ident.calibration.by_n_red.n_red.tolist()
-(True, [1])
+>>> 0.03 <= lo <= hi <= 0.09, ident.n_red, ident.calibration.by_n_red.n_red[:3].tolist()
+(True, 1, [1, 2, 3])
 """
 
 from __future__ import annotations
@@ -393,10 +393,11 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     from drillstring.identification.observation import parse_quantities
 
     if observed is not None and experiments != 1:
-        raise ConfigError(f"experiments = {experiments}: only synthetic experiments "
-                          "(synthetic_delta) come several at once")
+        raise ConfigError(f"experiments = {experiments} needs synthetic experiments: a "
+                          "measured record is one experiment", parameter="experiments")
     if prior not in PRIORS:
-        raise ConfigError(f"prior = {prior!r} is not one of {', '.join(PRIORS)}")
+        raise ConfigError(f"prior = {prior!r} is not one of {', '.join(PRIORS)}",
+                          parameter="prior")
     quantities = parse_quantities(observe)
     default_t_end, default_window = ens.RUN_DEFAULTS[model] if model in ens.RUN_DEFAULTS \
         else (None, None)

@@ -28,7 +28,8 @@ from drillstring.config import Config, ConfigError, axial_torsional_config, with
 from drillstring.stochastic.runner import FLUSH_INTERVAL
 from drillstring.stochastic.uncertainty import Uncertainty
 
-__all__ = ["Measure", "MonteCarloResult", "StatisticsResult", "monte_carlo", "statistics"]
+__all__ = ["Measure", "MonteCarloResult", "StatisticsResult", "default_config", "monte_carlo",
+           "operating_point", "statistics"]
 
 MODELS = ("axial-torsional", "full")
 
@@ -38,7 +39,7 @@ def default_config(model: str) -> Config:
     the axial-torsional model, the thesis case (Appendix F) for the full one."""
     if model not in MODELS:
         raise ConfigError(f"model = {model!r} is not a model (expected one of "
-                          f"{', '.join(MODELS)})")
+                          f"{', '.join(MODELS)})", parameter="model")
     return Config() if model == "full" else axial_torsional_config()
 
 
@@ -108,7 +109,7 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
                 fc: float | None = None, delta_bitrock: float = 0.0, delta_mass: float = 0.0,
                 delta_damping: float = 0.0, delta_stiffness: float = 0.0, seed: int = 0,
                 flush_interval: float = FLUSH_INTERVAL, workers: int | None = None,
-                scheduler: str | None = None,
+                scheduler: str | None = None, client=None,
                 progress: Callable[[int, int, float], None] | None = None) -> MonteCarloResult:
     """Compute the missing realisations of the Monte Carlo store ``out`` (created if absent,
     resumed otherwise): random [G_b] (4-15, dispersion ``delta_bitrock``, 4-16) and random
@@ -128,6 +129,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
         others finished meanwhile (a kill loses at most these).
     workers : local worker processes (default one per core; 1: in this process).
     scheduler : address of an existing Dask scheduler, instead of local workers.
+    client : an open ``dask.distributed.Client`` to run on instead (e.g. of a SLURM cluster,
+        docs/cluster.md); overrides ``workers`` and ``scheduler``.
     progress : called as ``progress(done, samples, rate)`` (rate: realisations per second).
 
     Returns
@@ -140,7 +143,7 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
     counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
-                            model=model, flush_interval=flush_interval)
+                            client=client, model=model, flush_interval=flush_interval)
     return MonteCarloResult.from_dict(counts, store=Path(out), model=model, config=cfg,
                                       uncertainty=unc, seed=seed)
 
@@ -260,7 +263,7 @@ def statistics(store: str | Path | MonteCarloResult | Any, *,
     from drillstring.stochastic.store import open_store
 
     if not 0.0 < level < 1.0:
-        raise ConfigError(f"level = {level} is outside (0, 1)")
+        raise ConfigError(f"level = {level} is outside (0, 1)", parameter="level")
     if isinstance(store, MonteCarloResult):
         store = store.store
     ds = store if isinstance(store, xr.Dataset) else open_store(store)

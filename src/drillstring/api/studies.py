@@ -189,7 +189,8 @@ def _values(grid: str | Sequence[float], name: str) -> list[float]:
         return parse_grid(grid, name)
     values = [float(v) for v in grid]
     if not values or any(not np.isfinite(v) or v <= 0 for v in values):
-        raise ConfigError(f"{name} = {grid!r}: need positive numbers")
+        raise ConfigError(f"{name} = {grid!r} holds a value that is not a positive number",
+                          parameter=name)
     return values
 
 
@@ -237,7 +238,7 @@ def optimize(config: Config | None = None, *, robust: bool = False,
         opt.check_p_risk(p_risk)
         if store is None:
             raise ConfigError("store: the robust optimisation needs a folder for its Monte "
-                              "Carlo stores")
+                              "Carlo stores", parameter="store")
 
     def stage(name: str):
         return None if progress is None else (lambda k, n: progress(name, k, n))
@@ -381,9 +382,11 @@ def convergence(config: Config | None = None, *, elements: str | Sequence | None
 
     cfg = thesis_config() if config is None else config
     if (elements is None) == (modes is None):
-        raise ConfigError("elements, modes: give exactly one of them")
+        raise ConfigError("convergence: give exactly one of elements (meshes) and modes "
+                          "(reduced bases)")
     if t_from >= t_end:
-        raise ConfigError(f"t_from = {t_from} s is not below t_end = {t_end} s")
+        raise ConfigError(f"t_from = {t_from} s is not before the end of the runs "
+                          f"({t_end} s)", parameter="t_from")
     if elements is not None:
         kind = "elements"
         variants = cv.mesh_variants(cfg, cv.parse_elements(_spec(elements), cfg),

@@ -290,7 +290,7 @@ def robust_optima_by_choice(records: list[dict]) -> list[dict]:
 def check_p_risk(p_risk: float) -> None:
     """The risk level of the chance constraints (4-60) lies in (0, 1)."""
     if not 0.0 < p_risk < 1.0:
-        raise ConfigError(f"p_risk = {p_risk} is outside (0, 1)")
+        raise ConfigError(f"p_risk = {p_risk} is outside (0, 1)", parameter="p_risk")
 
 
 def robust_study(cfg: Config, unc, rpms: list[float], fcs: list[float], samples: int,
