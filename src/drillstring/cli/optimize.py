@@ -56,7 +56,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring.api.studies import optimize
+    from drillstring.api.optimization import optimize
 
     bars: dict = {}
 
