@@ -47,6 +47,10 @@ def test_monte_carlo_counts_and_resume(mc, cfg):
                             out=mc.store, workers=1)
     assert again.computed_now == 0 and again.done == mc.done      # resumed, nothing to do
     assert mc.dataset.sizes["sample"] == 3
+    run = json.loads(mc.dataset.attrs["run"])          # the store records the last call
+    assert run["command"] == "montecarlo" and run["argv"] == [
+        "drillstring.monte_carlo(config, samples=3, out='" + str(mc.store) + "', "
+        "delta_bitrock=0.02, delta_stiffness=0.01, seed=3, workers=1)"]
 
 
 def test_statistics_are_those_of_the_store_and_of_the_stats_command(mc, tmp_path):
@@ -127,9 +131,18 @@ def test_deterministic_optimisation_2x2_matches_the_command(cfg, tmp_path):
               "--workers", "1", "--json", "-q", "--out", str(tmp_path),
               *(a for s in SHORT for a in ("--set", s)))
     assert json.loads(out) == json.loads(res.to_json())
-    assert json.loads((tmp_path / "grid.json").read_text()) == json.loads(res.to_json())
-    assert {p.name for p in res.plot(tmp_path / "figures")} >= {"feasibility.png",
-                                                               "objective_vs_rpm.png"}
+    # save() writes the command's run folder, run.json recording the Python call
+    written = {p.name for p in res.save(tmp_path / "api")}
+    assert written >= {"grid.json", "feasibility.png", "objective_vs_rpm.png", "run.json",
+                       "config.toml"}
+    assert (tmp_path / "api" / "grid.json").read_text() == \
+        (tmp_path / "grid.json").read_text()
+    run = json.loads((tmp_path / "api" / "run.json").read_text())
+    cli_run = json.loads((tmp_path / "run.json").read_text())
+    assert run["argv"] == ["drillstring.optimize(config, rpm=[90, 110], fc=[95000.0, "
+                           "105000.0], workers=1)"]
+    assert run["extra"] == cli_run["extra"] and run["seed"] is None is cli_run["seed"]
+    assert dst.load_config(tmp_path / "api" / "config.toml") == cfg
 
 
 def test_robust_optimisation_on_two_points(cfg, tmp_path):

@@ -20,6 +20,7 @@ ensemble members; see :mod:`drillstring.identification.estimator`.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +29,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from drillstring.api.records import Record
+from drillstring.api.records import Record, call_text, write_folder
+from drillstring.api.result import Provenance
 from drillstring.api.stochastic import default_config, operating_point
 from drillstring.config import Config, ConfigError
 
@@ -273,7 +275,7 @@ class IdentificationResult(Record):
     data : :class:`IdentificationData`, the arrays of the figures.
 
     ``to_json()`` is ``identification.json`` (what ``drillstring identify --json`` prints);
-    ``plot(out_dir)`` writes the command's figures.
+    ``plot(out_dir)`` writes the command's figures, ``save(out_dir)`` its run folder.
     """
 
     model: str
@@ -322,6 +324,16 @@ class IdentificationResult(Record):
         from drillstring.output.plots import plot_identification
 
         return plot_identification(self, out_dir)
+
+    def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
+             provenance: Provenance | None = None) -> list[Path]:
+        """Write the run folder of ``drillstring identify --out DIR``: ``identification.json``,
+        the figures, ``run.json`` and ``config.toml``, and with ``report`` ``report.html``;
+        returns the paths written."""
+        return write_folder(self, out_dir, "identification.json", plot=plot, report=report,
+                            provenance=provenance, model=self.model,
+                            defaults="thesis" if self.model == "full" else "axial-torsional",
+                            seed=self.seed, extra=self._run_extra)
 
 
 def _grid(deltas: str | Sequence[float]) -> list[float]:
@@ -392,6 +404,7 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     from drillstring.identification import estimator
     from drillstring.identification.observation import parse_quantities
 
+    values, started = dict(locals()), time.time()
     if observed is not None and experiments != 1:
         raise ConfigError(f"experiments = {experiments} needs synthetic experiments: a "
                           "measured record is one experiment", parameter="experiments")
@@ -417,4 +430,9 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     data = IdentificationData(ident.frequencies, ident.ensembles, ident.experiments,
                               ident.reductions, ident.bootstrap, ident.log_likelihood,
                               ident.posteriors, {"L": ident.cv["L"], "truth": ident.cv["truth"]})
-    return IdentificationResult.from_dict(summary, config=cfg, data=data)
+    extra = {"synthetic_delta": synthetic_delta, "experiment_seed": experiment_seed,
+             "observed": None if observed is None else str(observed), "samples": samples,
+             "deltas": grid, "observe": list(quantities)}
+    return IdentificationResult.from_dict(
+        summary, config=cfg, data=data, _run_extra=extra, _provenance=Provenance.of_call(
+            "identify", call_text(identify, config is not None, values), started))

@@ -14,13 +14,15 @@ True
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
 
-from drillstring.api.records import Record
+from drillstring.api.records import Record, call_text, write_folder
+from drillstring.api.result import Provenance
 from drillstring.config import Config, ConfigError, axial_torsional_config
 from drillstring.stochastic.uncertainty import Uncertainty
 
@@ -131,7 +133,7 @@ class OptimizationResult(Record):
     config : the configuration; ``rpm_grid``, ``fc_grid``: the axes of the grid (RPM, N).
 
     ``to_json()`` is ``grid.json`` (what ``drillstring optimize --json`` prints);
-    ``plot(out_dir)`` writes the command's figures.
+    ``plot(out_dir)`` writes the command's figures, ``save(out_dir)`` its run folder.
     """
 
     mode: str
@@ -176,6 +178,17 @@ class OptimizationResult(Record):
                                   deterministic_optimum=det, robust=True)
         centre = self.grid[len(self.grid) // 2]
         return paths + plot_montecarlo(open_store(centre.store), Path(out_dir) / "centre_point")
+
+    def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
+             provenance: Provenance | None = None) -> list[Path]:
+        """Write the run folder of ``drillstring optimize --out DIR``: ``grid.json``, the
+        figures, ``run.json`` and ``config.toml``, and with ``report`` ``report.html``;
+        returns the paths written."""
+        return write_folder(self, out_dir, "grid.json", plot=plot, report=report,
+                            provenance=provenance, model="axial-torsional",
+                            defaults="axial-torsional", seed=self.seed,
+                            extra={"mode": self.mode, "rpm_grid": self.rpm_grid,
+                                   "fc_grid_n": self.fc_grid})
 
 
 def _values(grid: str | Sequence[float], name: str) -> list[float]:
@@ -226,6 +239,7 @@ def optimize(config: Config | None = None, *, robust: bool = False,
     """
     from drillstring.studies import optimize as opt
 
+    values, started = dict(locals()), time.time()
     cfg = axial_torsional_config() if config is None else config
     rpms, fcs = _values(rpm, "rpm"), _values(fc, "fc")
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
@@ -244,4 +258,7 @@ def optimize(config: Config | None = None, *, robust: bool = False,
         out = opt.robust_study(cfg, unc, rpms, fcs, samples, seed, Path(store), p_risk, out,
                                workers, scheduler, stage("robust grid"))
         out["uncertainty"] = unc
-    return OptimizationResult.from_dict(out, config=cfg, rpm_grid=rpms, fc_grid=fcs)
+    call = call_text(optimize, config is not None, values)
+    return OptimizationResult.from_dict(
+        out, config=cfg, rpm_grid=rpms, fc_grid=fcs,
+        _provenance=Provenance.of_call("optimize", call, started))

@@ -11,14 +11,16 @@ and a Python caller reads ``result.calibration.by_n_red.temperature`` instead of
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+import inspect
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from typing import Any, ClassVar, Self
 
 import numpy as np
 
-from drillstring.api.result import Result
+from drillstring.api.result import Provenance, Result, python_call, write_run_folder
 
-__all__ = ["Record"]
+__all__ = ["Record", "call_text", "write_folder"]
 
 
 class Record(Result):
@@ -99,3 +101,45 @@ def _plain(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [_plain(v) for v in value]
     return value
+
+
+def call_text(function: Callable, config_given: bool, values: Mapping[str, Any]) -> str:
+    """The text of a call of ``function`` for ``run.json`` (``drillstring.identify(config,
+    samples=20)``): the options of ``values`` (its arguments) that differ from their
+    defaults; the configuration itself is in ``config.toml``."""
+    options = {}
+    for name, p in inspect.signature(function).parameters.items():
+        if name in ("config", "progress", "client", "provenance") or name not in values:
+            continue
+        v = values[name]
+        try:
+            if p.default is not inspect.Parameter.empty and bool(v == p.default):
+                continue
+        except (TypeError, ValueError):   # e.g. an array
+            pass
+        options[name] = str(v) if isinstance(v, Path) else v
+    return python_call(function.__name__, config_given, **options)
+
+
+def write_folder(result: Result, out_dir: str | Path, json_name: str, *, plot: bool,
+                 report: bool, provenance: Provenance | None, model: str, defaults: str,
+                 seed: int | None = None, extra: dict[str, Any] | None = None,
+                 data: Sequence[tuple[str, Callable[[Path], Any]]] = ()) -> list[Path]:
+    """Write a result's run folder as its command does: ``json_name`` (``to_json()``), the
+    files of ``data`` (name, writer), the figures (``plot``), then ``run.json`` and
+    ``config.toml`` (and, with ``report``, ``report.html``); ``provenance`` replaces the
+    result's record of its call.  Returns the paths written."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / json_name
+    path.write_text(result.to_json() + "\n")
+    written = [path]
+    for name, write in data:
+        write(out / name)
+        written.append(out / name)
+    if plot:
+        written += result.plot(out)
+    written += write_run_folder(out, provenance or result._provenance, model=model,
+                                defaults=defaults, config=result.config, results=[json_name],
+                                seed=seed, extra=extra, report=report)
+    return written

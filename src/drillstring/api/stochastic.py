@@ -17,13 +17,15 @@ store (envelopes, CoV, convergence 4-19): ``drillstring montecarlo`` and ``drill
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
-from drillstring.api.records import Record
+from drillstring.api.records import Record, call_text, write_folder
+from drillstring.api.result import Provenance
 from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 from drillstring.stochastic.runner import FLUSH_INTERVAL
 from drillstring.stochastic.uncertainty import Uncertainty
@@ -32,6 +34,8 @@ __all__ = ["Measure", "MonteCarloResult", "StatisticsResult", "default_config", 
            "operating_point", "statistics"]
 
 MODELS = ("axial-torsional", "full")
+#: model -> the configuration whose values count as defaults (``run.json`` "defaults")
+DEFAULTS = {"axial-torsional": "axial-torsional", "full": "thesis"}
 
 
 def default_config(model: str) -> Config:
@@ -68,7 +72,8 @@ class MonteCarloResult(Record):
     seed : the root seed.
 
     ``to_json()`` is the line ``drillstring montecarlo`` prints (the four counts); ``plot``
-    draws the figures of :meth:`StatisticsResult.plot`.
+    draws the figures of :meth:`StatisticsResult.plot`.  The store records the call that
+    filled it last (its ``run`` attribute, the ``run.json`` object of a run folder).
     """
 
     requested: int
@@ -110,7 +115,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
                 delta_damping: float = 0.0, delta_stiffness: float = 0.0, seed: int = 0,
                 flush_interval: float = FLUSH_INTERVAL, workers: int | None = None,
                 scheduler: str | None = None, client=None,
-                progress: Callable[[int, int, float], None] | None = None) -> MonteCarloResult:
+                progress: Callable[[int, int, float], None] | None = None,
+                provenance: Provenance | None = None) -> MonteCarloResult:
     """Compute the missing realisations of the Monte Carlo store ``out`` (created if absent,
     resumed otherwise): random [G_b] (4-15, dispersion ``delta_bitrock``, 4-16) and random
     reduced matrices (4-7, ``delta_mass``, ``delta_damping``, ``delta_stiffness``), each
@@ -132,6 +138,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     client : an open ``dask.distributed.Client`` to run on instead (e.g. of a SLURM cluster,
         docs/cluster.md); overrides ``workers`` and ``scheduler``.
     progress : called as ``progress(done, samples, rate)`` (rate: realisations per second).
+    provenance : the record of the call written into the store (default: this Python call;
+        the command line passes its own).
 
     Returns
     -------
@@ -139,13 +147,37 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     """
     from drillstring.stochastic.runner import run_montecarlo
 
+    values, started = dict(locals()), time.time()
     cfg = operating_point(default_config(model) if config is None else config, rpm, fc)
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
     counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
                             client=client, model=model, flush_interval=flush_interval)
+    if provenance is None:
+        provenance = Provenance.of_call(
+            "montecarlo", call_text(monte_carlo, config is not None, values), started)
+    _record_run(Path(out), provenance, model, seed, samples, unc)
     return MonteCarloResult.from_dict(counts, store=Path(out), model=model, config=cfg,
                                       uncertainty=unc, seed=seed)
+
+
+def _record_run(store: Path, provenance: Provenance, model: str, seed: int, samples: int,
+                unc: Uncertainty) -> None:
+    """The provenance of the (last) run that filled the store, as its ``run`` attribute (the
+    ``run.json`` object of :mod:`drillstring.output.runfolder`; a store holds no other
+    files)."""
+    import dataclasses
+    import json
+
+    import zarr
+
+    from drillstring.output.runfolder import run_record
+
+    rec = run_record(command=provenance.command, argv=provenance.argv, model=model,
+                     defaults=DEFAULTS[model], started=provenance.started,
+                     wall_time_s=provenance.wall_time_s, seed=seed,
+                     extra={"samples": samples, "uncertainty": dataclasses.asdict(unc)})
+    zarr.open_group(str(store), mode="r+").attrs["run"] = json.dumps(rec)
 
 
 class Measure(Record):
@@ -193,7 +225,8 @@ class StatisticsResult(Record):
         the run that filled it (``run.json`` content; empty if none was recorded).
 
     ``to_json()`` is ``statistics.json`` (what ``drillstring stats --json`` prints);
-    ``plot(out_dir)`` writes the figures of ``stats --plot``.
+    ``plot(out_dir)`` writes the figures of ``stats --plot``, ``save(out_dir)`` its run
+    folder.
     """
 
     model: str
@@ -243,6 +276,17 @@ class StatisticsResult(Record):
 
         return plot_montecarlo(self._dataset, out_dir, self.level) if self.n_done > 0 else []
 
+    def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
+             provenance: Provenance | None = None) -> list[Path]:
+        """Write the run folder of ``drillstring stats STORE --plot DIR``: ``statistics.json``,
+        the figures, ``run.json`` (with the provenance of the Monte Carlo run) and
+        ``config.toml``, and with ``report`` ``report.html``; returns the paths written."""
+        return write_folder(self, out_dir, "statistics.json", plot=plot, report=report,
+                            provenance=provenance, model=self.model,
+                            defaults=DEFAULTS[self.model], seed=int(self.seed),
+                            extra={"store": None if self.store is None else str(self.store),
+                                   "level": self.level, "montecarlo_run": self.run})
+
 
 def statistics(store: str | Path | MonteCarloResult | Any, *,
                level: float = 0.95) -> StatisticsResult:
@@ -262,6 +306,7 @@ def statistics(store: str | Path | MonteCarloResult | Any, *,
     from drillstring.stochastic.statistics import summary_statistics
     from drillstring.stochastic.store import open_store
 
+    values, started = dict(locals()), time.time()
     if not 0.0 < level < 1.0:
         raise ConfigError(f"level = {level} is outside (0, 1)", parameter="level")
     if isinstance(store, MonteCarloResult):
@@ -272,4 +317,6 @@ def statistics(store: str | Path | MonteCarloResult | Any, *,
     return StatisticsResult.from_dict(
         out, store=None if isinstance(store, xr.Dataset) else Path(store), level=level,
         config=Config.from_toml(ds.attrs["config"]), run=json.loads(ds.attrs.get("run", "{}")),
-        _dataset=ds)
+        _dataset=ds, _provenance=Provenance.of_call("stats", call_text(statistics, False, {
+            **values, "store": "<Dataset>" if isinstance(store, xr.Dataset) else str(store)}),
+            started))

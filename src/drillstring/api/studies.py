@@ -14,6 +14,7 @@ and ``drillstring sweep``.  The optimisation of the operating point is
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import ClassVar
@@ -21,7 +22,8 @@ from typing import ClassVar
 import numpy as np
 
 from drillstring.api.optimization import OptimizationResult, optimize
-from drillstring.api.records import Record
+from drillstring.api.records import Record, call_text, write_folder
+from drillstring.api.result import Provenance
 from drillstring.api.stochastic import default_config
 from drillstring.config import Config, ConfigError, thesis_config
 
@@ -94,7 +96,7 @@ class ConvergenceResult(Record):
     config : the base configuration.
 
     ``to_json()`` is ``convergence.json`` (what ``drillstring convergence --json`` prints);
-    ``plot(out_dir)`` writes ``convergence.png``.
+    ``plot(out_dir)`` writes ``convergence.png``, ``save(out_dir)`` the run folder.
     """
 
     kind: str
@@ -120,6 +122,15 @@ class ConvergenceResult(Record):
         from drillstring.output.plots import plot_convergence
 
         return [plot_convergence(self.to_dict(), Path(out_dir) / "convergence.png")]
+
+    def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
+             provenance: Provenance | None = None) -> list[Path]:
+        """Write the run folder of ``drillstring convergence --out DIR``:
+        ``convergence.json``, the figure, ``run.json`` and ``config.toml``, and with
+        ``report`` ``report.html``; returns the paths written."""
+        return write_folder(self, out_dir, "convergence.json", plot=plot, report=report,
+                            provenance=provenance, model="3d", defaults="thesis",
+                            extra={"kind": self.kind, "t_end_s": self.t_end})
 
 
 def _spec(value: str | Sequence) -> str:
@@ -159,6 +170,7 @@ def convergence(config: Config | None = None, *, elements: str | Sequence | None
     """
     from drillstring.studies import convergence as cv
 
+    values, started = dict(locals()), time.time()
     cfg = thesis_config() if config is None else config
     if (elements is None) == (modes is None):
         raise ConfigError("convergence: give exactly one of elements (meshes) and modes "
@@ -175,7 +187,8 @@ def convergence(config: Config | None = None, *, elements: str | Sequence | None
         variants = cv.mode_variants(cfg, cv.parse_modes(_spec(modes)))
     study = cv.run_study(cfg, variants, kind, t_end=t_end, quantity=quantity, t_from=t_from,
                          workers=min(workers, len(variants)), progress=progress)
-    return ConvergenceResult.from_dict(study.to_dict(), config=cfg)
+    return ConvergenceResult.from_dict(study.to_dict(), config=cfg, _provenance=Provenance.of_call(
+        "convergence", call_text(convergence, config is not None, values), started))
 
 
 # --- parameter sweeps (Section 3.7.3) ----------------------------------------------------------
@@ -250,7 +263,8 @@ class SweepResult(Record):
     config : the base configuration; ``series``: :class:`SweepSeries` per variant.
 
     ``to_json()`` is ``sweep.json`` (what ``drillstring sweep --json`` prints); ``dataset``
-    is ``sweep.nc``; ``plot(out_dir)`` writes the command's figures.
+    is ``sweep.nc``; ``plot(out_dir)`` writes the command's figures, ``save(out_dir)`` its
+    run folder.
     """
 
     model: str
@@ -297,6 +311,19 @@ class SweepResult(Record):
         data = {**self.to_dict(), "series": [vars(x) for x in self.series]}
         return plot_sweep(data, self.abscissa.key, self.abscissa.label, out_dir)
 
+    def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
+             provenance: Provenance | None = None) -> list[Path]:
+        """Write the run folder of ``drillstring sweep --out DIR``: ``sweep.json``,
+        ``sweep.nc`` (:attr:`dataset`, when a variant ran), the figures, ``run.json`` and
+        ``config.toml``, and with ``report`` ``report.html``; returns the paths written."""
+        ds = self.dataset
+        full = self.model == "full"
+        return write_folder(self, out_dir, "sweep.json", plot=plot, report=report,
+                            provenance=provenance, model="3d" if full else "axial-torsional",
+                            defaults="thesis" if full else "axial-torsional",
+                            extra=self._run_extra,
+                            data=[] if ds is None else [("sweep.nc", ds.to_netcdf)])
+
 
 def _sets(sets: Sequence[str] | Mapping[str, Sequence]) -> list[tuple[str, list[str]]]:
     from drillstring.studies.sweep import parse_set
@@ -334,6 +361,7 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
     """
     from drillstring.studies import sweep as sw
 
+    values, started = dict(locals()), time.time()
     base = default_config(model) if config is None else config
     t_end = (60.0 if model == "full" else 100.0) if t_end is None else float(t_end)
     parsed = _sets(sets)
@@ -343,4 +371,10 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
     key, label = sw.abscissa(parsed)
     result["abscissa"] = {"key": key, "label": label}
     series = [SweepSeries.from_dict(x) for x in result.pop("series")]
-    return SweepResult.from_dict(result, config=base, series=series)
+    given = [sets] if isinstance(sets, str) else (
+        {str(k): v for k, v in sets.items()} if isinstance(sets, Mapping) else list(sets))
+    return SweepResult.from_dict(
+        result, config=base, series=series,
+        _run_extra={"sets": given, "combine": combine, "t_end_s": t_end},
+        _provenance=Provenance.of_call("sweep", call_text(sweep, config is not None, values),
+                                       started))

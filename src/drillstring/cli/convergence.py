@@ -11,12 +11,13 @@ from pathlib import Path
 from drillstring.cli.common import (
     add_config_args,
     add_report_arg,
-    finish,
     info,
     load,
     positive_float,
     positive_int,
     progress,
+    provenance,
+    saved,
 )
 
 HELP = """H1 (Sobolev) relative errors ER_r (E-3 to E-8) of the fields u, v, w, theta_x,
@@ -121,15 +122,12 @@ def run(args) -> int:
                         t_end=args.t_end, quantity=args.quantity, t_from=args.t_from,
                         max_frequency=args.max_frequency, workers=args.workers,
                         progress=report)
-    args.out.mkdir(parents=True, exist_ok=True)
-    text = study.to_json() + "\n"
-    (args.out / "convergence.json").write_text(text)
-    fig, = study.plot(args.out)
+    written = study.save(args.out, report=args.report, provenance=provenance(args))
     if args.json:
-        sys.stdout.write(text)
+        sys.stdout.write(study.to_json() + "\n")
     else:
         print(table(study))
-        info(args, f"results in {args.out}/ (convergence.json, {fig.name})")
-    finish(args, args.out, model="3d", defaults="thesis", config=study.config,
-           results=["convergence.json"], extra={"kind": kind, "t_end_s": args.t_end})
+        figures = [p.name for p in written if p.suffix == ".png"]
+        info(args, f"results in {args.out}/ (convergence.json, {', '.join(figures)})")
+    saved(args, written)
     return 0

@@ -9,11 +9,12 @@ from drillstring.cli.common import (
     add_operating_args,
     add_report_arg,
     add_workers_args,
-    finish,
     load,
     pair,
     positive_float,
     positive_int,
+    provenance,
+    saved,
 )
 from drillstring.cli.common import progress as progress_callback
 from drillstring.config import ConfigError
@@ -117,16 +118,8 @@ def run(args) -> int:
         n_red=args.n_red, n_red_cap=args.n_red_cap, likelihood=args.likelihood,
         bootstrap=args.bootstrap, level=args.level, prior=args.prior, refine=args.refine,
         workers=args.workers, scheduler=args.scheduler, progress=progress)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "identification.json").write_text(s.to_json() + "\n")
-    written = s.plot(args.out)
-    finish(args, args.out, model=args.model,
-           defaults="thesis" if args.model == "full" else "axial-torsional", config=s.config,
-           seed=args.seed, results=["identification.json"],
-           extra={"synthetic_delta": args.synthetic_delta, "experiment_seed":
-                  args.experiment_seed, "observed": None if args.observed is None
-                  else str(args.observed), "samples": args.samples,
-                  "deltas": s.delta_grid.tolist(), "observe": s.observation.quantities})
+    written = s.save(args.out, report=args.report, provenance=provenance(args))
+    saved(args, written)
     if args.json:
         print(s.to_json())
         return 0
@@ -141,5 +134,6 @@ def run(args) -> int:
               + ("" if e.delta_opt_refined is None else f" (refined {e.delta_opt_refined:.4g})")
               + f", {s.level:.0%} HPD [{lo:g}, {hi:g}]"
               + ("" if e.delta_true is None else f", delta_true = {e.delta_true:g}"))
-    print(f"identification.json and {len(written)} figures in {args.out}/")
+    print(f"identification.json and {sum(p.suffix == '.png' for p in written)} figures in "
+          f"{args.out}/")
     return 0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 
 from drillstring.cli.common import (
@@ -11,15 +10,13 @@ from drillstring.cli.common import (
     add_operating_args,
     add_report_arg,
     add_workers_args,
-    finish,
     info,
     load,
     positive_int,
+    provenance,
+    saved,
 )
 from drillstring.stochastic.runner import FLUSH_INTERVAL
-
-# --model -> the configuration whose values count as defaults (run.json "defaults")
-_DEFAULTS = {"axial-torsional": "axial-torsional", "full": "thesis"}
 
 
 def add_parser(sub) -> None:
@@ -85,31 +82,15 @@ def run_montecarlo(args) -> int:
         delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
         delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness, seed=args.seed,
         flush_interval=args.flush_interval, workers=args.workers, scheduler=args.scheduler,
-        progress=progress)
+        progress=progress, provenance=provenance(args))
     if bar is not None:
         bar.close()
-    _record_run(args)
     print(result.to_json())
     if args.report:
         from drillstring.output.report import build_report
 
         info(args, f"report: {build_report(args.out)}")
     return 0
-
-
-def _record_run(args) -> None:
-    """The provenance of the (last) run that filled the store, as its ``run`` attribute (the
-    ``run.json`` object of :mod:`drillstring.output.runfolder`; a store holds no other files)."""
-    import zarr
-
-    from drillstring.output.runfolder import run_record
-
-    rec = run_record(command="montecarlo", argv=args.argv, model=args.model,
-                     defaults=_DEFAULTS[args.model], started=args.started, seed=args.seed,
-                     extra={"samples": args.samples, "uncertainty": {
-                         k: getattr(args, f"delta_{k}")
-                         for k in ("bitrock", "mass", "damping", "stiffness")}})
-    zarr.open_group(str(args.out), mode="r+").attrs["run"] = json.dumps(rec)
 
 
 def run_stats(args) -> int:
@@ -135,14 +116,10 @@ def run_stats(args) -> int:
                                             if m.n_infinite else "")
                   + (f" ({m.n_undefined} undefined)" if m.n_undefined else ""))
     if args.plot:
-        written = out.plot(args.plot)
-        args.plot.mkdir(parents=True, exist_ok=True)
-        (args.plot / "statistics.json").write_text(out.to_json() + "\n")
-        info(args, f"statistics.json and {len(written)} figures in {args.plot}/")
-        finish(args, args.plot, model=out.model, defaults=_DEFAULTS[out.model],
-               config=out.config, seed=int(out.seed), results=["statistics.json"],
-               extra={"store": str(args.store), "level": args.level,
-                      "montecarlo_run": out.run})
+        written = out.save(args.plot, report=args.report, provenance=provenance(args))
+        figures = [p for p in written if p.suffix == ".png"]
+        info(args, f"statistics.json and {len(figures)} figures in {args.plot}/")
+        saved(args, written)
     elif args.report:
         from drillstring.output.report import build_report
 

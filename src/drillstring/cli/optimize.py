@@ -8,10 +8,11 @@ from drillstring.cli.common import (
     add_config_args,
     add_report_arg,
     add_workers_args,
-    finish,
     load,
     positive_int,
     progress,
+    provenance,
+    saved,
 )
 from drillstring.config import axial_torsional_config
 
@@ -69,13 +70,7 @@ def run(args) -> int:
                    delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness,
                    seed=args.seed, store=args.store or args.out / "stores",
                    workers=args.workers, scheduler=args.scheduler, progress=report)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "grid.json").write_text(out.to_json() + "\n")
-    out.plot(args.out)
-    finish(args, args.out, model="axial-torsional", defaults="axial-torsional",
-           config=out.config, seed=None if args.deterministic else args.seed,
-           results=["grid.json"],
-           extra={"mode": out.mode, "rpm_grid": out.rpm_grid, "fc_grid_n": out.fc_grid})
+    saved(args, out.save(args.out, report=args.report, provenance=provenance(args)))
     if args.json:
         print(out.to_json())
         return 0

@@ -7,12 +7,13 @@ from pathlib import Path
 
 from drillstring.cli.common import (
     add_report_arg,
-    finish,
     info,
     pair,
     positive_float,
     positive_int,
     progress,
+    provenance,
+    saved,
 )
 
 HELP = """One simulation per variant, in parallel processes; per variant the dimensionless
@@ -94,23 +95,14 @@ def run(args) -> int:
                    sets=args.sets, combine=args.combine, model=args.model, t_end=t_end,
                    window=pair(args.window, "window") if args.window else None,
                    workers=args.workers, progress=report)
-    args.out.mkdir(parents=True, exist_ok=True)
-    text = result.to_json() + "\n"
-    (args.out / "sweep.json").write_text(text)
-    ds = result.dataset
-    if ds is not None:
-        ds.to_netcdf(args.out / "sweep.nc")
-    figs = result.plot(args.out)
+    written = result.save(args.out, report=args.report, provenance=provenance(args))
     if args.json:
-        sys.stdout.write(text)
+        sys.stdout.write(result.to_json() + "\n")
     else:
         print(table(result))
-        info(args, f"results in {args.out}/ (sweep.json, sweep.nc, "
-                   f"{', '.join(f.name for f in figs)})")
-    finish(args, args.out, model="3d" if full else "axial-torsional",
-           defaults="thesis" if full else "axial-torsional", config=result.config,
-           results=["sweep.json"], extra={"sets": args.sets, "combine": args.combine,
-                                          "t_end_s": t_end})
+        figures = [p.name for p in written if p.suffix == ".png"]
+        info(args, f"results in {args.out}/ (sweep.json, sweep.nc, {', '.join(figures)})")
+    saved(args, written)
     failed = [r for r in result.records if r.status != "ok"]
     if failed and len(failed) == len(result.records):
         print(f"drillstring: error: every variant failed ({failed[0].error})",
