@@ -44,10 +44,10 @@ _EXPORTS = {
     "statistics": "drillstring.api.stochastic",
     "IdentificationResult": "drillstring.api.identification",
     "identify": "drillstring.api.identification",
-    "OptimizationResult": "drillstring.api.studies",
+    "OptimizationResult": "drillstring.api.optimization",
     "ConvergenceResult": "drillstring.api.studies",
     "SweepResult": "drillstring.api.studies",
-    "optimize": "drillstring.api.studies",
+    "optimize": "drillstring.api.optimization",
     "convergence": "drillstring.api.studies",
     "sweep": "drillstring.api.studies",
 }

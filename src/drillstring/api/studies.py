@@ -1,7 +1,7 @@
 """Studies of the full and axial-torsional models: the mesh and reduced-basis convergence of
 the full model (Appendix E) and parameter sweeps (Section 3.7.3): ``drillstring convergence``
 and ``drillstring sweep``.  The optimisation of the operating point is
-:mod:`drillstring.api.optimization` (its names are also exported here).
+:mod:`drillstring.api.optimization`.
 
 >>> import drillstring as dst
 >>> cfg = dst.with_overrides(dst.axial_torsional_config(),
@@ -21,15 +21,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from drillstring.api.optimization import OptimizationResult, optimize
 from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
 from drillstring.api.stochastic import default_config
 from drillstring.config import Config, ConfigError, thesis_config
 
-__all__ = ["Abscissa", "ConvergenceRecord", "ConvergenceResult", "FieldValues",
-           "OptimizationResult", "SweepRecord", "SweepResult", "SweepSeries", "convergence",
-           "optimize", "sweep"]
+__all__ = ["Abscissa", "ConvergenceRecord", "ConvergenceResult", "FieldValues", "SweepRecord",
+           "SweepResult", "SweepSeries", "convergence", "sweep"]
 
 
 # --- convergence (Appendix E) ----------------------------------------------------------------
