@@ -257,3 +257,58 @@ def test_bad_signals_are_refused():
         stick_slip_factor(t[::-1], np.ones_like(t), 0.0, 10.0)
     with pytest.raises(ValueError, match=">= 0"):
         fatigue_damage(t, -np.ones_like(t), 0.0, 10.0)
+
+
+def _reference_rainflow(signal):
+    """ASTM E1049-85 5.4.4 written out independently of the `rainflow` package (the counting
+    this module used before it): a stack of turning points and the three-point rule."""
+    ranges, means, counts, stack = [], [], [], []
+    for point in turning_points(signal):
+        stack.append(float(point))
+        while len(stack) >= 3:
+            x_range, y_range = abs(stack[-1] - stack[-2]), abs(stack[-2] - stack[-3])
+            if x_range < y_range:
+                break
+            ranges.append(y_range)
+            means.append(0.5 * (stack[-2] + stack[-3]))
+            if len(stack) == 3:  # Y contains the starting point: a half cycle
+                counts.append(0.5)
+                del stack[0]
+            else:
+                counts.append(1.0)
+                del stack[-3:-1]
+    s = np.asarray(stack)
+    ranges.extend(np.abs(np.diff(s)))
+    means.extend(0.5 * (s[1:] + s[:-1]))
+    counts.extend([0.5] * (s.size - 1))
+    return np.asarray(ranges, float), np.asarray(means, float), np.asarray(counts, float)
+
+
+@pytest.mark.parametrize("kind", ["normal", "random_walk", "integers", "stress_like"])
+def test_rainflow_package_counts_as_an_independent_implementation(kind):
+    # Random sequences of every shape the counting meets: white noise, random walks (long
+    # residues), small integers (plateaus and equal ranges, where X >= Y ties decide) and a
+    # densely sampled stress-like record (monotone runs between turning points).
+    import rainflow
+
+    rng = np.random.default_rng(sum(map(ord, kind)))
+    for _ in range(40):
+        n = int(rng.integers(1, 400))
+        if kind == "normal":
+            x = rng.standard_normal(n)
+        elif kind == "random_walk":
+            x = np.cumsum(rng.standard_normal(n))
+        elif kind == "integers":
+            x = rng.integers(-3, 4, n).astype(float)
+        else:
+            t = np.linspace(0.0, 10.0, 20 * n)
+            x = 2e8 + 5e7 * np.sin(2 * np.pi * rng.uniform(0.2, 2) * t) \
+                + 1e7 * np.sin(2 * np.pi * rng.uniform(3, 9) * t + rng.uniform(0, 6))
+        got, ref = rainflow_cycles(x), _reference_rainflow(x)
+        for a, b in zip(got, ref, strict=True):   # same cycles, same order, bit for bit
+            np.testing.assert_array_equal(a, b)
+        # The package on the raw samples (its own reversal detection) finds the same cycles;
+        # a constant signal is the one case where it adds a zero-range half cycle.
+        raw = np.array([c[:3] for c in rainflow.extract_cycles(x.tolist())]).reshape(-1, 3)
+        raw = raw[raw[:, 0] > 0] if np.ptp(x) == 0 else raw
+        np.testing.assert_array_equal(raw, np.column_stack(got).reshape(-1, 3))

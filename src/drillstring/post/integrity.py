@@ -11,6 +11,7 @@ import math
 from typing import Literal
 
 import numpy as np
+import rainflow
 from numpy.typing import ArrayLike, NDArray
 
 from drillstring.post.spectra import time_window
@@ -237,37 +238,20 @@ def rainflow_cycles(signal: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.
 
     On the turning points: with X the most recent range and Y the previous one, while X >= Y,
     count Y as one cycle and drop its two points, or as a half cycle dropping its first point
-    if Y contains the starting point; the ranges left at the end are half cycles.
+    if Y contains the starting point; the ranges left at the end are half cycles. The counting
+    is the `rainflow` package's (``rainflow.extract_cycles``), run on the `turning_points`
+    (the same cycles as on the whole signal, a few times faster on densely sampled records).
 
     Returns
     -------
     (ranges, means, counts) : per counted range, its range |Δσ|, mean, and count (0.5 or
         1.0), in the order counted.
     """
-    ranges: list[float] = []
-    means: list[float] = []
-    counts: list[float] = []
-    stack: list[float] = []
-    for point in turning_points(signal):
-        stack.append(float(point))
-        while len(stack) >= 3:
-            x_range = abs(stack[-1] - stack[-2])
-            y_range = abs(stack[-2] - stack[-3])
-            if x_range < y_range:
-                break
-            ranges.append(y_range)
-            means.append(0.5 * (stack[-2] + stack[-3]))
-            if len(stack) == 3:  # Y contains the starting point
-                counts.append(0.5)
-                del stack[0]
-            else:
-                counts.append(1.0)
-                del stack[-3:-1]
-    s = np.asarray(stack)
-    ranges.extend(np.abs(np.diff(s)))
-    means.extend(0.5 * (s[1:] + s[:-1]))
-    counts.extend([0.5] * (s.size - 1))
-    return np.asarray(ranges, float), np.asarray(means, float), np.asarray(counts, float)
+    cycles = list(rainflow.extract_cycles(turning_points(signal).tolist()))
+    if not cycles:
+        return np.empty(0), np.empty(0), np.empty(0)
+    ranges, means, counts, _, _ = np.asarray(cycles, dtype=float).T
+    return ranges, means, counts
 
 
 def count_revolutions(t: ArrayLike, rotation_speed: ArrayLike | float, t0: float,
