@@ -47,6 +47,23 @@ def test_wilson_interval_textbook_values():
     assert wilson_interval(0, 10) == pytest.approx((0.0, 0.27753), abs=1e-4)
     assert wilson_interval(5, 10) == pytest.approx((0.23659, 0.76341), abs=1e-4)
     assert wilson_interval(10, 10) == pytest.approx((0.72247, 1.0), abs=1e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)   # no realisation: nothing known
+
+
+@pytest.mark.parametrize("level", [0.9, 0.95, 0.99])
+def test_wilson_interval_is_the_closed_form_to_round_off(level):
+    # Wilson's closed form (centre +- half width of the score interval) against scipy's
+    # binomtest(...).proportion_ci(method="wilson"), which wilson_interval calls.
+    from scipy.stats import norm
+
+    z = norm.ppf(0.5 + level / 2)
+    for n in (1, 2, 7, 10, 150, 4000):
+        for k in sorted({0, 1, n // 3, n // 2, n - 1, n}):
+            p = k / n
+            centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+            half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+            expected = (max(0.0, centre - half), min(1.0, centre + half))
+            assert wilson_interval(k, n, level) == pytest.approx(expected, rel=1e-13, abs=1e-15)
 
 
 @pytest.fixture(scope="module")

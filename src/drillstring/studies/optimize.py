@@ -149,16 +149,14 @@ def refined_axes(rpms: list[float], fcs: list[float], best: dict) -> tuple[list[
 
 def wilson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion k/n (the confidence statement on an
-    estimated probability given the sample size)."""
-    from scipy.stats import norm
+    estimated probability given the sample size): scipy's ``binomtest(k, n).proportion_ci``;
+    (0, 1) for n = 0."""
+    from scipy.stats import binomtest
 
     if n == 0:
         return 0.0, 1.0
-    z = norm.ppf(0.5 + level / 2)
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    ci = binomtest(k, n).proportion_ci(confidence_level=level, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def chance_constraint(samples: np.ndarray, limit: float, n_total: int, p_risk: float) -> dict:
