@@ -28,6 +28,7 @@ from drillstring.config import Config, ConfigError
 from drillstring.dynamics.integrate import (
     IntegrationError,
     Response,
+    load_compiled,
     not_converged,
     progress_bar,
     step_chunks,
@@ -203,13 +204,16 @@ class FullString:
         qs, vs = np.zeros((n_out, red.size)), np.zeros((n_out, red.size))
         fs, ts = np.zeros(n_out), np.zeros(n_out)
         cs, ws, fw = np.zeros(n_out, np.int8), np.zeros(n_out, np.int64), np.zeros(n_out)
-        start = _time.perf_counter()
         a, fnl, st = kernel.initial_state(*common, q, v, flags, fr.nl_data)
         fnl_rate = np.zeros_like(fnl)
         qs[0], vs[0], cs[0] = q, v, 1
         stored, status, event = 1, kernel.OK, -1.0
         bounds = step_chunks(n_steps, out_every, most=200)
+        load_compiled(kernel.advance, *common, q, v, a, fnl, fnl_rate, st, dt, 1, out_every,
+                      sim.tolerance, sim.max_iterations, flags, fr.nl_data, qs, vs, fs, ts, cs,
+                      ws, fw, stored)   # outside the clock of wall_time_s
         bar = progress_bar(t_end, progress, "simulating (full 3D)")
+        start = _time.perf_counter()
         for k0, k1 in itertools.pairwise(bounds):
             status, stored, event = kernel.advance(
                 *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every, sim.tolerance,

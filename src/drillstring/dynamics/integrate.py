@@ -12,6 +12,7 @@ import itertools
 import time as _time
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import xarray as xr
 from tqdm.auto import tqdm
@@ -21,8 +22,8 @@ from drillstring.dynamics.kernels import newmark
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.thesis import law_parameters
 
-__all__ = ["IntegrationError", "Response", "integrate", "not_converged", "progress_bar",
-           "step_chunks"]
+__all__ = ["IntegrationError", "Response", "integrate", "load_compiled", "not_converged",
+           "progress_bar", "step_chunks"]
 
 
 class IntegrationError(RuntimeError):
@@ -60,6 +61,17 @@ def progress_bar(t_end: float, show: bool, desc: str):
                 bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
 
 
+def load_compiled(kernel, *args) -> None:
+    """Load the numba kernel ``kernel`` for the types of ``args`` (from numba's cache on disk,
+    or compile it), without running it.
+
+    Called before the clock of ``wall_time_s`` starts, so that it measures the time stepping
+    only: in a fresh process the first call of a cached kernel spends ~0.2 s loading it, five
+    times the 100 s axial-torsional run itself.
+    """
+    kernel.compile(tuple(numba.typeof(x) for x in args))
+
+
 def not_converged(event: float, sim: Simulation, hint: str) -> IntegrationError:
     """The error of a step that did not converge even after the halvings (names the time)."""
     return IntegrationError(
@@ -93,14 +105,17 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     n_out = n_steps // out_every + 1
     qs, vs = np.zeros((n_out, model.size)), np.zeros((n_out, model.size))
     fs, ts, cs = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out, dtype=np.int8)
-    start = _time.perf_counter()
     a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
     qs[0], vs[0], cs[0] = q, v, 1
     stored, status, event = 1, newmark.OK, -1.0
     # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
     # the GIL back, which a busy thread (the Monte Carlo writer) may hold for a switch interval
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
+    load_compiled(newmark.advance, *args, q, v, a, st, dt, 1, out_every, sim.tolerance,
+                  sim.max_iterations, sim.scheme == "newton", sim.lift_off == "bounce", qs, vs,
+                  fs, ts, cs, stored)   # the argument types of the calls below
     bar = progress_bar(t_end, progress, "simulating")
+    start = _time.perf_counter()
     for k0, k1 in itertools.pairwise(bounds):
         status, stored, event = newmark.advance(
             *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance, sim.max_iterations,
