@@ -9,6 +9,11 @@ prints, and writes its run folder with the result's ``save`` (``provenance=commo
 args)``, ``report=args.report``) or, without one, :func:`drillstring.cli.common.finish`
 (``run.json``, ``config.toml``, ``--report``; see :mod:`drillstring.output.runfolder`).
 
+Building the parser imports only argparse and the command modules, whose top level imports
+nothing heavier (NumPy, pydantic, the models, Dask, Zarr, xarray, matplotlib are imported by
+the functions that run a command), so ``drillstring --help`` and ``drillstring COMMAND --help``
+start fast; ``tests/test_startup.py`` checks it.
+
 Errors are one line on stderr with exit status 2 (bad input) or 1 (a failed computation),
 ending with a hint; never a traceback, unless ``--verbose``.
 """
@@ -19,8 +24,7 @@ import argparse
 import sys
 import time
 import traceback
-
-import numpy as np
+from typing import Any
 
 from drillstring import __version__
 from drillstring.cli import (
@@ -35,8 +39,12 @@ from drillstring.cli import (
     sweep,
 )
 from drillstring.cli.common import Parser, add_output_args
-from drillstring.config import ConfigError
-from drillstring.dynamics.integrate import IntegrationError
+
+# The errors that main() reports in one line, imported by _import_error_types() once the
+# arguments are parsed (not to pay for NumPy, pydantic and the models in `--help`).
+np: Any = None
+ConfigError: Any = None
+IntegrationError: Any = None
 
 # In the order of ``drillstring --help``.
 COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,
@@ -63,6 +71,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _import_error_types() -> None:
+    global np, ConfigError, IntegrationError
+    import numpy as np
+
+    from drillstring.config import ConfigError
+    from drillstring.dynamics.integrate import IntegrationError
+
+
 def _hint(err: Exception, command: str | None) -> str:
     text = str(err)
     if isinstance(err, ConfigError):
@@ -81,6 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv, args.started = ["drillstring", *argv], time.time()
+    _import_error_types()
     try:
         return args.func(args)
     except (ConfigError, IntegrationError, OSError, ValueError, np.linalg.LinAlgError) as err:

@@ -1,18 +1,23 @@
-"""Helpers shared by the command modules: argument types, configuration loading, progress."""
+"""Helpers shared by the command modules: argument types, configuration loading, progress.
+
+Building the parser must stay cheap (``drillstring --help`` imports only this, argparse and
+the command modules): the configuration (pydantic), NumPy and the models are imported inside
+the functions that run a command, never at the top of a command module.
+"""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
 import logging
+import math
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from drillstring.config import Config, ConfigError, load_config, with_overrides
+if TYPE_CHECKING:
+    from drillstring.config import Config
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -142,7 +147,7 @@ def positive_float(text: str) -> float:
         x = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not np.isfinite(x) or x <= 0:
+    if not math.isfinite(x) or x <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
     return x
 
@@ -184,6 +189,8 @@ def operating_overrides(args) -> list[str]:
 def load(args, default: Config | None = None) -> Config:
     """The configuration of a command: ``--config`` (or ``default``, or the thesis case) with
     the ``--set`` overrides."""
+    from drillstring.config import load_config, with_overrides
+
     base = load_config(args.config) if args.config or default is None else default
     return with_overrides(base, args.overrides)
 
@@ -206,10 +213,12 @@ def progress(args, what: str, unit: str = "it"):
 
 
 def pair(text: str, name: str) -> tuple[float, float]:
+    from drillstring.config import ConfigError
+
     try:
         a, b = (float(v) for v in text.split(":"))
     except ValueError:
         raise ConfigError(f"--{name}: expected A:B, got {text!r}") from None
-    if not (np.isfinite(a) and np.isfinite(b) and a < b):
+    if not (math.isfinite(a) and math.isfinite(b) and a < b):
         raise ConfigError(f"--{name}: need A < B, got {text!r}")
     return a, b

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
@@ -19,7 +17,6 @@ from drillstring.cli.common import (
     positive_int,
 )
 from drillstring.cli.common import progress as progress_callback
-from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
 
 
 def add_parser(sub) -> None:
@@ -96,6 +93,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
+    from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
     from drillstring.identification import ensembles, estimator
     from drillstring.identification.observation import parse_quantities
     from drillstring.output import plots

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from drillstring.cli.common import (
     add_config_args,
@@ -16,8 +17,9 @@ from drillstring.cli.common import (
     operating_overrides,
     positive_int,
 )
-from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
-from drillstring.stochastic.runner import FLUSH_INTERVAL
+
+if TYPE_CHECKING:
+    from drillstring.config import Config
 
 # --model -> the configuration whose values count as defaults (run.json "defaults")
 _DEFAULTS = {"axial-torsional": "axial-torsional", "full": "thesis"}
@@ -44,10 +46,12 @@ def add_parser(sub) -> None:
     pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
                     help="Zarr store; rerunning the same command resumes it")
-    pm.add_argument("--flush-interval", type=float, default=FLUSH_INTERVAL, metavar="S",
+    # default None: the runner's FLUSH_INTERVAL, stated here without importing the runner
+    # (Dask, Zarr) to build the parser; tests/test_startup.py checks that the two agree.
+    pm.add_argument("--flush-interval", type=float, metavar="S",
                     help="seconds (>= 0) a finished realisation may wait to be written with "
                          "the others finished meanwhile; a kill loses at most these "
-                         f"(default {FLUSH_INTERVAL:g} s; 0: each as soon as possible)")
+                         "(default 2 s; 0: each as soon as possible)")
     add_workers_args(pm)
     pm.add_argument("--report", action="store_true",
                     help="also write STORE-report.html beside the store: statistics, figures, "
@@ -68,7 +72,8 @@ def add_parser(sub) -> None:
 
 def run_montecarlo(args) -> int:
     from drillstring.cli.common import progress_bar
-    from drillstring.stochastic.runner import run_montecarlo
+    from drillstring.config import Config, axial_torsional_config, with_overrides
+    from drillstring.stochastic.runner import FLUSH_INTERVAL, run_montecarlo
     from drillstring.stochastic.uncertainty import Uncertainty
 
     base = Config() if args.model == "full" else axial_torsional_config()
@@ -87,7 +92,8 @@ def run_montecarlo(args) -> int:
 
     counts = run_montecarlo(cfg, unc, args.samples, args.seed, args.out, args.workers,
                             args.scheduler, progress, model=args.model,
-                            flush_interval=args.flush_interval)
+                            flush_interval=FLUSH_INTERVAL if args.flush_interval is None
+                            else args.flush_interval)
     if bar is not None:
         bar.close()
     _record_run(args, cfg)
@@ -115,6 +121,7 @@ def _record_run(args, cfg: Config) -> None:
 
 
 def run_stats(args) -> int:
+    from drillstring.config import Config, ConfigError
     from drillstring.output import plots
     from drillstring.stochastic.statistics import summary_statistics
     from drillstring.stochastic.store import open_store

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from drillstring.cli.common import (
     add_config_args,
@@ -15,7 +16,9 @@ from drillstring.cli.common import (
     positive_int,
     progress,
 )
-from drillstring.config import Config, ConfigError, axial_torsional_config
+
+if TYPE_CHECKING:
+    from drillstring.config import Config
 
 
 def add_parser(sub) -> None:
@@ -58,6 +61,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from drillstring.config import axial_torsional_config
     from drillstring.studies import optimize
 
     cfg = load(args, axial_torsional_config())
@@ -131,6 +135,7 @@ def _deterministic_optimum(args, cfg: Config, rpms, fcs) -> dict:
 
 
 def _robust_optimum(args, cfg: Config, rpms, fcs, det: dict) -> dict:
+    from drillstring.config import ConfigError
     from drillstring.output import plots
     from drillstring.stochastic.store import open_store
     from drillstring.stochastic.uncertainty import Uncertainty

@@ -17,7 +17,6 @@ from drillstring.cli.common import (
     provenance,
     saved,
 )
-from drillstring.config import ConfigError, axial_torsional_config, thesis_config
 
 
 def add_parser(sub) -> None:
@@ -54,6 +53,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from drillstring.api.simulation import simulate
+    from drillstring.config import ConfigError, axial_torsional_config, thesis_config
 
     full = args.model == "full"
     if not full and (args.no_fluid or args.linear_structure or args.compare):

@@ -1,0 +1,89 @@
+"""Start-up costs that a user sees: `drillstring --help` imports no numerical library, and
+`wall_time_s` of the first run in a process is not inflated by loading the compiled kernels.
+
+Both run in a fresh interpreter (a subprocess): the test session itself has imported
+everything already. No wall time is asserted against a fixed budget (machines are noisy);
+what is checked is what the time depends on: the modules imported, and first against
+later runs in the same process.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import drillstring
+from drillstring.cli import build_parser
+
+SRC = str(Path(drillstring.__file__).resolve().parents[1])
+# What `drillstring --help` must not import: each costs 0.1 to 0.7 s (numba, xarray with
+# pandas, Dask, matplotlib), together the 1.3 s that --help took before the commands were
+# made lazy.
+HEAVY = ("numpy", "scipy", "pydantic", "pandas", "xarray", "dask", "distributed", "zarr",
+         "numba", "llvmlite", "matplotlib", "netCDF4", "tqdm", "rainflow", "threadpoolctl")
+
+
+def _python(code: str) -> str:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [SRC, *filter(None, [os.environ.get("PYTHONPATH")])])}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, timeout=600, check=True)
+    return done.stdout
+
+
+def test_help_of_every_command_imports_no_numerical_library():
+    commands = sorted(next(a for a in build_parser()._actions if a.dest == "command").choices)
+    out = _python(f"""
+import contextlib, io, json, sys
+from drillstring.cli import main
+for argv in [["--help"], *[[c, "--help"] for c in {commands!r}]]:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
+        main(argv)
+print(json.dumps(sorted(sys.modules)))
+""")
+    loaded = json.loads(out)
+    assert "drillstring.cli.simulate" in loaded          # the parsers were built
+    heavy = sorted({m.split(".")[0] for m in loaded} & set(HEAVY))
+    assert heavy == [], f"--help imports {heavy}"
+    ours = [m for m in loaded if m.startswith("drillstring.") and
+            not m.startswith("drillstring.cli")]
+    assert ours == [], f"--help imports {ours}"
+
+
+def test_montecarlo_help_states_the_runners_flush_interval(capsys):
+    # The parser states the default without importing the runner (Dask, Zarr).
+    from drillstring.stochastic.runner import FLUSH_INTERVAL
+
+    parser = next(a for a in build_parser()._actions if a.dest == "command").choices
+    assert f"(default {FLUSH_INTERVAL:g} s;" in " ".join(
+        parser["montecarlo"].format_help().split())
+
+
+@pytest.mark.parametrize("model", ["axial-torsional", "full"])
+def test_first_run_in_a_process_reports_the_time_stepping_only(model):
+    # Loading a cached kernel costs ~0.2 s (axial-torsional) to ~1 s (full) in a fresh
+    # process, five times a whole 100 s axial-torsional run: it must happen before the clock
+    # of wall_time_s starts. Runs of a few steps make any loading inside the clock stand out
+    # (they take milliseconds). The bound is the issue's 20 % plus a slack for a busy machine
+    # (the full model's first steps vary by ~0.1 s there), below the loading time; a second
+    # fresh process gets a second chance against that noise, not against loading.
+    module, cls, case, t_end, slack = (
+        ("axial_torsional", "AxialTorsionalString", "axial_torsional_config", 2.0, 0.05)
+        if model == "axial-torsional" else ("full", "FullString", "thesis_config", 0.05, 0.15))
+    code = f"""
+import json
+import drillstring
+from drillstring.dynamics.{module} import {cls}
+string = {cls}(drillstring.{case}())
+print(json.dumps([string.simulate(t_end={t_end}).wall_time_s for _ in range(3)]))
+"""
+    tries = []
+    for _ in range(2):
+        first, *later = json.loads(_python(code))
+        tries.append((first, later))
+        if first <= 1.2 * min(later) + slack:
+            return
+    pytest.fail(f"first run vs the next ones, in two fresh processes: {tries}")
