@@ -16,6 +16,7 @@ def _save(fig, path: str | Path, dpi: int = 120) -> Path:
     """Lay out, write (creating the folder) and close a figure."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    fig.set_dpi(dpi)  # lay out at the saving resolution: the draw reuses the text measured
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
