@@ -318,7 +318,8 @@ class SimulationResult(Result):
     n_steps : int
         Time steps integrated.
     wall_time_s : float
-        Wall time of the integration, s.
+        Wall time of the time stepping, s (the compiled kernels are loaded before the clock
+        starts: the first run in a process is not charged for it).
     comparisons : dict of str to xarray.Dataset
         Full model: the responses of the ``compare`` variants (``response_<name>.nc``).
     """
