@@ -113,7 +113,7 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
                 model: str = "axial-torsional", rpm: float | None = None,
                 fc: float | None = None, delta_bitrock: float = 0.0, delta_mass: float = 0.0,
                 delta_damping: float = 0.0, delta_stiffness: float = 0.0, seed: int = 0,
-                flush_interval: float = FLUSH_INTERVAL, workers: int | None = None,
+                flush_interval: float | None = None, workers: int | None = None,
                 scheduler: str | None = None, client=None,
                 progress: Callable[[int, int, float], None] | None = None,
                 provenance: Provenance | None = None) -> MonteCarloResult:
@@ -132,7 +132,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
     seed : root seed.
     flush_interval : seconds (>= 0) a finished realisation may wait to be written with the
-        others finished meanwhile (a kill loses at most these).
+        others finished meanwhile (a kill loses at most these); default the runner's
+        ``FLUSH_INTERVAL`` (2 s).
     workers : local worker processes (default one per core; 1: in this process).
     scheduler : address of an existing Dask scheduler, instead of local workers.
     client : an open ``dask.distributed.Client`` to run on instead (e.g. of a SLURM cluster,
@@ -152,7 +153,9 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
     counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
-                            client=client, model=model, flush_interval=flush_interval)
+                            client=client, model=model,
+                            flush_interval=FLUSH_INTERVAL if flush_interval is None
+                            else flush_interval)
     if provenance is None:
         provenance = Provenance.of_call(
             "montecarlo", call_text(monte_carlo, config is not None, values), started)

@@ -17,7 +17,6 @@ from drillstring.cli.common import (
     saved,
 )
 from drillstring.cli.common import progress as progress_callback
-from drillstring.config import ConfigError
 
 
 def add_parser(sub) -> None:
@@ -99,6 +98,8 @@ def run(args) -> int:
 
     if any(o.split("=")[0].strip() in ("simulation.t_end", "simulation.window")
            for o in args.overrides):
+        from drillstring.config import ConfigError
+
         raise ConfigError("identify: set the run length and window with --t-end and --window")
     bars: dict = {}
 

@@ -16,7 +16,6 @@ from drillstring.cli.common import (
     provenance,
     saved,
 )
-from drillstring.stochastic.runner import FLUSH_INTERVAL
 
 
 def add_parser(sub) -> None:
@@ -40,10 +39,12 @@ def add_parser(sub) -> None:
     pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
                     help="Zarr store; rerunning the same command resumes it")
-    pm.add_argument("--flush-interval", type=float, default=FLUSH_INTERVAL, metavar="S",
+    # default None: the runner's FLUSH_INTERVAL, stated here without importing the runner
+    # (Dask, Zarr) to build the parser; tests/test_startup.py checks that the two agree.
+    pm.add_argument("--flush-interval", type=float, metavar="S",
                     help="seconds (>= 0) a finished realisation may wait to be written with "
                          "the others finished meanwhile; a kill loses at most these "
-                         f"(default {FLUSH_INTERVAL:g} s; 0: each as soon as possible)")
+                         "(default 2 s; 0: each as soon as possible)")
     add_workers_args(pm)
     pm.add_argument("--report", action="store_true",
                     help="also write STORE-report.html beside the store: statistics, figures, "

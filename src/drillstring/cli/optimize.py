@@ -14,7 +14,6 @@ from drillstring.cli.common import (
     provenance,
     saved,
 )
-from drillstring.config import axial_torsional_config
 
 
 def add_parser(sub) -> None:
@@ -58,6 +57,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from drillstring.api.optimization import optimize
+    from drillstring.config import axial_torsional_config
 
     bars: dict = {}
 
