@@ -26,6 +26,22 @@ def cli(*args: str) -> None:
     assert p.returncode == 0, p.stderr
 
 
+def assert_close(a, b, rel: float = 1e-10) -> None:
+    """JSON values equal, floats to ``rel`` (round-off of another process's BLAS)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys()
+        for k in a:
+            assert_close(a[k], b[k], rel)
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b)
+        for x, y in zip(a, b, strict=True):
+            assert_close(x, y, rel)
+    elif isinstance(a, float) and isinstance(b, float):
+        assert a == pytest.approx(b, rel=rel, abs=1e-12)
+    else:
+        assert a == b
+
+
 def files(folder) -> set[str]:
     return {p.name for p in folder.iterdir()}
 
@@ -103,7 +119,8 @@ def test_modes_json_and_save_are_what_the_command_prints_and_writes(thesis_modes
                         "--compare", "no-fluid", "--json", "--out", str(cmd)],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
-    assert json.loads(p.stdout) == out
+    # the eigen-solution depends on the BLAS thread count at round-off (another process)
+    assert_close(json.loads(p.stdout), out)
 
     written = thesis_modes.save(api)
     assert files(api) == files(cmd) == {p.name for p in written} == {
