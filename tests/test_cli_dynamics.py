@@ -46,8 +46,10 @@ def test_simulate_bad_input_is_one_line_exit_2(args):
 
 
 def test_simulate_non_convergence_names_the_time():
+    # dt = 0.5 s is implausible (0.3 steps per period of the highest mode): allowed here to
+    # reach the integrator's own failure
     p = run("simulate", "--t-end", "2", "--dt", "0.5", "--scheme", "fixed-point", "--set",
-            "simulation.max_iterations=1", "--quiet")
+            "simulation.max_iterations=1", "--quiet", "--allow-implausible")
     assert p.returncode == 1 and "t = " in p.stderr and "Traceback" not in p.stderr
 
 

@@ -8,7 +8,11 @@ The x axis points down the well from the top (x = 0) to the bit (x = L).
 from __future__ import annotations
 
 import math
+import re
 import tomllib
+import warnings
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -19,8 +23,17 @@ __all__ = [
     "MATERIAL_PRESETS",
     "Config",
     "ConfigError",
+    "Finding",
+    "ImplausibleError",
+    "ImplausibleWarning",
     "axial_torsional_config",
+    "check_plausible",
+    "enforce",
+    "implausible_values",
     "load_config",
+    "plausible_range",
+    "read_config",
+    "split_unit",
     "thesis_config",
     "with_overrides",
 ]
@@ -49,6 +62,28 @@ class ConfigError(ValueError):
         return type(self), (str(self), self.parameter)
 
 
+class ImplausibleError(ConfigError):
+    """A valid but physically implausible input: a value outside its plausible range (the
+    configuration reference lists them) or a time step that cannot resolve the model.  The
+    message names the key, the value and the range; ``allow_implausible=True`` runs it anyway
+    (the command line: ``--allow-implausible``), with an :class:`ImplausibleWarning`."""
+
+
+class ImplausibleWarning(UserWarning):
+    """An implausible input run anyway (``allow_implausible=True``), or a time step that
+    resolves the model poorly; the run's provenance (``run.json``) records it."""
+
+
+#: the end of an ImplausibleError's message (the command line names its flag instead)
+ALLOW_HINT = "allow_implausible=True runs it anyway"
+
+
+def _plausible(lo: float, hi: float, note: str = "") -> dict[str, Any]:
+    """The ``json_schema_extra`` of a field: its plausible range [lo, hi] in the field's unit
+    (each entry's, for a list), with a short note in physical terms."""
+    return {"plausible": (lo, hi), **({"plausible_note": note} if note else {})}
+
+
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
 
@@ -63,10 +98,15 @@ class Section(_Model):
     """One tubular section of the string (drill pipe, heavy-weight pipe, drill collar...)."""
 
     name: str = Field(description="label, e.g. 'drill pipe'")
-    length: Positive = Field(description="section length L, m")
-    outer_diameter: Positive = Field(description="outer diameter D_o, m")
-    inner_diameter: Positive = Field(description="inner (bore) diameter D_i, m")
-    elements: Annotated[int, Field(gt=0)] = Field(description="number of finite elements")
+    length: Positive = Field(description="section length L, m",
+                             json_schema_extra=_plausible(1.0, 15e3, "a 1 m sub to a 15 km "
+                                                          "string"))
+    outer_diameter: Positive = Field(description="outer diameter D_o, m",
+                                     json_schema_extra=_plausible(0.03, 0.7, "1.2 to 28 in"))
+    inner_diameter: Positive = Field(description="inner (bore) diameter D_i, m",
+                                     json_schema_extra=_plausible(0.01, 0.6))
+    elements: Annotated[int, Field(gt=0)] = Field(description="number of finite elements",
+                                                  json_schema_extra=_plausible(1, 1000))
 
     @model_validator(mode="after")
     def _bore_inside_tube(self) -> Section:
@@ -77,12 +117,17 @@ class Section(_Model):
 
 
 class Material(_Model):
-    young_modulus: Positive = Field(210e9, description="elasticity modulus E, Pa")
-    density: Positive = Field(7850.0, description="mass density rho, kg/m^3")
+    young_modulus: Positive = Field(
+        210e9, description="elasticity modulus E, Pa",
+        json_schema_extra=_plausible(10e9, 700e9, "composites to tungsten carbide"))
+    density: Positive = Field(7850.0, description="mass density rho, kg/m^3",
+                              json_schema_extra=_plausible(1000.0, 20e3, "composites to "
+                                                           "tungsten"))
     poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] = Field(
-        0.29, description="Poisson coefficient nu, -")
+        0.29, description="Poisson coefficient nu, -", json_schema_extra=_plausible(0.1, 0.45))
     shear_factor: Annotated[float, Field(gt=0.0, le=1.0)] = Field(
-        6.0 / 7.0, description="shearing correction factor k_s, -")
+        6.0 / 7.0, description="shearing correction factor k_s, -",
+        json_schema_extra=_plausible(0.3, 1.0, "thin tube to solid bar"))
 
     @property
     def shear_modulus(self) -> float:
@@ -100,80 +145,110 @@ MATERIAL_PRESETS: dict[str, dict[str, float]] = {
 
 
 class Stabilizer(_Model):
-    position: NonNegative = Field(description="distance x_stab from the top, m")
-    stiffness: Positive = Field(description="lateral spring stiffness k_stab, N/m (Eq. 3-29)")
+    position: NonNegative = Field(description="distance x_stab from the top, m",
+                                  json_schema_extra=_plausible(0.0, 15e3))
+    stiffness: Positive = Field(description="lateral spring stiffness k_stab, N/m (Eq. 3-29)",
+                                json_schema_extra=_plausible(1e4, 1e10))
 
 
 class Fluid(_Model):
-    density: Positive = Field(1200.0, description="drilling-mud density rho_f, kg/m^3")
+    density: Positive = Field(1200.0, description="drilling-mud density rho_f, kg/m^3",
+                              json_schema_extra=_plausible(500.0, 2600.0, "foam to the "
+                                                           "heaviest weighted muds"))
     inlet_flow_velocity: NonNegative = Field(
-        4.0, description="flow speed U_i0 in the bore of the first (top) section, m/s")
+        4.0, description="flow speed U_i0 in the bore of the first (top) section, m/s",
+        json_schema_extra=_plausible(0.0, 20.0))
     friction_coefficient: NonNegative = Field(
-        0.0125, description="viscous friction coefficient C_f of the annular flow, - (3-36)")
+        0.0125, description="viscous friction coefficient C_f of the annular flow, - (3-36)",
+        json_schema_extra=_plausible(0.0, 0.1))
     viscous_damping: NonNegative = Field(
-        0.0, description="viscous damping coefficient k, N s/m^2 (3-37)")
+        0.0, description="viscous damping coefficient k, N s/m^2 (3-37)",
+        json_schema_extra=_plausible(0.0, 1e4))
     pump_pressure: NonNegative = Field(
-        0.0, description="pump pressure p_cte at the top of the bore, Pa (3-38)")
+        0.0, description="pump pressure p_cte at the top of the bore, Pa (3-38)",
+        json_schema_extra=_plausible(0.0, 100e6, "0 to 100 MPa"))
 
 
 class Contact(_Model):
-    impact_stiffness: Positive = Field(1e8, description="impact stiffness k_ip, N/m (3-27)")
+    impact_stiffness: Positive = Field(1e8, description="impact stiffness k_ip, N/m (3-27)",
+                                       json_schema_extra=_plausible(1e5, 1e11))
     rubbing_friction: NonNegative = Field(
-        5e-4, description="string-borehole friction coefficient mu_ip, - (3-28)")
+        5e-4, description="string-borehole friction coefficient mu_ip, - (3-28)",
+        json_schema_extra=_plausible(0.0, 1.0))
 
 
 class BitRock(_Model):
     """Constants of the bit-rock law (3-30), Appendix F."""
 
-    a1: Positive = Field(3.429e-3, description="a1, m/s")
-    a2: Positive = Field(5.672e-8, description="a2, m/(N s)")
-    a3: Positive = Field(1.374e-4, description="a3, m/rad")
-    a4: Positive = Field(9.537e6, description="a4, N rad")
-    a5: Positive = Field(1.475e3, description="a5, N m")
-    regularization: Positive = Field(2.0, description="regularisation parameter e, rad/s (3-32)")
+    a1: Positive = Field(3.429e-3, description="a1, m/s",
+                         json_schema_extra=_plausible(1e-5, 0.05, "0.04 to 180 m/h"))
+    a2: Positive = Field(5.672e-8, description="a2, m/(N s)",
+                         json_schema_extra=_plausible(5e-10, 5e-6, "thesis / 100 to x 100"))
+    a3: Positive = Field(1.374e-4, description="a3, m/rad",
+                         json_schema_extra=_plausible(1e-6, 1e-2, "1 um to 1 cm per radian"))
+    a4: Positive = Field(9.537e6, description="a4, N rad",
+                         json_schema_extra=_plausible(1e5, 1e9, "thesis / 100 to x 100"))
+    a5: Positive = Field(1.475e3, description="a5, N m",
+                         json_schema_extra=_plausible(10.0, 150e3, "thesis / 100 to x 100"))
+    regularization: Positive = Field(2.0, description="regularisation parameter e, rad/s (3-32)",
+                                     json_schema_extra=_plausible(0.01, 100.0))
     torque_multiplier: Positive = Field(
         1.0, description="factor on the bit torque t_bit of (3-31) (a4 and a5 scaled), -: "
-                         "the parameter study of Section 3.7.3 (Fig. 3.27) uses 4 and 8")
+                         "the parameter study of Section 3.7.3 (Fig. 3.27) uses 4 and 8",
+        json_schema_extra=_plausible(0.1, 10.0))
 
 
 class Damping(_Model):
-    alpha: NonNegative = Field(0.01, description="mass-proportional coefficient alpha, 1/s")
-    beta: NonNegative = Field(3e-4, description="stiffness-proportional coefficient beta, s")
+    alpha: NonNegative = Field(0.01, description="mass-proportional coefficient alpha, 1/s",
+                               json_schema_extra=_plausible(0.0, 2.0))
+    beta: NonNegative = Field(3e-4, description="stiffness-proportional coefficient beta, s",
+                              json_schema_extra=_plausible(0.0, 1e-2))
     model: Literal["rayleigh", "modal"] = Field(
         "rayleigh", description="'rayleigh': C = alpha M + beta K (3-46); 'modal': "
                                 "[C_r]_jj = 2 omega_j xi (3-51)")
     modal_ratio: NonNegative = Field(0.1, description="damping ratio xi of every mode when "
-                                                      "model = 'modal', -")
+                                                      "model = 'modal', -",
+                                     json_schema_extra=_plausible(0.0, 0.5))
 
 
 class ReducedBasis(_Model):
     """Normal modes kept in the reduced model (3-48), by type.  The axial rigid-body mode is
     always kept; the imposed top rotation is carried by a lifting mode (Section 3.4)."""
 
-    axial: Annotated[int, Field(ge=0)] = Field(3, description="elastic axial modes")
-    torsional: Annotated[int, Field(ge=0)] = Field(4, description="elastic torsional modes")
+    axial: Annotated[int, Field(ge=0)] = Field(3, description="elastic axial modes",
+                                               json_schema_extra=_plausible(0, 100))
+    torsional: Annotated[int, Field(ge=0)] = Field(4, description="elastic torsional modes",
+                                                   json_schema_extra=_plausible(0, 100))
     lateral: Annotated[int, Field(ge=0)] = Field(
-        158, description="lateral modes (full model only)")
+        158, description="lateral modes (full model only)",
+        json_schema_extra=_plausible(0, 1000))
     max_frequency_hz: NonNegative = Field(
         0.0, description="if > 0: keep every mode below this frequency, Hz, instead of the "
-                         "counts above (Appendix E: about 3 x the excitation frequency)")
+                         "counts above (Appendix E: about 3 x the excitation frequency)",
+        json_schema_extra=_plausible(0.0, 200.0))
 
 
 class Simulation(_Model):
     """Time integration (Appendix D) and the analysis window."""
 
-    t_end: Positive = Field(100.0, description="simulated time, s")
-    time_step: Positive = Field(1e-3, description="time step Delta t, s")
+    t_end: Positive = Field(100.0, description="simulated time, s",
+                            json_schema_extra=_plausible(1e-3, 1e5, "up to about a day"))
+    time_step: Positive = Field(1e-3, description="time step Delta t, s",
+                                json_schema_extra=_plausible(1e-6, 1e-2))
     scheme: Literal["newton", "fixed-point"] = Field(
         "newton", description="'newton' (exact Jacobian of the bit-rock law) or 'fixed-point' "
                               "(Appendix D)")
-    tolerance: Positive = Field(1e-9, description="relative convergence tolerance, -")
+    tolerance: Positive = Field(1e-9, description="relative convergence tolerance, -",
+                                json_schema_extra=_plausible(1e-14, 1e-3))
     max_iterations: Annotated[int, Field(gt=0)] = Field(
-        30, description="iterations per step before the step is halved")
-    output_interval: Positive = Field(0.01, description="interval of the stored response, s")
+        30, description="iterations per step before the step is halved",
+        json_schema_extra=_plausible(1, 1000))
+    output_interval: Positive = Field(0.01, description="interval of the stored response, s",
+                                      json_schema_extra=_plausible(1e-5, 10.0))
     window: Annotated[list[NonNegative], Field(min_length=2, max_length=2)] = Field(
         default_factory=lambda: [60.0, 100.0],
-        description="steady window [t0, t1] of the measures, s")
+        description="steady window [t0, t1] of the measures, s",
+        json_schema_extra=_plausible(0.0, 1e5))
     lift_off: Literal["bounce", "stop"] = Field(
         "bounce", description="when the bit leaves the rock: 'bounce' (unilateral contact, zero "
                               "force and torque until it returns) or 'stop' the run (thesis)")
@@ -194,21 +269,31 @@ class Simulation(_Model):
 class Integrity(_Model):
     """Integrity limits and measures (Sections 4.7.3, 4.8; Appendices I, J)."""
 
-    stress_limit: Positive = Field(650e6, description="von Mises stress limit sigma_max, Pa")
+    stress_limit: Positive = Field(650e6, description="von Mises stress limit sigma_max, Pa",
+                                   json_schema_extra=_plausible(50e6, 3e9, "50 MPa to 3 GPa"))
     ultimate_stress: Positive = Field(
-        650e6, description="ultimate stress in Goodman's relation (Appendix J), Pa")
-    damage_limit: Positive = Field(1.0, description="fatigue damage limit d_max, -")
-    stick_slip_limit: Positive = Field(1.20, description="stick-slip factor limit ss_max, -")
+        650e6, description="ultimate stress in Goodman's relation (Appendix J), Pa",
+        json_schema_extra=_plausible(50e6, 3e9, "50 MPa to 3 GPa"))
+    damage_limit: Positive = Field(1.0, description="fatigue damage limit d_max, -",
+                                   json_schema_extra=_plausible(1e-3, 10.0))
+    stick_slip_limit: Positive = Field(1.20, description="stick-slip factor limit ss_max, -",
+                                       json_schema_extra=_plausible(0.05, 10.0))
     penetration_for_damage: Positive = Field(
-        2000.0, description="penetration p_r the damage is extrapolated to (4-54), m")
+        2000.0, description="penetration p_r the damage is extrapolated to (4-54), m",
+        json_schema_extra=_plausible(1.0, 1e5))
     critical_point_x: NonNegative = Field(
-        1400.0, description="depth of the critical section, m (y = z = r_o cos(pi/4))")
+        1400.0, description="depth of the critical section, m (y = z = r_o cos(pi/4))",
+        json_schema_extra=_plausible(0.0, 15e3))
     critical_side: Literal["pipe", "collar"] = Field(
         "pipe", description="side of a section change at critical_point_x where the stress "
                             "is evaluated: the element above ('pipe') or below ('collar')")
-    stress_concentration: Positive = Field(5.0, description="k_f (Appendix I), -")
-    wohler_c: Positive = Field(4.16e11, description="c of N sigma^b = c, sigma in MPa")
-    wohler_b: Positive = Field(3.0, description="b of N sigma^b = c, -")
+    stress_concentration: Positive = Field(5.0, description="k_f (Appendix I), -",
+                                           json_schema_extra=_plausible(1.0, 20.0))
+    wohler_c: Positive = Field(4.16e11, description="c of N sigma^b = c, sigma in MPa",
+                               json_schema_extra=_plausible(1e6, 1e40, "wide: c grows like "
+                                                            "sigma^b"))
+    wohler_b: Positive = Field(3.0, description="b of N sigma^b = c, -",
+                               json_schema_extra=_plausible(1.0, 20.0))
     cycles: Literal["rainflow", "revolutions", "oscillations"] = Field(
         "rainflow", description="how the fatigue cycles n are counted (Appendix J is silent)")
     stick_slip_definition: Literal["thesis", "field"] = Field(
@@ -219,11 +304,14 @@ class Integrity(_Model):
 class Operation(_Model):
     top_speed_hz: float = Field(
         0.83, ge=0.0,
-        description="rotational speed imposed at the top Omega_x, Hz (0.83 Hz = 50 RPM)")
+        description="rotational speed imposed at the top Omega_x, Hz (0.83 Hz = 50 RPM)",
+        json_schema_extra=_plausible(0.0, 5.0, "0 to 300 RPM"))
     static_bit_force: NonNegative = Field(
-        100e3, description="static reaction force of the rock on the bit f_c, N (3-45)")
+        100e3, description="static reaction force of the rock on the bit f_c, N (3-45)",
+        json_schema_extra=_plausible(0.0, 1e6, "0 to 1000 kN"))
     initial_axial_speed: float = Field(
-        4.2e-3, description="initial axial speed of every point, m/s (3.7.2)")
+        4.2e-3, description="initial axial speed of every point, m/s (3.7.2)",
+        json_schema_extra=_plausible(-0.05, 0.05, "within 180 m/h"))
 
 
 class FullModelOptions(_Model):
@@ -232,10 +320,11 @@ class FullModelOptions(_Model):
     initial_deflection: NonNegative = Field(
         0.01, description="largest radial displacement of the initial lateral deflection, m: "
                           "a lateral mode in the x-y plane scaled to this amplitude "
-                          "(3.7.2 does not give the deflection)")
+                          "(3.7.2 does not give the deflection)",
+        json_schema_extra=_plausible(0.0, 0.5))
     initial_deflection_mode: Annotated[int, Field(ge=1)] = Field(
         1, description="which lateral pair (1 = the lowest) gives the shape of the initial "
-                       "deflection")
+                       "deflection", json_schema_extra=_plausible(1, 100))
     geometric_nonlinearity: bool = Field(
         True, description="include the nonlinear forces f_se and f_ke (3-11, 3-26); false: "
                           "linear structure with the nonlinear bit-rock law and contact")
@@ -249,7 +338,8 @@ class FullModelOptions(_Model):
                           "static reaction f_c of the prestress")
     positions: Annotated[list[NonNegative], Field(min_length=1)] = Field(
         default_factory=lambda: [700.0, 1520.0, 1560.0],
-        description="depths where the response is written, m")
+        description="depths where the response is written, m",
+        json_schema_extra=_plausible(0.0, 15e3))
 
 
 def _full_simulation() -> Simulation:
@@ -275,7 +365,8 @@ class Config(_Model):
     sections: list[Section] = Field(default_factory=_thesis_sections, min_length=1,
                                     description="sections from the top down to the bit")
     material: Material = Field(default_factory=Material)
-    borehole_diameter: Positive = Field(0.3, description="borehole (channel) diameter D_ch, m")
+    borehole_diameter: Positive = Field(0.3, description="borehole (channel) diameter D_ch, m",
+                                        json_schema_extra=_plausible(0.05, 1.0, "2 to 39 in"))
     stabilizers: list[Stabilizer] = Field(
         default_factory=lambda: [Stabilizer(position=1400.0, stiffness=17.5e6)])
     fluid: Fluid = Field(default_factory=Fluid)
@@ -286,7 +377,8 @@ class Config(_Model):
     simulation: Simulation = Field(default_factory=_full_simulation)
     full_model: FullModelOptions = Field(default_factory=FullModelOptions)
     integrity: Integrity = Field(default_factory=Integrity)
-    gravity: NonNegative = Field(9.81, description="gravity acceleration g, m/s^2")
+    gravity: NonNegative = Field(9.81, description="gravity acceleration g, m/s^2",
+                                 json_schema_extra=_plausible(0.0, 25.0))
 
     @property
     def length(self) -> float:
@@ -344,17 +436,178 @@ def _one_line(err: ValidationError) -> str:
     return f"config: {where}{msg}{got}{more}"
 
 
-def load_config(path: str | Path | None = None) -> Config:
-    """Load a TOML configuration file; ``None`` gives the thesis case (Appendix F).
-
-    Keys absent from the file keep their default value.
-    """
+def read_config(path: str | Path | None = None) -> Config:
+    """A TOML configuration file, validated but not checked for plausibility (see
+    :func:`load_config`); ``None`` gives the thesis case (Appendix F)."""
     if path is None:
         return Config()
     p = Path(path)
     if not p.is_file():
         raise ConfigError(f"config: file not found: {p}")
-    return Config.from_toml(p.read_text())
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"config: {p} is not a UTF-8 text file ({err.reason} at byte "
+                          f"{err.start})") from None
+    return Config.from_toml(text)
+
+
+def load_config(path: str | Path | None = None, overrides: Sequence[str] = (), *,
+                allow_implausible: bool = False) -> Config:
+    """Load a TOML configuration file (``None``: the thesis case, Appendix F), apply the
+    ``KEY=VALUE`` ``overrides`` (see :func:`with_overrides`) and check that every value is
+    plausible (:func:`check_plausible`).
+
+    Keys absent from the file keep their default value.
+
+    Raises
+    ------
+    ConfigError
+        a missing file, invalid TOML, an invalid value (the message names the key).
+    ImplausibleError
+        a value outside its plausible range, unless ``allow_implausible``: then an
+        :class:`ImplausibleWarning` is issued instead.
+    """
+    cfg = with_overrides(read_config(path), list(overrides)) if overrides else read_config(path)
+    for message in check_plausible(cfg, allow_implausible=allow_implausible):
+        warnings.warn(message, ImplausibleWarning, stacklevel=2)
+    return cfg
+
+
+# --- plausible ranges -----------------------------------------------------------------------
+# The check runs where a configuration is used for a run (load_config, the analyses of
+# drillstring.api, the command line), not in the pydantic validation: a study may build
+# Config objects anywhere in the valid ranges.
+
+@dataclass(frozen=True)
+class Finding:
+    """One implausible input.
+
+    Attributes
+    ----------
+    parameter : the dotted configuration key, e.g. ``"operation.top_speed_hz"``.
+    message : one line, ``config: KEY: what is wrong``.
+    refused : True: refused unless ``allow_implausible``; False: a warning only.
+    """
+
+    parameter: str
+    message: str
+    refused: bool = True
+
+
+# "text, UNIT", "text, UNIT (3-36)", "text, UNIT (a (b))", "text, UNIT: more"
+_UNIT = re.compile(r"^(?P<text>.*?), (?P<unit>[-\w^/ ·]{1,14}?)"
+                   r"(?P<ref>\s*\((?:[^()]|\([^()]*\))*\)|:\s.*)?$")
+_UNIT_INSIDE = re.compile(r", (?P<unit>[-\w^/]{1,8}), ")  # "text, Hz, more text"
+
+
+def split_unit(description: str | None) -> tuple[str, str]:
+    """(unit, the rest) of a numeric field's description: the unit is its last
+    comma-separated part (``"section length L, m"`` -> ``("m", "section length L")``)."""
+    text = (description or "").strip()
+    m = _UNIT.match(text)
+    if m is not None:
+        unit, ref = m["unit"].strip(), m["ref"] or ""
+        if unit.endswith("/") and ref.startswith("("):  # "m/(N s)"
+            unit, ref = unit + ref, ""
+        return unit, (m["text"] + (ref if ref.lstrip().startswith("(")
+                                   else ref.replace(":", ";", 1))).strip()
+    m = _UNIT_INSIDE.search(text)
+    return (m["unit"], text) if m else ("", text)
+
+
+def plausible_range(info) -> tuple[float, float, str] | None:
+    """(lo, hi, note) of a pydantic field (``Model.model_fields[name]``); None: no range (a
+    string, a choice, a flag, a group)."""
+    extra = info.json_schema_extra
+    if not isinstance(extra, dict) or "plausible" not in extra:
+        return None
+    lo, hi = extra["plausible"]
+    return lo, hi, str(extra.get("plausible_note", ""))
+
+
+def _leaves(model: BaseModel, prefix: str = "") -> Iterator[tuple[str, Any, Any]]:
+    """(dotted key, value, field info) of every leaf value; list entries are numbered."""
+    for name, info in type(model).model_fields.items():
+        value, key = getattr(model, name), prefix + name
+        if isinstance(value, BaseModel):
+            yield from _leaves(value, key + ".")
+        elif isinstance(value, list):
+            for i, v in enumerate(value):
+                if isinstance(v, BaseModel):
+                    yield from _leaves(v, f"{key}.{i}.")
+                else:
+                    yield f"{key}.{i}", v, info
+        else:
+            yield key, value, info
+
+
+def _number(x: float, unit: str = "") -> str:
+    return f"{x:g}" + (f" {unit}" if unit and unit != "-" else "")
+
+
+def implausible_values(cfg: Config) -> list[Finding]:
+    """Every value of ``cfg`` outside its plausible range (the ``plausible`` entry of its
+    field; the configuration reference lists them), in the order of the model."""
+    out = []
+    for key, value, info in _leaves(cfg):
+        rng = plausible_range(info)
+        if rng is None or isinstance(value, bool) or not isinstance(value, int | float):
+            continue
+        lo, hi, note = rng
+        if lo <= value <= hi:
+            continue
+        unit = split_unit(info.description)[0]
+        out.append(Finding(key, f"config: {key}: {_number(value, unit)} is outside the "
+                                f"plausible range {_number(lo)} to {_number(hi, unit)}"
+                                + (f" ({note})" if note else "")))
+    return out
+
+
+def enforce(findings: Sequence[Finding], *, allow_implausible: bool = False) -> list[str]:
+    """Refuse the first refused finding unless ``allow_implausible``; return the warnings,
+    one line each: the findings that are warnings only and, with ``allow_implausible``, the
+    refused ones, run anyway.
+
+    Raises
+    ------
+    ImplausibleError
+        for the first refused finding unless ``allow_implausible`` (``parameter``: its key).
+    """
+    out = []
+    for f in findings:
+        if f.refused and not allow_implausible:
+            raise ImplausibleError(f"{f.message}; {ALLOW_HINT}", parameter=f.parameter)
+        out.append(f"{f.message} (run anyway: implausible inputs allowed)" if f.refused
+                   else f.message)
+    return out
+
+
+def check_plausible(cfg: Config, *, allow_implausible: bool = False) -> list[str]:
+    """Refuse a configuration with a value outside its plausible range
+    (:func:`implausible_values`) unless ``allow_implausible``; returns the warnings (one line
+    per implausible value run anyway).
+
+    Raises
+    ------
+    ImplausibleError
+        naming the first implausible key, its value and its range.
+
+    Examples
+    --------
+    >>> from drillstring.config import check_plausible, thesis_config, with_overrides
+    >>> check_plausible(thesis_config())
+    []
+    >>> fast = with_overrides(thesis_config(), ["operation.top_speed_hz=1e9"])
+    >>> check_plausible(fast)
+    Traceback (most recent call last):
+    ...
+    drillstring.config.ImplausibleError: config: operation.top_speed_hz: 1e+09 Hz is outside \
+the plausible range 0 to 5 Hz (0 to 300 RPM); allow_implausible=True runs it anyway
+    >>> check_plausible(fast, allow_implausible=True)  # doctest: +ELLIPSIS
+    ['config: operation.top_speed_hz: 1e+09 Hz is outside the plausible range 0 to 5 Hz ...]
+    """
+    return enforce(implausible_values(cfg), allow_implausible=allow_implausible)
 
 
 def thesis_config() -> Config:

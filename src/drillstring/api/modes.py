@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,14 @@ from drillstring.api.result import (
     python_call,
     write_run_folder,
 )
-from drillstring.config import Config, ConfigError, thesis_config, with_overrides
+from drillstring.config import (
+    Config,
+    ConfigError,
+    ImplausibleWarning,
+    check_plausible,
+    thesis_config,
+    with_overrides,
+)
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.modes import MODE_TYPES, Modes
@@ -56,7 +64,8 @@ def _fluid_terms(fluid_terms: FluidTerms | bool) -> FluidTerms:
 
 def modes(config: Config | None = None, *, count: int | None = None,
           fluid_terms: FluidTerms | bool = True, prestress: bool = True,
-          compare: str | Config | None = None) -> ModalResult:
+          compare: str | Config | None = None,
+          allow_implausible: bool = False) -> ModalResult:
     """Natural frequencies and mode shapes of the linearised string about its prestressed
     configuration, Eq. (3-47).
 
@@ -77,6 +86,11 @@ def modes(config: Config | None = None, *, count: int | None = None,
         ``"added-mass"``, ...), a ``KEY=VALUE`` override of the configuration
         (``"fluid.inlet_flow_velocity=10.0"``) or another configuration; see
         ``ModalResult.compare()``.
+    allow_implausible : bool
+        Compute a configuration outside the plausible ranges of the configuration reference
+        anyway: an :class:`~drillstring.config.ImplausibleWarning` instead of the
+        :class:`~drillstring.config.ImplausibleError`, recorded in ``ModalResult.warnings``
+        and the run folder's ``run.json``.
 
     Returns
     -------
@@ -87,6 +101,9 @@ def modes(config: Config | None = None, *, count: int | None = None,
     ------
     ConfigError
         for an invalid configuration or an unknown ``compare`` variant.
+    ImplausibleError
+        for a value outside its plausible range (names the key, the value and the range),
+        unless ``allow_implausible``.
 
     Examples
     --------
@@ -108,16 +125,21 @@ def modes(config: Config | None = None, *, count: int | None = None,
     cfg = config if config is not None else thesis_config()
     if count is not None and int(count) < 1:
         raise ConfigError(f"count: expected a positive number of modes, got {count}")
+    notes = check_plausible(cfg, allow_implausible=allow_implausible)
+    for message in notes:
+        warnings.warn(message, ImplausibleWarning, stacklevel=2)
     string = DrillString(cfg)
     terms = _fluid_terms(fluid_terms)
     result = ModalResult(string, string.modes(count, terms, prestress), terms, prestress, count)
+    result.warnings = notes
     if compare is not None:
         result.comparison = result.compare(compare)
     options = {"count": count, "fluid_terms": None if fluid_terms is True else fluid_terms,
                "prestress": None if prestress else False,
-               "compare": compare if isinstance(compare, str) else None}
+               "compare": compare if isinstance(compare, str) else None,
+               "allow_implausible": allow_implausible or None}
     result._provenance = Provenance.of_call(
-        "modes", python_call("modes", config is not None, **options), started)
+        "modes", python_call("modes", config is not None, **options), started, notes)
     return result
 
 
@@ -149,6 +171,8 @@ class ModalResult(Result):
         Depth where the prestress changes from tension to compression, m.
     comparison : ModalComparison or None
         The comparison asked for by ``modes(compare=...)``.
+    warnings : list of str
+        The implausible inputs computed anyway (``allow_implausible``), one line each.
     modes : Modes
         The underlying ``drillstring.Modes`` (eigenvalues, energy shares, lateral
         pairs).
@@ -170,6 +194,7 @@ class ModalResult(Result):
         self.bit_force_n = float(ps.bit_force)
         self.neutral_point_m = ps.neutral_point
         self.comparison: ModalComparison | None = None
+        self.warnings: list[str] = []
         self.modes = modes
         self.prestress = ps
         self._string, self._terms, self._prestress_on, self._count = (string, fluid_terms,
@@ -309,8 +334,8 @@ class ModalResult(Result):
             written += self.plot(out)
         compare = self.comparison.spec if self.comparison is not None else None
         written += write_run_folder(
-            out, provenance or self._provenance, model="3d", defaults="thesis",
-            config=self.config, results=["modes.json"], report=report,
+            out, (provenance or self._provenance).with_warnings(self.warnings), model="3d",
+            defaults="thesis", config=self.config, results=["modes.json"], report=report,
             extra={"count": self._count, "fluid": self._terms.any,
                    "prestress": self._prestress_on, "compare": compare})
         return written

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -50,18 +50,28 @@ class Provenance:
     wall_time_s : float or None
         Its duration, s (None: measured up to the moment the folder is written, as the
         command line does).
+    warnings : list of str
+        The implausible inputs run anyway (``allow_implausible``, ``--allow-implausible``)
+        and the resolution warnings, one line each.
     """
 
     command: str
     argv: list[str] = field(default_factory=list)
     started: float = field(default_factory=time.time)
     wall_time_s: float | None = None
+    warnings: list[str] = field(default_factory=list)
 
     @classmethod
-    def of_call(cls, command: str, call: str, started: float) -> Provenance:
+    def of_call(cls, command: str, call: str, started: float,
+                warnings: list[str] | None = None) -> Provenance:
         """The provenance of a Python call that began at ``started`` and ends now."""
         return cls(command=command, argv=[call], started=started,
-                   wall_time_s=time.time() - started)
+                   wall_time_s=time.time() - started, warnings=list(warnings or []))
+
+    def with_warnings(self, more: list[str]) -> Provenance:
+        """This provenance with the warnings ``more`` added (each once, in order)."""
+        merged = list(dict.fromkeys([*self.warnings, *more]))
+        return self if merged == self.warnings else replace(self, warnings=merged)
 
 
 def python_call(function: str, config_given: bool, **options: Any) -> str:
@@ -85,7 +95,7 @@ def write_run_folder(out_dir: str | Path, provenance: Provenance, *, model: str 
     written = [write_run(out, command=provenance.command, argv=provenance.argv, model=model,
                          defaults=defaults, config=config, started=provenance.started,
                          wall_time_s=provenance.wall_time_s, seed=seed, results=results,
-                         extra=extra)]
+                         extra=extra, warnings=provenance.warnings)]
     if config is not None:
         written.append(out / CONFIG_FILE)
     if report:

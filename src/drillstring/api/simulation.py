@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import time
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Literal
@@ -35,7 +37,10 @@ from drillstring.api.result import (
 from drillstring.config import (
     Config,
     ConfigError,
+    ImplausibleWarning,
     axial_torsional_config,
+    check_plausible,
+    enforce,
     thesis_config,
     with_overrides,
 )
@@ -52,10 +57,10 @@ FULL_VARIANTS: dict[str, list[str]] = {
     "linear-structure": ["full_model.geometric_nonlinearity=false"],
 }
 # summary keys shown by SimulationResult.text()
-_SHOWN = {"axial-torsional": ("status", "mean_rop_m_s", "stick_slip_factor", "max_von_mises_pa",
-                              "fatigue_damage", "fundamental_frequency_hz", "bit_lift_off",
-                              "lift_off_time_s", "n_steps", "wall_time_s"),
-          "full": ("status", "mean_rop_m_s", "fundamental_frequency_hz",
+_SHOWN = {"axial-torsional": ("status", "status_reason", "mean_rop_m_s", "stick_slip_factor",
+                              "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
+                              "bit_lift_off", "lift_off_time_s", "n_steps", "wall_time_s"),
+          "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",
                    "first_torsional_frequency_hz", "stick_slip_field_index",
                    "max_nodes_on_wall", "bit_lift_off", "n_steps", "wall_time_s")}
 _SHOWN_AT_POSITION = ("axial_speed_frequency_hz", "rotation_speed_frequency_hz",
@@ -97,13 +102,24 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
     >>> cfg.simulation.window, cfg.operation.top_speed_hz
     ([12.0, 20.0], 1.5)
     """
+    cfg, notes = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
+                               scheme=scheme, lift_off=lift_off, fluid=fluid,
+                               geometric_nonlinearity=geometric_nonlinearity)
+    for note in notes:
+        log.info(note)
+    return cfg
+
+
+def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, scheme, lift_off,
+                  fluid, geometric_nonlinearity) -> tuple[Config, list[str]]:
+    """``simulation_config()`` and its notes (not logged yet)."""
     _check_model(model)
     full = model == "full"
     if not full and (fluid is not None or geometric_nonlinearity is not None):
         raise ConfigError("fluid and geometric_nonlinearity: options of model='full'")
     cfg = config if config is not None else (thesis_config() if full
                                              else axial_torsional_config())
-    over = []
+    over, notes = [], []
     if rpm is not None:
         over.append(f"operation.top_speed_hz={float(rpm) / 60.0!r}")
     if fc is not None:
@@ -118,17 +134,18 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
         over.append(f"simulation.t_end={t_end!r}")
         if 0 < t_end < sim.window[1]:  # keep a window inside the shorter run
             over.append(f"simulation.window=[{0.6 * t_end!r}, {t_end!r}]")
-            log.info(f"note: window set to [{0.6 * t_end:g}, {t_end:g}] s to fit t_end")
+            notes.append(f"note: window set to [{0.6 * t_end:g}, {t_end:g}] s to fit t_end")
     if dt is not None:
         dt = float(dt)
         over.append(f"simulation.time_step={dt!r}")
         if dt > sim.output_interval:
             over.append(f"simulation.output_interval={dt!r}")
+            notes.append(f"note: output interval set to the time step {dt:g} s")
     if scheme is not None:
         over.append(f'simulation.scheme="{scheme}"')
     if lift_off is not None:
         over.append(f'simulation.lift_off="{lift_off}"')
-    return with_overrides(cfg, over)
+    return with_overrides(cfg, over), notes
 
 
 def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
@@ -137,7 +154,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
              lift_off: Literal["bounce", "stop"] | None = None, fluid: bool | None = None,
              geometric_nonlinearity: bool | None = None,
              compare: str | Sequence[str] | None = None,
-             progress: bool = False) -> SimulationResult:
+             progress: bool = False, allow_implausible: bool = False) -> SimulationResult:
     """Simulate the drill string at one operating point and measure the steady response.
 
     Parameters
@@ -176,16 +193,26 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         measures ``summary["compare_<name>"]``.
     progress : bool
         Show a progress bar (tqdm) on stderr.
+    allow_implausible : bool
+        Run a configuration outside the plausible ranges of the configuration reference, or
+        a time step that cannot resolve the model (:mod:`drillstring.dynamics.resolution`),
+        anyway: an :class:`~drillstring.config.ImplausibleWarning` instead of the error,
+        recorded in ``SimulationResult.warnings`` and the run folder's ``run.json``.
 
     Returns
     -------
     SimulationResult
-        The response (an xarray Dataset), the summary measures, the configuration.
+        The response (an xarray Dataset), the summary measures, the configuration; its
+        ``status`` is ``"ok"`` only when the measures mean what they say
+        (:data:`drillstring.post.status.STATUSES`).
 
     Raises
     ------
     ConfigError
         for invalid options or configuration (the message names the setting).
+    ImplausibleError
+        for a value outside its plausible range or a time step that cannot resolve the
+        model (names the key, the value and the limit), unless ``allow_implausible``.
     IntegrationError
         when a time step does not converge even after 12 halvings (names the time).
 
@@ -203,26 +230,69 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
     variants = _variants(compare)
     if variants and model != "full":
         raise ConfigError("compare: variants of model='full' only")
-    cfg = simulation_config(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
-                            scheme=scheme, lift_off=lift_off, fluid=fluid,
-                            geometric_nonlinearity=geometric_nonlinearity)
+    cfg, options = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
+                                 scheme=scheme, lift_off=lift_off, fluid=fluid,
+                                 geometric_nonlinearity=geometric_nonlinearity)
+    notes = check_plausible(cfg, allow_implausible=allow_implausible)
+    for note in options:           # after the check: a refused run prints one line
+        log.info(note)
     if model == "full":
-        result = _simulate_full(cfg, variants, progress)
+        result = _simulate_full(cfg, variants, progress, allow_implausible, notes)
     else:
-        result = _simulate_axial_torsional(cfg, progress)
+        result = _simulate_axial_torsional(cfg, progress, allow_implausible, notes)
     call = python_call("simulate", config is not None,
                        model=None if model == "axial-torsional" else model, t_end=t_end,
                        rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
-                       geometric_nonlinearity=geometric_nonlinearity, compare=variants)
-    result._provenance = Provenance.of_call("simulate", call, started)
+                       geometric_nonlinearity=geometric_nonlinearity, compare=variants,
+                       allow_implausible=allow_implausible or None)
+    result._provenance = Provenance.of_call("simulate", call, started, result.warnings)
     return result
 
 
-def _simulate_axial_torsional(cfg: Config, progress: bool) -> SimulationResult:
+def _resolved(cfg: Config, reduced, values_per_sample: int, allow_implausible: bool,
+              notes: list[str]) -> bool:
+    """Check the time step against the reduced model (``dynamics.resolution``): refuse
+    (unless allowed) or warn, the warnings appended to ``notes`` and issued as
+    ImplausibleWarnings.  False when a refused resolution check was run anyway."""
+    from drillstring.dynamics.resolution import resolution_findings
+
+    findings = resolution_findings(cfg.simulation, reduced.top_speed,
+                                   reduced.modes.frequency_hz, list(reduced.modes.types),
+                                   values_per_sample=values_per_sample)
+    notes += enforce(findings, allow_implausible=allow_implausible)
+    for message in notes:
+        warnings.warn(message, ImplausibleWarning, stacklevel=4)
+    return not any(f.refused and f.parameter == "simulation.time_step" for f in findings)
+
+
+def _status(ds, window, response, cfg: Config, resolved: bool,
+            measures: dict | None, undefined: str | None) -> tuple[str, str | None]:
+    """The true status of a run (``drillstring.post.status``) and its reason."""
+    from drillstring.post.status import measures_status, run_status
+
+    status, reason = run_status(ds, window, stopped=response.status != "ok",
+                                lift_off_time=response.lift_off_time,
+                                lift_off_count=response.lift_off_count,
+                                time_step=cfg.simulation.time_step,
+                                top_speed=2 * math.pi * cfg.operation.top_speed_hz)
+    if status == "ok" and undefined is not None:
+        status, reason = "measures-undefined", undefined
+    if status == "ok" and measures is not None:
+        status, reason = measures_status(measures)
+    if status == "ok" and not resolved:
+        status, reason = "under-resolved", ("the time step cannot resolve the model "
+                                            "(see the warnings)")
+    return status, reason
+
+
+def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bool,
+                              notes: list[str]) -> SimulationResult:
     from drillstring.dynamics.axial_torsional import AxialTorsionalString
     from drillstring.post.measures import critical_stress, summarize
 
     model = AxialTorsionalString(cfg)
+    red = model.reduced_model
+    resolved = _resolved(cfg, red, 2 * red.size + 8, allow_implausible, notes)
     response = model.simulate(progress=progress)
     window = tuple(cfg.simulation.window)
     ds = response.dataset
@@ -231,47 +301,59 @@ def _simulate_axial_torsional(cfg: Config, progress: bool) -> SimulationResult:
                                        f"critical point (element {e}, Appendix I)"})
     ds["critical_axial_force"] = ("time", axial, {"units": "N", "long_name": "tension > 0"})
     ds["critical_torque"] = ("time", torque, {"units": "N m"})
+    measures, undefined = None, None
     if response.status == "ok":
-        measures = summarize(model, response, cfg.integrity, window)
-    else:
-        measures = {"status": response.status, "bit_lift_off": True,
-                    "lift_off_time_s": response.lift_off_time, "n_steps": response.n_steps,
+        try:
+            measures = summarize(model, response, cfg.integrity, window)
+        except ValueError as err:       # e.g. the bit does not advance in the window
+            undefined = str(err)
+    status, reason = _status(ds, window, response, cfg, resolved, measures, undefined)
+    if measures is None:
+        measures = {"bit_lift_off": response.lift_off_time is not None,
+                    "lift_off_time_s": response.lift_off_time,
+                    "lift_off_count": response.lift_off_count, "n_steps": response.n_steps,
                     "wall_time_s": response.wall_time_s}
-    summary = {"status": response.status, "model": "axial-torsional",
+    summary = {"status": status, "status_reason": reason, "model": "axial-torsional",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
                **measures}
     ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
-    return SimulationResult("axial-torsional", cfg, response, summary, window)
+    return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)
 
 
-def _run_full(cfg: Config, label: str, progress: bool):
+def _full_model(cfg: Config, label: str):
     from drillstring.dynamics.full import FullString
 
     model = FullString(cfg)
     log.info(f"simulating {label}: {cfg.simulation.t_end:g} s, "
              f"{model.reduced_model.reduced.size} modes, dt = {cfg.simulation.time_step:g} s")
-    return model, model.simulate(progress=progress)
+    return model
 
 
-def _simulate_full(cfg: Config, variants: list[str], progress: bool) -> SimulationResult:
+def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_implausible: bool,
+                   notes: list[str]) -> SimulationResult:
     from drillstring.post.full_summary import summarize_full
 
-    model, response = _run_full(cfg, "the full 3D model", progress)
+    model = _full_model(cfg, "the full 3D model")
+    red = model.reduced_model.reduced
+    per_sample = 2 * red.size + 7 + 12 * len(cfg.full_model.positions)
+    resolved = _resolved(cfg, red, per_sample, allow_implausible, notes)
+    response = model.simulate(progress=progress)
     ds = response.dataset
     window = tuple(cfg.simulation.window)
     if ds.time.values[-1] < window[1]:        # lifted off early: measure what there is
         window = (0.6 * float(ds.time.values[-1]), float(ds.time.values[-1]))
     # the basis holds the lowest torsional modes: no second eigen-solution unless it has none
-    red = model.reduced_model.reduced
     torsional = red.modes.frequencies_of("torsional")
     if torsional.size == 0:
         torsional = model.string.modes(fluid_terms=model.fluid_terms).frequencies_of("torsional")
-    summary = {"status": response.status, "model": "full",
+    measures = summarize_full(ds, window, float(torsional[0]))
+    status, reason = _status(ds, window, response, cfg, resolved, measures, None)
+    summary = {"status": status, "status_reason": reason, "model": "full",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
                "fluid": cfg.full_model.fluid,
                "geometric_nonlinearity": cfg.full_model.geometric_nonlinearity,
-               **summarize_full(ds, window, float(torsional[0])),
+               **measures,
                "bit_lift_off": response.lift_off_time is not None,
                "lift_off_time_s": response.lift_off_time,
                "lift_off_count": response.lift_off_count,
@@ -281,10 +363,11 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool) -> Simulati
                      "summary": json.dumps(jsonable(summary))})
     comparisons = {}
     for name in variants:
-        _, r = _run_full(with_overrides(cfg, FULL_VARIANTS[name]), name, progress)
+        r = _full_model(with_overrides(cfg, FULL_VARIANTS[name]), name).simulate(
+            progress=progress)
         comparisons[name] = r.dataset
         summary[f"compare_{name}"] = summarize_full(r.dataset, window)
-    return SimulationResult("full", cfg, response, summary, window, comparisons)
+    return SimulationResult("full", cfg, response, summary, window, comparisons, notes)
 
 
 class SimulationResult(Result):
@@ -310,7 +393,11 @@ class SimulationResult(Result):
         frequencies and lateral measures at each position (full), ``n_steps``,
         ``wall_time_s``...
     status : str
-        ``"ok"``, or ``"lifted-off"`` when the run stopped at a lift-off of the bit.
+        ``"ok"`` when the measures of the steady window mean what they say; otherwise why
+        not (``summary["status_reason"]`` says more): ``"lifted-off"`` (the run stopped at a
+        lift-off of the bit), ``"off-bottom"``, ``"lifted-off-at-start"``, ``"stuck"``,
+        ``"non-finite"``, ``"measures-undefined"`` or ``"under-resolved"``
+        (:data:`drillstring.post.status.STATUSES`).
     window : tuple of float
         The steady window (t0, t1) of the measures and figures, s.
     lift_off_time : float or None
@@ -321,20 +408,25 @@ class SimulationResult(Result):
         Wall time of the integration, s.
     comparisons : dict of str to xarray.Dataset
         Full model: the responses of the ``compare`` variants (``response_<name>.nc``).
+    warnings : list of str
+        The implausible inputs run anyway (``allow_implausible``) and the resolution
+        warnings, one line each (``run.json`` records them).
     """
 
     def __init__(self, model: str, config: Config, response, summary: dict,
-                 window: tuple[float, float], comparisons: dict[str, xr.Dataset] | None = None):
+                 window: tuple[float, float], comparisons: dict[str, xr.Dataset] | None = None,
+                 warnings: list[str] | None = None):
         self.model = model
         self.config = config
         self.dataset = response.dataset
         self.summary = summary
-        self.status = response.status
+        self.status = summary["status"]
         self.window = (float(window[0]), float(window[1]))
         self.lift_off_time = response.lift_off_time
         self.n_steps = response.n_steps
         self.wall_time_s = response.wall_time_s
         self.comparisons = dict(comparisons or {})
+        self.warnings = list(warnings or [])
         self._provenance = Provenance("simulate")
 
     def to_dict(self) -> dict:
@@ -346,7 +438,8 @@ class SimulationResult(Result):
         prints)."""
         s = self.summary
         width = 26 if self.model == "axial-torsional" else 30
-        lines = [f"{k:>{width}}: {s[k]}" for k in _SHOWN[self.model] if k in s]
+        lines = [f"{k:>{width}}: {s[k]}" for k in _SHOWN[self.model]
+                 if k in s and not (k == "status_reason" and s[k] is None)]
         if self.model == "full":
             p0 = s["positions"][0]
             at = f" @{p0['x_m']:g} m"
@@ -396,7 +489,8 @@ class SimulationResult(Result):
         if plot:
             written += self.plot(out)
         full = self.model == "full"
-        written += write_run_folder(out, provenance or self._provenance, model=self.model,
+        prov = (provenance or self._provenance).with_warnings(self.warnings)
+        written += write_run_folder(out, prov, model=self.model,
                                     defaults="thesis" if full else "axial-torsional",
                                     config=self.config,
                                     results=["summary.json", "response.nc"], report=report)

@@ -7,12 +7,20 @@ import contextlib
 import logging
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from drillstring.config import Config, ConfigError, load_config, with_overrides
+from drillstring.config import (
+    Config,
+    ConfigError,
+    ImplausibleWarning,
+    check_plausible,
+    read_config,
+    with_overrides,
+)
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -74,7 +82,38 @@ def provenance(args):
     from drillstring.api.result import Provenance
 
     return Provenance(command=args.command, argv=list(getattr(args, "argv", [])),
-                      started=getattr(args, "started", None) or time.time())
+                      started=getattr(args, "started", None) or time.time(),
+                      warnings=list(getattr(args, "warnings", [])))
+
+
+def warn(args, message: str) -> None:
+    """A warning: one line on stderr (even with ``--quiet``), kept in ``args.warnings`` for
+    the run's ``run.json``; each message once."""
+    if not hasattr(args, "warnings"):
+        args.warnings = []
+    if message in args.warnings:
+        return
+    args.warnings.append(message)
+    print(f"drillstring: warning: {message}", file=sys.stderr)
+
+
+@contextlib.contextmanager
+def implausible_warnings(args):
+    """Within the block, every :class:`~drillstring.config.ImplausibleWarning` the library
+    issues (an implausible input run with ``--allow-implausible``, a resolution warning)
+    goes through :func:`warn`; other warnings are shown as usual."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", ImplausibleWarning)
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, ImplausibleWarning):
+                warn(args, str(message))
+            else:
+                shown(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
 
 
 def saved(args, written: list[Path]) -> None:
@@ -153,6 +192,10 @@ def add_config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                    help="override one setting, e.g. --set fluid.inlet_flow_velocity=10.0 "
                         "(SI units; repeatable)")
+    p.add_argument("--allow-implausible", action="store_true",
+                   help="run values outside the plausible ranges of the configuration "
+                        "reference, and time steps that cannot resolve the model, anyway: a "
+                        "warning on stderr and in run.json instead of the error")
 
 
 def add_operating_args(p: argparse.ArgumentParser) -> None:
@@ -181,11 +224,31 @@ def operating_overrides(args) -> list[str]:
     return out
 
 
-def load(args, default: Config | None = None) -> Config:
+def load(args, default: Config | None = None, *, check: bool = True) -> Config:
     """The configuration of a command: ``--config`` (or ``default``, or the thesis case) with
-    the ``--set`` overrides."""
-    base = load_config(args.config) if args.config or default is None else default
-    return with_overrides(base, args.overrides)
+    the ``--set`` overrides.
+
+    With ``check``, the configuration the command runs (with ``--rpm`` and ``--fc``, where
+    the command has them) must be plausible (:func:`drillstring.config.check_plausible`):
+    an implausible value is refused, or with ``--allow-implausible`` a warning (see
+    :func:`warn`).  Commands whose analysis function checks its configuration itself
+    (``simulate``, ``modes``) pass ``check=False``.
+    """
+    base = read_config(args.config) if args.config or default is None else default
+    cfg = with_overrides(base, args.overrides)
+    if check:
+        point = operating_overrides(args) if _numeric_operating_point(args) else []
+        run = with_overrides(cfg, point) if point else cfg
+        for message in check_plausible(run, allow_implausible=getattr(
+                args, "allow_implausible", False)):
+            warn(args, message)
+    return cfg
+
+
+def _numeric_operating_point(args) -> bool:
+    """Whether ``--rpm`` and ``--fc`` are one number each (not the grids of optimize)."""
+    return all(isinstance(getattr(args, k, None), float | int | type(None))
+               for k in ("rpm", "fc"))
 
 
 def progress(args, what: str, unit: str = "it"):

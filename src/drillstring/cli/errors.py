@@ -7,14 +7,16 @@ that sets that parameter for the running command instead (``--samples: 0 is belo
 the option whose ``dest`` is the parameter, or, where the names differ, the one that
 :data:`PARAMETER_DESTS` gives.  A parameter that the command has no flag for (set in the
 configuration file, with ``--set``, or by the command itself) and every configuration key
-(``config: simulation.time_step: ...``) keep their name.
+(``config: simulation.time_step: ...``) keep their name.  An implausible input
+(:class:`~drillstring.config.ImplausibleError`) ends with the flag that runs it anyway,
+``--allow-implausible``, in place of the Python keyword.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from drillstring.config import ConfigError
+from drillstring.config import ALLOW_HINT, ConfigError, ImplausibleError
 
 __all__ = ["PARAMETER_DESTS", "command_parser", "flag_for", "message"]
 
@@ -56,6 +58,8 @@ def message(err: BaseException, parser: argparse.ArgumentParser, command: str | 
     e.g. ``uncertainty.bitrock = 0.9 is outside ...`` -> ``--delta-bitrock: 0.9 is outside
     ...``; unchanged for other errors, configuration keys and parameters without a flag."""
     text = str(err)
+    if isinstance(err, ImplausibleError):
+        text = text.replace(ALLOW_HINT, "--allow-implausible runs it anyway")
     parameter = getattr(err, "parameter", None)
     if not isinstance(err, ConfigError) or not parameter or text.startswith("config:"):
         return text

@@ -9,6 +9,7 @@ from drillstring.cli.common import (
     add_config_args,
     add_report_arg,
     debug,
+    implausible_warnings,
     info,
     load,
     positive_int,
@@ -50,8 +51,10 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from drillstring.api.modes import modes
 
-    result = modes(load(args), count=args.count, fluid_terms=not args.no_fluid,
-                   prestress=not args.no_prestress, compare=args.compare)
+    with implausible_warnings(args):    # modes() checks the configuration itself
+        result = modes(load(args, check=False), count=args.count,
+                       fluid_terms=not args.no_fluid, prestress=not args.no_prestress,
+                       compare=args.compare, allow_implausible=args.allow_implausible)
     run_dir = args.out or args.plot or (Path("out/modes") if args.report else None)
     plot_dir = args.plot or run_dir
     print(result.to_json() if args.json else result.text())

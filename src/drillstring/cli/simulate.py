@@ -11,6 +11,7 @@ from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
     add_report_arg,
+    implausible_warnings,
     load,
     log_to_stderr,
     positive_float,
@@ -58,14 +59,16 @@ def run(args) -> int:
     full = args.model == "full"
     if not full and (args.no_fluid or args.linear_structure or args.compare):
         raise ConfigError("--no-fluid, --linear-structure and --compare need --model full")
-    cfg = load(args, thesis_config() if full else axial_torsional_config())
+    # simulate() checks the configuration it runs (options applied) and the time step
+    cfg = load(args, thesis_config() if full else axial_torsional_config(), check=False)
     compare = [v.strip() for v in (args.compare or "").split(",") if v.strip()]
-    with log_to_stderr(args):
+    with log_to_stderr(args), implausible_warnings(args):
         result = simulate(cfg, model=args.model, t_end=args.t_end, rpm=args.rpm, fc=args.fc,
                           dt=args.dt, scheme=args.scheme, lift_off=args.lift_off,
                           fluid=False if args.no_fluid else None,
                           geometric_nonlinearity=False if args.linear_structure else None,
-                          compare=compare, progress=not args.quiet and sys.stderr.isatty())
+                          compare=compare, progress=not args.quiet and sys.stderr.isatty(),
+                          allow_implausible=args.allow_implausible)
     written = result.save(args.out, report=args.report, provenance=provenance(args))
     if not args.quiet:
         print(result.text())

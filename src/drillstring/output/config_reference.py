@@ -1,8 +1,10 @@
 """The configuration reference, generated from the pydantic model of :mod:`drillstring.config`.
 
 Every leaf field with its type, default (thesis case and axial-torsional case), unit, valid
-range and description.  The unit is the last comma-separated part of a field's description
-(the convention of ``config.py``: "section length L, m").  ``python -m
+range (what the validation accepts), plausible range (what a run accepts without
+``--allow-implausible``: see :func:`drillstring.config.check_plausible`) and description.
+The unit is the last comma-separated part of a field's description (the convention of
+``config.py``: "section length L, m"; :func:`drillstring.config.split_unit`).  ``python -m
 drillstring.output.config_reference`` prints the Markdown page that the documentation build
 includes (``docs/hooks/config_reference.py``).
 """
@@ -18,14 +20,9 @@ from typing import Any, Literal, get_args, get_origin
 import annotated_types as at
 from pydantic import BaseModel
 
-from drillstring.config import Config, axial_torsional_config
+from drillstring.config import Config, axial_torsional_config, plausible_range, split_unit
 
 __all__ = ["Field", "fields", "markdown", "unit_of"]
-
-# "text, UNIT", "text, UNIT (3-36)", "text, UNIT (a (b))", "text, UNIT: more"
-_UNIT = re.compile(r"^(?P<text>.*?), (?P<unit>[-\w^/ ·]{1,14}?)"
-                   r"(?P<ref>\s*\((?:[^()]|\([^()]*\))*\)|:\s.*)?$")
-_UNIT_INSIDE = re.compile(r", (?P<unit>[-\w^/]{1,8}), ")  # "text, Hz, more text"
 
 
 @dataclass(frozen=True)
@@ -37,22 +34,23 @@ class Field:
     default_axial_torsional: Any
     unit: str
     range: str
+    plausible: str      # "lo to hi (note)"; "" where any valid value is plausible
     description: str
 
 
 def _split_unit(description: str | None, numeric: bool) -> tuple[str, str]:
-    text = (description or "").strip()
     if not numeric:
-        return "", text
-    m = _UNIT.match(text)
-    if m is not None:
-        unit, ref = m["unit"].strip(), m["ref"] or ""
-        if unit.endswith("/") and ref.startswith("("):  # "m/(N s)"
-            unit, ref = unit + ref, ""
-        return unit, (m["text"] + (ref if ref.lstrip().startswith("(")
-                                               else ref.replace(":", ";", 1))).strip()
-    m = _UNIT_INSIDE.search(text)
-    return (m["unit"], text) if m else ("", text)
+        return "", (description or "").strip()
+    return split_unit(description)
+
+
+def _plausible(info, is_list: bool) -> str:
+    rng = plausible_range(info)
+    if rng is None:
+        return ""
+    lo, hi, note = rng
+    text = f"{lo:g} to {hi:g}" + (f" ({note})" if note else "")
+    return f"each {text}" if is_list else text
 
 
 def _range(annotation: Any, metadata: list) -> str:
@@ -117,7 +115,7 @@ def _walk(model: type[BaseModel], prefix: list[str], out: list[tuple[list[str], 
                 and issubclass(get_args(ann)[0], BaseModel):
             _walk(get_args(ann)[0], [*prefix, name + "[]"], out)
         else:
-            out.append(([*prefix, name], ann, (meta, info.description)))
+            out.append(([*prefix, name], ann, (meta, info)))
 
 
 def fields() -> list[Field]:
@@ -126,14 +124,16 @@ def fields() -> list[Field]:
     _walk(Config, [], leaves)
     thesis, at_case = Config(), axial_torsional_config()
     rows = []
-    for parts, ann, (meta, description) in leaves:
+    for parts, ann, (meta, info) in leaves:
         numeric = ann in (float, int) or get_origin(ann) is list
-        unit, text = _split_unit(description, numeric)
+        unit, text = _split_unit(info.description, numeric)
         rows.append(Field(key=".".join(parts), group=parts[0].removesuffix("[]")
                           if len(parts) > 1 else "", type=_type_name(ann),
                           default=_get(thesis, parts),
                           default_axial_torsional=_get(at_case, parts), unit=unit,
-                          range=_range(ann, meta), description=text))
+                          range=_range(ann, meta),
+                          plausible=_plausible(info, get_origin(ann) is list),
+                          description=text))
     return rows
 
 
@@ -197,6 +197,15 @@ def markdown() -> str:
         "`sections[]` are per list entry: `--set sections.1.elements=48` sets the second "
         "section; the default column lists the entries' values.",
         "",
+        "*Valid range* is what a configuration must satisfy to be read at all. *Plausible "
+        "range* is what a drill string and its simulation physically are (lengths, "
+        "diameters, moduli, speeds up to 300 RPM...): a run (`modes`, `simulate`, "
+        "`montecarlo`, ... and the Python analyses) refuses a value outside it with one line "
+        "naming the key, the value and the range, unless `--allow-implausible` "
+        "(`allow_implausible=True`) is given; the run then records the warning in its "
+        "`run.json`. Before a simulation the time step is also checked against the highest "
+        "retained mode and the top rotation per step (see the Reliability page).",
+        "",
     ]
     for group, rows in groups.items():
         title = group or "top level"
@@ -205,13 +214,13 @@ def markdown() -> str:
         if d:
             lines += [d, ""]
         lines += ["| key | type | default | axial-torsional | unit | valid range | "
-                  "description |", "|---|---|---|---|---|---|---|"]
+                  "plausible range | description |", "|---|---|---|---|---|---|---|---|"]
         for f in rows:
             other = "" if f.default_axial_torsional == f.default \
                 else _fmt(f.default_axial_torsional)
             lines.append(f"| `{f.key}` | {f.type} | {_cell(_fmt(f.default))} | "
                          f"{_cell(other)} | {_cell(f.unit)} | {_cell(f.range)} | "
-                         f"{_cell(f.description)} |")
+                         f"{_cell(f.plausible)} | {_cell(f.description)} |")
         lines.append("")
     return "\n".join(lines)
 

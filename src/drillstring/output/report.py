@@ -274,6 +274,9 @@ def _provenance(run: dict, run_dir: Path) -> str:
          "report written": datetime.now(UTC).isoformat(timespec="seconds")
          + f" by drillstring {__version__}"}
     out = _table([{"item": k, "value": v} for k, v in d.items()], ["item", "value"])
+    if run.get("warnings"):
+        out += ("<h3>warnings</h3><ul>"
+                + "".join(f"<li>{_e(str(w))}</li>" for w in run["warnings"]) + "</ul>")
     if run.get("extra"):
         out += "<h3>recorded by the command</h3>" + _generic(run["extra"], 1)
     if not run:

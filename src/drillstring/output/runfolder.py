@@ -13,7 +13,9 @@ its own files (``summary.json``, ``grid.json``, figures ...) every command write
     (Table 4.1)), ``drillstring_version``,
     ``python_version``, ``date_utc`` (start, ISO 8601), ``wall_time_s``, ``seed`` (an int, or
     null for a deterministic run), ``results`` (the main result files, relative names) and
-    ``extra`` (anything else the command wants to record, an object).
+    ``extra`` (anything else the command wants to record, an object) and ``warnings`` (the
+    implausible inputs run anyway with ``--allow-implausible`` and the resolution warnings
+    of the time step, one string each; empty for a run without any).
 ``config.toml``
     the complete configuration the command used (``Config.to_toml()``).
 
@@ -41,7 +43,8 @@ RUN_FILE = "run.json"
 CONFIG_FILE = "config.toml"
 SCHEMA = "drillstring-run/1"
 RUN_KEYS = ("schema", "command", "argv", "model", "defaults", "drillstring_version",
-            "python_version", "date_utc", "wall_time_s", "seed", "results", "extra")
+            "python_version", "date_utc", "wall_time_s", "seed", "results", "extra",
+            "warnings")
 
 # name in run.json "defaults" -> the configuration whose values count as the default ones
 DEFAULTS: dict[str, Callable[[], Config]] = {"thesis": Config,
@@ -59,7 +62,8 @@ def default_config_for(name: str | None, model: str | None = None) -> Config:
 def run_record(*, command: str, argv: list[str], model: str | None, defaults: str,
                started: float, seed: int | None = None, results: list[str] | None = None,
                extra: dict[str, Any] | None = None,
-               wall_time_s: float | None = None) -> dict[str, Any]:
+               wall_time_s: float | None = None,
+               warnings: list[str] | None = None) -> dict[str, Any]:
     """The ``run.json`` object. ``started`` is the start time (``time.time()``); the wall time
     is measured up to now unless given."""
     if defaults not in DEFAULTS:
@@ -71,6 +75,7 @@ def run_record(*, command: str, argv: list[str], model: str | None, defaults: st
         "date_utc": datetime.fromtimestamp(started, UTC).isoformat(timespec="seconds"),
         "wall_time_s": round(time.time() - started if wall_time_s is None else wall_time_s, 3),
         "seed": seed, "results": list(results or []), "extra": dict(extra or {}),
+        "warnings": list(warnings or []),
     }
 
 

@@ -1,0 +1,93 @@
+"""The status of a simulation: ``"ok"`` only when the measures of its steady window mean
+what they say.
+
+A run can reach its end and still not describe drilling: the bit may have left the rock for
+good (``lift_off = "bounce"`` goes on without it), left it at the very first step (the
+initial state does not hold the bit on the rock), never turned (stuck), or the response may
+hold NaN or infinite values.  :func:`run_status` names the first of these that applies,
+:func:`measures_status` the measures that are non-finite.  ``drillstring.simulate`` puts the
+status and its reason into the summary (``status``, ``status_reason``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["STATUSES", "STUCK_FRACTION", "measures_status", "run_status"]
+
+#: status -> what it means
+STATUSES = {
+    "ok": "the run reached its end with the bit drilling in the steady window",
+    "lifted-off": "the run stopped when the bit left the rock (simulation.lift_off = 'stop')",
+    "off-bottom": "the bit left the rock and did not come back (or was off it throughout "
+                  "the steady window)",
+    "lifted-off-at-start": "the bit left the rock at the first time step: the initial state "
+                           "does not hold it on the rock",
+    "stuck": "the bit never left stick in the steady window",
+    "non-finite": "the response or its measures hold NaN or infinite values",
+    "measures-undefined": "the measures of the steady window cannot be computed",
+    "under-resolved": "the time step cannot resolve the model (run anyway with "
+                      "allow_implausible)",
+}
+
+#: the bit is stuck when its speed stays below this fraction of the top speed
+STUCK_FRACTION = 0.01
+
+
+def run_status(ds, window: tuple[float, float], *, stopped: bool,
+               lift_off_time: float | None, lift_off_count: int, time_step: float,
+               top_speed: float) -> tuple[str, str | None]:
+    """(status, reason) of a response ``ds`` (with ``time``, ``bit_speed``, ``rop`` and
+    ``in_contact``): the first of non-finite, lifted-off (``stopped``), off-bottom,
+    lifted-off-at-start and stuck that applies, else ``("ok", None)``.
+
+    ``window`` is the steady window (s), ``time_step`` the step (s) and ``top_speed`` the
+    imposed speed Omega (rad/s).
+    """
+    bad = [name for name, v in ds.data_vars.items()
+           if np.issubdtype(v.dtype, np.number) and not np.isfinite(v.values).all()]
+    if bad:
+        return "non-finite", f"NaN or infinite values in {', '.join(bad)}"
+    if stopped:
+        return "lifted-off", f"the bit left the rock at t = {lift_off_time:.6g} s"
+    t = ds["time"].values
+    steady = (t >= window[0]) & (t <= window[1])
+    contact = ds["in_contact"].values
+    if lift_off_time is not None and contact[-1] == 0 and lift_off_count <= 1:
+        return "off-bottom", (f"the bit left the rock at t = {lift_off_time:.6g} s and did "
+                              "not come back")
+    if steady.any() and not contact[steady].any():
+        return "off-bottom", (f"the bit is off the rock throughout the steady window "
+                              f"[{window[0]:g}, {window[1]:g}] s")
+    if lift_off_time is not None and lift_off_time <= time_step * (1 + 1e-9):
+        return "lifted-off-at-start", (f"the bit left the rock at the first time step (t = "
+                                       f"{lift_off_time:.6g} s)")
+    if steady.any():
+        fastest = float(ds["bit_speed"].values[steady].max())
+        if fastest < STUCK_FRACTION * abs(top_speed) + 1e-9:
+            return "stuck", (f"the bit turns at {fastest:.3g} rad/s at most in the steady "
+                             f"window: below {100 * STUCK_FRACTION:g} % of the top speed "
+                             f"{abs(top_speed):.4g} rad/s")
+    return "ok", None
+
+
+def _non_finite(value: Any, key: str) -> list[str]:
+    if isinstance(value, Mapping):
+        return [k for name, v in value.items() for k in _non_finite(v, f"{key}.{name}")]
+    if isinstance(value, list | tuple):
+        return [k for i, v in enumerate(value) for k in _non_finite(v, f"{key}.{i}")]
+    if isinstance(value, bool) or not isinstance(value, float | int | np.number):
+        return []
+    return [] if math.isfinite(float(value)) else [key]
+
+
+def measures_status(measures: Mapping[str, Any]) -> tuple[str, str | None]:
+    """``("non-finite", reason)`` when a measure is NaN or infinite, else ``("ok", None)``."""
+    bad = [k for name, v in measures.items() for k in _non_finite(v, name)]
+    if bad:
+        return "non-finite", f"NaN or infinite measures: {', '.join(bad)}"
+    return "ok", None
