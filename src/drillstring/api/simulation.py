@@ -234,12 +234,10 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
                                  scheme=scheme, lift_off=lift_off, fluid=fluid,
                                  geometric_nonlinearity=geometric_nonlinearity)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
-    for note in options:           # after the check: a refused run prints one line
-        log.info(note)
     if model == "full":
-        result = _simulate_full(cfg, variants, progress, allow_implausible, notes)
+        result = _simulate_full(cfg, variants, progress, allow_implausible, notes, options)
     else:
-        result = _simulate_axial_torsional(cfg, progress, allow_implausible, notes)
+        result = _simulate_axial_torsional(cfg, progress, allow_implausible, notes, options)
     call = python_call("simulate", config is not None,
                        model=None if model == "axial-torsional" else model, t_end=t_end,
                        rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
@@ -250,16 +248,20 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
 
 
 def _resolved(cfg: Config, reduced, values_per_sample: int, allow_implausible: bool,
-              notes: list[str]) -> bool:
+              notes: list[str], options: list[str]) -> bool:
     """Check the time step against the reduced model (``dynamics.resolution``): refuse
     (unless allowed) or warn, the warnings appended to ``notes`` and issued as
-    ImplausibleWarnings.  False when a refused resolution check was run anyway."""
+    ImplausibleWarnings; then log the ``options`` notes of ``simulation_config`` (after the
+    checks: a refused run prints its error alone).  False when a refused resolution check
+    was run anyway."""
     from drillstring.dynamics.resolution import resolution_findings
 
     findings = resolution_findings(cfg.simulation, reduced.top_speed,
                                    reduced.modes.frequency_hz, list(reduced.modes.types),
                                    values_per_sample=values_per_sample)
     notes += enforce(findings, allow_implausible=allow_implausible)
+    for note in options:
+        log.info(note)
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=4)
     return not any(f.refused and f.parameter == "simulation.time_step" for f in findings)
@@ -279,20 +281,21 @@ def _status(ds, window, response, cfg: Config, resolved: bool,
         status, reason = "measures-undefined", undefined
     if status == "ok" and measures is not None:
         status, reason = measures_status(measures)
-    if status == "ok" and not resolved:
-        status, reason = "under-resolved", ("the time step cannot resolve the model "
-                                            "(see the warnings)")
+    if not resolved:      # the cause of whatever else went wrong
+        status, reason = "under-resolved", (
+            "the time step cannot resolve the model (see the warnings)"
+            + ("" if status == "ok" else f"; and {status}: {reason}"))
     return status, reason
 
 
 def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bool,
-                              notes: list[str]) -> SimulationResult:
+                              notes: list[str], options: list[str]) -> SimulationResult:
     from drillstring.dynamics.axial_torsional import AxialTorsionalString
     from drillstring.post.measures import critical_stress, summarize
 
     model = AxialTorsionalString(cfg)
     red = model.reduced_model
-    resolved = _resolved(cfg, red, 2 * red.size + 8, allow_implausible, notes)
+    resolved = _resolved(cfg, red, 2 * red.size + 8, allow_implausible, notes, options)
     response = model.simulate(progress=progress)
     window = tuple(cfg.simulation.window)
     ds = response.dataset
@@ -321,24 +324,23 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
     return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)
 
 
-def _full_model(cfg: Config, label: str):
-    from drillstring.dynamics.full import FullString
-
-    model = FullString(cfg)
+def _run_full(model, label: str, progress: bool):
+    cfg = model.config
     log.info(f"simulating {label}: {cfg.simulation.t_end:g} s, "
              f"{model.reduced_model.reduced.size} modes, dt = {cfg.simulation.time_step:g} s")
-    return model
+    return model.simulate(progress=progress)
 
 
 def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_implausible: bool,
-                   notes: list[str]) -> SimulationResult:
+                   notes: list[str], options: list[str]) -> SimulationResult:
+    from drillstring.dynamics.full import FullString
     from drillstring.post.full_summary import summarize_full
 
-    model = _full_model(cfg, "the full 3D model")
+    model = FullString(cfg)
     red = model.reduced_model.reduced
     per_sample = 2 * red.size + 7 + 12 * len(cfg.full_model.positions)
-    resolved = _resolved(cfg, red, per_sample, allow_implausible, notes)
-    response = model.simulate(progress=progress)
+    resolved = _resolved(cfg, red, per_sample, allow_implausible, notes, options)
+    response = _run_full(model, "the full 3D model", progress)
     ds = response.dataset
     window = tuple(cfg.simulation.window)
     if ds.time.values[-1] < window[1]:        # lifted off early: measure what there is
@@ -363,8 +365,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
                      "summary": json.dumps(jsonable(summary))})
     comparisons = {}
     for name in variants:
-        r = _full_model(with_overrides(cfg, FULL_VARIANTS[name]), name).simulate(
-            progress=progress)
+        r = _run_full(FullString(with_overrides(cfg, FULL_VARIANTS[name])), name, progress)
         comparisons[name] = r.dataset
         summary[f"compare_{name}"] = summarize_full(r.dataset, window)
     return SimulationResult("full", cfg, response, summary, window, comparisons, notes)

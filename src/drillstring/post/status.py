@@ -5,7 +5,9 @@ A run can reach its end and still not describe drilling: the bit may have left t
 good (``lift_off = "bounce"`` goes on without it), left it at the very first step (the
 initial state does not hold the bit on the rock), never turned (stuck), or the response may
 hold NaN or infinite values.  :func:`run_status` names the first of these that applies,
-:func:`measures_status` the measures that are non-finite.  ``drillstring.simulate`` puts the
+:func:`measures_status` the measures that are NaN or infinite (but a fatigue damage of
++inf, which :mod:`drillstring.post.integrity` defines as a static failure: the mean stress
+at or above the ultimate stress).  ``drillstring.simulate`` puts the
 status and its reason into the summary (``status``, ``status_reason``).
 """
 
@@ -17,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["STATUSES", "STUCK_FRACTION", "measures_status", "run_status"]
+__all__ = ["INFINITE_ALLOWED", "STATUSES", "STUCK_FRACTION", "measures_status", "run_status"]
 
 #: status -> what it means
 STATUSES = {
@@ -31,7 +33,8 @@ STATUSES = {
     "non-finite": "the response or its measures hold NaN or infinite values",
     "measures-undefined": "the measures of the steady window cannot be computed",
     "under-resolved": "the time step cannot resolve the model (run anyway with "
-                      "allow_implausible)",
+                      "allow_implausible); comes before any other status, which its reason "
+                      "names",
 }
 
 #: the bit is stuck when its speed stays below this fraction of the top speed
@@ -65,7 +68,9 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
                               f"[{window[0]:g}, {window[1]:g}] s")
     if lift_off_time is not None and lift_off_time <= time_step * (1 + 1e-9):
         return "lifted-off-at-start", (f"the bit left the rock at the first time step (t = "
-                                       f"{lift_off_time:.6g} s)")
+                                       f"{lift_off_time:.6g} s): the initial state "
+                                       "(operation.initial_axial_speed, the top speed, the bit "
+                                       "force) does not hold it on the rock")
     if steady.any():
         fastest = float(ds["bit_speed"].values[steady].max())
         if fastest < STUCK_FRACTION * abs(top_speed) + 1e-9:
@@ -75,6 +80,10 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
     return "ok", None
 
 
+#: measures that may be +inf: a fatigue damage (static failure, Goodman's relation (J-1))
+INFINITE_ALLOWED = ("fatigue_damage",)
+
+
 def _non_finite(value: Any, key: str) -> list[str]:
     if isinstance(value, Mapping):
         return [k for name, v in value.items() for k in _non_finite(v, f"{key}.{name}")]
@@ -82,11 +91,15 @@ def _non_finite(value: Any, key: str) -> list[str]:
         return [k for i, v in enumerate(value) for k in _non_finite(v, f"{key}.{i}")]
     if isinstance(value, bool) or not isinstance(value, float | int | np.number):
         return []
-    return [] if math.isfinite(float(value)) else [key]
+    x = float(value)
+    if math.isfinite(x) or (x == math.inf and key.startswith(INFINITE_ALLOWED)):
+        return []
+    return [key]
 
 
 def measures_status(measures: Mapping[str, Any]) -> tuple[str, str | None]:
-    """``("non-finite", reason)`` when a measure is NaN or infinite, else ``("ok", None)``."""
+    """``("non-finite", reason)`` when a measure is NaN or infinite (but a fatigue damage of
+    +inf: a static failure), else ``("ok", None)``."""
     bad = [k for name, v in measures.items() for k in _non_finite(v, name)]
     if bad:
         return "non-finite", f"NaN or infinite measures: {', '.join(bad)}"
