@@ -542,8 +542,8 @@ def _leaves(model: BaseModel, prefix: str = "") -> Iterator[tuple[str, Any, Any]
             yield key, value, info
 
 
-def _number(x: float, unit: str = "") -> str:
-    return f"{x:g}" + (f" {unit}" if unit and unit != "-" else "")
+def _number(x: float | str, unit: str = "") -> str:
+    return (x if isinstance(x, str) else f"{x:g}") + (f" {unit}" if unit and unit != "-" else "")
 
 
 def implausible_values(cfg: Config) -> list[Finding]:
@@ -558,6 +558,8 @@ def implausible_values(cfg: Config) -> list[Finding]:
         if lo <= value <= hi:
             continue
         unit = split_unit(info.description)[0]
+        if f"{value:g}" in (f"{lo:g}", f"{hi:g}"):      # just outside: all the digits
+            value = repr(value)
         out.append(Finding(key, f"config: {key}: {_number(value, unit)} is outside the "
                                 f"plausible range {_number(lo)} to {_number(hi, unit)}"
                                 + (f" ({note})" if note else "")))

@@ -234,6 +234,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
                                  scheme=scheme, lift_off=lift_off, fluid=fluid,
                                  geometric_nonlinearity=geometric_nonlinearity)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
+    for message in notes:
+        warnings.warn(message, ImplausibleWarning, stacklevel=2)
     if model == "full":
         result = _simulate_full(cfg, variants, progress, allow_implausible, notes, options)
     else:
@@ -259,11 +261,12 @@ def _resolved(cfg: Config, reduced, values_per_sample: int, allow_implausible: b
     findings = resolution_findings(cfg.simulation, reduced.top_speed,
                                    reduced.modes.frequency_hz, list(reduced.modes.types),
                                    values_per_sample=values_per_sample)
-    notes += enforce(findings, allow_implausible=allow_implausible)
+    more = enforce(findings, allow_implausible=allow_implausible)
     for note in options:
         log.info(note)
-    for message in notes:
+    for message in more:
         warnings.warn(message, ImplausibleWarning, stacklevel=4)
+    notes += more
     return not any(f.refused and f.parameter == "simulation.time_step" for f in findings)
 
 
@@ -291,9 +294,10 @@ def _status(ds, window, response, cfg: Config, resolved: bool,
 def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bool,
                               notes: list[str], options: list[str]) -> SimulationResult:
     from drillstring.dynamics.axial_torsional import AxialTorsionalString
-    from drillstring.post.measures import critical_stress, summarize
+    from drillstring.post.measures import critical_element, critical_stress, summarize
 
     model = AxialTorsionalString(cfg)
+    critical_element(model, cfg.integrity.critical_point_x, cfg.integrity.critical_side)
     red = model.reduced_model
     resolved = _resolved(cfg, red, 2 * red.size + 8, allow_implausible, notes, options)
     response = model.simulate(progress=progress)

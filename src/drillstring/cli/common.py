@@ -101,16 +101,19 @@ def warn(args, message: str) -> None:
 def implausible_warnings(args):
     """Within the block, every :class:`~drillstring.config.ImplausibleWarning` the library
     issues (an implausible input run with ``--allow-implausible``, a resolution warning)
-    goes through :func:`warn`; other warnings are shown as usual."""
+    goes through :func:`warn`; any other warning (numerical: an overflow, a singular
+    matrix...) is one line too, ``drillstring: warning: RuntimeWarning: ... (file:line)``, not
+    recorded."""
     with warnings.catch_warnings():
         warnings.simplefilter("always", ImplausibleWarning)
-        shown = warnings.showwarning
 
         def show(message, category, filename, lineno, file=None, line=None):
             if issubclass(category, ImplausibleWarning):
                 warn(args, str(message))
             else:
-                shown(message, category, filename, lineno, file, line)
+                text = " ".join(str(message).split())
+                print(f"drillstring: warning: {category.__name__}: {text} "
+                      f"({Path(filename).name}:{lineno})", file=sys.stderr)
 
         warnings.showwarning = show
         yield

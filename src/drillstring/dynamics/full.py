@@ -28,6 +28,7 @@ from drillstring.config import Config, ConfigError
 from drillstring.dynamics.integrate import (
     IntegrationError,
     Response,
+    diverged,
     not_converged,
     progress_bar,
     step_chunks,
@@ -80,12 +81,17 @@ class FullString:
     def __init__(self, config: Config | None = None):
         self.config = config if config is not None else Config()
         length = self.config.length
-        for i, x in enumerate(self.config.full_model.positions):
+        positions = self.config.full_model.positions
+        for i, x in enumerate(positions):
             # checked here, not in Config: the positions matter for this model only, and the
             # thesis' defaults must not forbid a shorter string in the other analyses
             if x > length:
                 raise ConfigError(f"config: full_model.positions.{i}: {x} m lies outside the "
-                                  f"string (length {length} m)")
+                                  f"string (length {length} m)",
+                                  parameter=f"full_model.positions.{i}")
+            if x in positions[:i]:      # the response is indexed by depth
+                raise ConfigError(f"config: full_model.positions.{i}: {x} m is given twice",
+                                  parameter=f"full_model.positions.{i}")
         self.string = DrillString(self.config)
         self.mesh = self.string.mesh
 
@@ -204,17 +210,24 @@ class FullString:
         fs, ts = np.zeros(n_out), np.zeros(n_out)
         cs, ws, fw = np.zeros(n_out, np.int8), np.zeros(n_out, np.int64), np.zeros(n_out)
         start = _time.perf_counter()
-        a, fnl, st = kernel.initial_state(*common, q, v, flags, fr.nl_data)
+        try:
+            a, fnl, st = kernel.initial_state(*common, q, v, flags, fr.nl_data)
+        except np.linalg.LinAlgError:
+            raise diverged(0.0) from None
         fnl_rate = np.zeros_like(fnl)
         qs[0], vs[0], cs[0] = q, v, 1
         stored, status, event = 1, kernel.OK, -1.0
         bounds = step_chunks(n_steps, out_every, most=200)
         bar = progress_bar(t_end, progress, "simulating (full 3D)")
         for k0, k1 in itertools.pairwise(bounds):
-            status, stored, event = kernel.advance(
-                *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every, sim.tolerance,
-                sim.max_iterations, flags, fr.nl_data, qs, vs, fs, ts, cs, ws, fw,
-                stored)
+            try:
+                status, stored, event = kernel.advance(
+                    *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every,
+                    sim.tolerance, sim.max_iterations, flags, fr.nl_data, qs, vs, fs, ts, cs, ws,
+                    fw, stored)
+            except np.linalg.LinAlgError:     # a solve met NaN: the response diverged
+                bar.close()
+                raise diverged(float(st[kernel.TIME])) from None
             bar.update(round((k1 - k0) * dt, 6))
             if status != kernel.OK:
                 break

@@ -21,8 +21,8 @@ from drillstring.dynamics.kernels import newmark
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.thesis import law_parameters
 
-__all__ = ["IntegrationError", "Response", "integrate", "not_converged", "progress_bar",
-           "step_chunks"]
+__all__ = ["IntegrationError", "Response", "diverged", "integrate", "not_converged",
+           "progress_bar", "step_chunks"]
 
 
 class IntegrationError(RuntimeError):
@@ -68,6 +68,14 @@ def not_converged(event: float, sim: Simulation, hint: str) -> IntegrationError:
         f"halvings of the step {sim.time_step:g} s; try a smaller {hint}")
 
 
+def diverged(event: float) -> IntegrationError:
+    """The error of a response that became NaN or infinite (a linear solve of a compiled step
+    met non-finite values), naming the time."""
+    return IntegrationError(
+        f"time integration failed at t = {event:.6g} s: the response became NaN or infinite "
+        "(it diverged); try a smaller simulation.time_step, or check the configuration")
+
+
 def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
               t_end: float | None = None, progress: bool = False,
               bitrock_germ: np.ndarray | None = None) -> Response:
@@ -94,7 +102,10 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     qs, vs = np.zeros((n_out, model.size)), np.zeros((n_out, model.size))
     fs, ts, cs = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out, dtype=np.int8)
     start = _time.perf_counter()
-    a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
+    try:
+        a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
+    except np.linalg.LinAlgError:
+        raise diverged(0.0) from None
     qs[0], vs[0], cs[0] = q, v, 1
     stored, status, event = 1, newmark.OK, -1.0
     # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
@@ -102,9 +113,14 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
     bar = progress_bar(t_end, progress, "simulating")
     for k0, k1 in itertools.pairwise(bounds):
-        status, stored, event = newmark.advance(
-            *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance, sim.max_iterations,
-            sim.scheme == "newton", sim.lift_off == "bounce", qs, vs, fs, ts, cs, stored)
+        try:
+            status, stored, event = newmark.advance(
+                *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance,
+                sim.max_iterations, sim.scheme == "newton", sim.lift_off == "bounce", qs, vs, fs,
+                ts, cs, stored)
+        except np.linalg.LinAlgError:
+            bar.close()
+            raise diverged(float(st[newmark.TIME])) from None
         bar.update(round((k1 - k0) * dt, 6))
         if status != newmark.OK:
             break

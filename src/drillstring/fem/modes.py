@@ -14,6 +14,8 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from drillstring.config import ConfigError
+
 __all__ = ["MODE_TYPES", "RIGID_FREQUENCY_HZ", "Modes", "mac", "solve_modes"]
 
 MODE_TYPES = ("rigid", "axial", "torsional", "lateral")
@@ -174,6 +176,10 @@ def solve_modes(stiffness: sp.spmatrix, mass: sp.spmatrix, free: np.ndarray,
     """
     kf = sp.csr_matrix(stiffness)[free][:, free]
     mf = sp.csr_matrix(mass)[free][:, free]
+    if not (np.isfinite(kf.data).all() and np.isfinite(mf.data).all()):
+        raise ConfigError("config: the stiffness or mass matrix holds NaN or infinite values: "
+                          "a value of the configuration is beyond any physical scale (see the "
+                          "plausible ranges)")
     n = free.size
     count = n if count is None else min(int(count), n)
     if count < 1:

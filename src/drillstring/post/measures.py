@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drillstring.config import Integrity
+from drillstring.config import ConfigError, Integrity
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import Response
 from drillstring.post import integrity, spectra
@@ -21,8 +21,17 @@ CYCLE_CHOICES = ("rainflow", "revolutions", "oscillations")
 
 def critical_element(model: AxialTorsionalString, x: float, side: str) -> int:
     """Element holding the critical section at depth x (m).  At a node, 'pipe' takes the element
-    above it and 'collar' the element below (Section 4.8 names the drill-pipe side)."""
+    above it and 'collar' the element below (Section 4.8 names the drill-pipe side).
+
+    Raises
+    ------
+    ConfigError
+        when x lies below the bit (``integrity.critical_point_x``).
+    """
     nodes = model.mesh.x
+    if x > nodes[-1] * (1 + 1e-12):
+        raise ConfigError(f"config: integrity.critical_point_x: {x:g} m lies outside the string "
+                          f"(length {nodes[-1]:g} m)", parameter="integrity.critical_point_x")
     k = int(np.argmin(np.abs(nodes - x)))
     if abs(nodes[k] - x) < 1e-9 * nodes[-1]:
         e = k - 1 if side == "pipe" else k
