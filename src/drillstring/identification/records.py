@@ -91,7 +91,12 @@ def _needed(quantities: tuple[str, ...]) -> str:
 
 
 def _read_csv(path: Path, quantities: tuple[str, ...]) -> tuple[dict, dict]:
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{path}: not a UTF-8 text file ({err.reason} at byte "
+                          f"{err.start})") from None
+    lines = [ln for ln in text.splitlines() if ln.strip() and
              not ln.lstrip().startswith("#")]
     if len(lines) < 3:
         raise ConfigError(f"{path}: a header line and at least two samples are needed")
@@ -104,10 +109,17 @@ def _read_csv(path: Path, quantities: tuple[str, ...]) -> tuple[dict, dict]:
         raise ConfigError(f"{path}: missing column(s) {', '.join(missing)}; the header must "
                           f"name {_needed(quantities)} (found: {', '.join(names)})")
     idx = [names.index(n) for n in wanted]
-    try:
-        rows = np.array([[float(r.split(sep)[i]) for i in idx] for r in lines[1:]])
-    except (ValueError, IndexError) as err:
-        raise ConfigError(f"{path}: unreadable data row ({err})") from None
+    values = []
+    for k, row in enumerate(lines[1:], start=1):
+        cells = row.split(sep)
+        try:
+            values.append([float(cells[i]) for i in idx])
+        except (ValueError, IndexError) as err:
+            why = (f"{len(cells)} cells, {len(cols)} in the header" if isinstance(err, IndexError)
+                   else str(err))
+            shown = row if len(row) <= 60 else row[:57] + "..."
+            raise ConfigError(f"{path}: unreadable data row {k} ({shown!r}): {why}") from None
+    rows = np.array(values)
     return ({n: rows[:, k] for k, n in enumerate(wanted)},
             {n: cols[i][1] for n, i in zip(wanted, idx, strict=True)})
 
@@ -148,9 +160,10 @@ def read_observed(path: str | Path, quantities: tuple[str, ...] = ("bit_speed",)
     values, units = reader(p, tuple(quantities))
     si = {"time": "s", **SI}
     assumed = [f"{n} in {si[n]}" for n, u in units.items() if u is None]
-    t = values.pop("time") * _factor(units["time"], TIME_UNITS, "time", p)
-    series = {q: x * _factor(units[q], UNITS[q], q.replace("_", "-"), p)
-              for q, x in values.items()}
+    with np.errstate(over="ignore", invalid="ignore"):   # overflows: refused just below
+        t = values.pop("time") * _factor(units["time"], TIME_UNITS, "time", p)
+        series = {q: x * _factor(units[q], UNITS[q], q.replace("_", "-"), p)
+                  for q, x in values.items()}
     bad = int(np.sum(~np.isfinite(t) | ~np.all([np.isfinite(x) for x in series.values()],
                                                axis=0)))
     if bad:
