@@ -63,6 +63,7 @@ nav:
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md
+  - Reliability: reliability.md
   - Examples: examples.md
   - Configuration reference: configuration.md
   - API reference: api.md

@@ -9,7 +9,7 @@ traceback, a hang, or a Python exception's name in the message.
 The same with ``--allow-implausible`` and values far outside their plausible ranges: a
 result with a true status, or one line.
 
-Deterministic (``derandomize``, no example database) and small models (up to 20 elements,
+Deterministic (``derandomize``, no example database) and small models (about ten elements,
 a few modes, 0.2 s simulated) keep the suites to about a minute.
 """
 
