@@ -6,9 +6,11 @@ checked against the highest retained mode and the rotation per step; a run's sta
 import json
 import math
 import warnings
+from typing import Annotated, get_args, get_origin
 
 import numpy as np
 import pytest
+from pydantic import BaseModel, TypeAdapter
 
 import drillstring
 from drillstring.cli import build_parser, main
@@ -22,6 +24,7 @@ from drillstring.config import (
     check_plausible,
     implausible_values,
     load_config,
+    plausible_range,
     thesis_config,
     with_overrides,
 )
@@ -55,11 +58,30 @@ def test_the_thesis_cases_are_plausible():
         assert implausible_values(cfg) == [] and check_plausible(cfg) == []
 
 
-def test_every_number_has_a_plausible_range_inside_its_valid_range_holding_the_defaults():
-    for f in fields():
-        if f.type not in ("number", "integer", "list of number"):
-            continue
-        assert f.plausible, f.key
+def _ranged_fields(model):
+    """(name, field info, (lo, hi, note)) of every field of ``model`` and its groups with a
+    plausible range."""
+    for name, info in model.model_fields.items():
+        ann = info.annotation
+        inner = get_args(ann)[0] if get_origin(ann) is list else ann
+        if isinstance(inner, type) and issubclass(inner, BaseModel):
+            yield from _ranged_fields(inner)
+        elif plausible_range(info) is not None:
+            yield name, info, plausible_range(info)
+
+
+def test_every_number_has_a_plausible_range_inside_its_valid_range():
+    numeric = [f for f in fields() if f.type in ("number", "integer", "list of number")]
+    assert all(f.plausible for f in numeric)
+    ranged = list(_ranged_fields(Config))
+    assert len(ranged) == len(numeric) == 54
+    for name, info, (lo, hi, _) in ranged:
+        assert lo < hi, name
+        valid = TypeAdapter(Annotated[info.annotation, *info.metadata] if info.metadata
+                            else info.annotation)
+        is_list = get_origin(info.annotation) is list
+        for x in (lo, hi):              # both ends are valid values
+            valid.validate_python([x, x] if is_list else x)
     for key, _, _, rng in IMPLAUSIBLE:    # the reference shows the ranges the errors name
         row = next(f for f in fields() if f.key == key.replace(".0.", "[].")
                    .replace(".1.", "[]."))
