@@ -289,7 +289,7 @@ class Integrity(_Model):
                             "is evaluated: the element above ('pipe') or below ('collar')")
     stress_concentration: Positive = Field(5.0, description="k_f (Appendix I), -",
                                            json_schema_extra=_plausible(1.0, 20.0))
-    wohler_c: Positive = Field(4.16e11, description="c of N sigma^b = c, sigma in MPa",
+    wohler_c: Positive = Field(4.16e11, description="c of N sigma^b = c (sigma in MPa), MPa^b",
                                json_schema_extra=_plausible(1e6, 1e40, "wide: c grows like "
                                                             "sigma^b"))
     wohler_b: Positive = Field(3.0, description="b of N sigma^b = c, -",
