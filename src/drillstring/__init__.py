@@ -21,6 +21,8 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "Config": "drillstring.config",
     "ConfigError": "drillstring.config",
+    "ImplausibleError": "drillstring.config",
+    "ImplausibleWarning": "drillstring.config",
     "axial_torsional_config": "drillstring.config",
     "load_config": "drillstring.config",
     "thesis_config": "drillstring.config",
