@@ -27,7 +27,9 @@ def cli(*args: str) -> None:
 
 
 def assert_close(a, b, rel: float = 1e-10) -> None:
-    """JSON values equal, floats to ``rel`` (round-off of another process's BLAS)."""
+    """JSON values equal, floats to ``rel`` or 1e-9 absolute: round-off of another process's
+    BLAS (a MAC entry of ~6e-5 between the members of a degenerate lateral pair moves by
+    ~2e-10 between processes; frequencies are of order 0.01-10 Hz)."""
     if isinstance(a, dict):
         assert isinstance(b, dict) and a.keys() == b.keys()
         for k in a:
@@ -37,7 +39,7 @@ def assert_close(a, b, rel: float = 1e-10) -> None:
         for x, y in zip(a, b, strict=True):
             assert_close(x, y, rel)
     elif isinstance(a, float) and isinstance(b, float):
-        assert a == pytest.approx(b, rel=rel, abs=1e-12)
+        assert a == pytest.approx(b, rel=rel, abs=1e-9)
     else:
         assert a == b
 
