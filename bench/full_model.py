@@ -35,6 +35,7 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 from drillstring.config import Config, with_overrides  # noqa: E402
 from drillstring.dynamics.full import FullString  # noqa: E402
 from drillstring.dynamics.kernels import full as kernel  # noqa: E402
+from drillstring.dynamics.kernels import interface  # noqa: E402
 from drillstring.post.spectra import dominant_frequency  # noqa: E402
 
 
@@ -101,11 +102,11 @@ def profile(fs: FullString) -> dict:
     u = red.basis @ q
     out = {
         "linear update (2 n x n products)": _per_call(lambda: km @ q + kc @ v + c0),
-        "interface solve (bit, no wall contact)": _per_call(lambda: kernel._interface(
+        "interface solve (bit, no wall contact)": _per_call(lambda: interface.solve(
             kwt, G, fr.interface, q, v, v, active, True, 5.2, p, fr.clearance,
             fr.outer_radius, 1e8, 5e-4, 2000.0, 1e-9, 30, True)),
         "contact scan (radial at every node)": _per_call(
-            lambda: kernel._radial(fr.interface, q, fr.clearance.size)),
+            lambda: interface.radial(fr.interface, q, fr.clearance.size)),
         "f_se + f_ke over the elements": _per_call(
             lambda: kernel.structural_force(u, u, u, fr.nl_data)),
         "f_NL with the projections Phi q, Phi^T f": _per_call(

@@ -3,7 +3,9 @@
 Reduced model (3-48 to 3-51) on the normal modes of the prestressed system with fluid (by
 default 158 lateral + 4 torsional + 3 axial + the axial rigid-body mode; the imposed top
 rotation is the lifting of :mod:`drillstring.dynamics.reduced`), integrated by
-:func:`drillstring.dynamics.kernels.full.advance` with the bit-rock law (3-31), impacts and rubbing
+:func:`drillstring.dynamics.kernels.full.advance` (the step of
+:mod:`drillstring.dynamics.kernels.full` in the driver of
+:mod:`drillstring.dynamics.kernels.driver`) with the bit-rock law (3-31), impacts and rubbing
 against the borehole (3-27, 3-28) and the geometric and gyroscopic forces f_se, f_ke
 (3-11, 3-26; :mod:`drillstring.dynamics.kernels.nonlinear`).
 
@@ -32,8 +34,8 @@ from drillstring.dynamics.integrate import (
     progress_bar,
     step_chunks,
 )
+from drillstring.dynamics.kernels import driver, nonlinear
 from drillstring.dynamics.kernels import full as kernel
-from drillstring.dynamics.kernels import nonlinear
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
 from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
@@ -188,49 +190,56 @@ class FullString:
             raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
         out_every = max(1, round(sim.output_interval / dt))
         p = law_parameters(br, bitrock_germ)
-        flags = np.array([sim.scheme == "newton", sim.lift_off == "bounce", fm.bit_rock,
-                          fm.wall_contact, fm.geometric_nonlinearity], dtype=np.int64)
-        k_ip, mu_ip = cfg.contact.impact_stiffness, cfg.contact.rubbing_friction
         mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
             else (np.ascontiguousarray(m, dtype=float) for m in matrices)
-        common = (mass, damping, stiffness, fr.interface, red.basis,
-                  np.ascontiguousarray(red.basis.T), fr.lift_rows,
-                  red.source, red.top_speed, red.static_bit_force, p, fr.clearance,
-                  fr.outer_radius, k_ip, mu_ip)
+        model = kernel.Model(
+            M=mass, C=damping, K=stiffness, W=np.ascontiguousarray(fr.interface.T),
+            Wt=fr.interface, phi=red.basis, phi_t=np.ascontiguousarray(red.basis.T),
+            lift_rows=fr.lift_rows, g=red.source, omega_top=red.top_speed,
+            f_c=red.static_bit_force if fm.bit_rock else 0.0,  # acts whether or not it touches
+            p=p, clearance=fr.clearance, r_out=fr.outer_radius,
+            k_ip=cfg.contact.impact_stiffness, mu_ip=cfg.contact.rubbing_friction,
+            bit_on=fm.bit_rock, wall_on=fm.wall_contact, nonlinear_on=fm.geometric_nonlinearity,
+            nl_data=fr.nl_data)
+        stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
+                                   max_iterations=sim.max_iterations,
+                                   newton=sim.scheme == "newton", bit_rock=fm.bit_rock,
+                                   bounce=sim.lift_off == "bounce")
+        n = red.size
         q = fr.initial_q.copy()
         v = red.initial_velocity.copy()
         n_out = n_steps // out_every + 1
-        qs, vs = np.zeros((n_out, red.size)), np.zeros((n_out, red.size))
-        fs, ts = np.zeros(n_out), np.zeros(n_out)
-        cs, ws, fw = np.zeros(n_out, np.int8), np.zeros(n_out, np.int64), np.zeros(n_out)
+        out = kernel.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)), f=np.zeros(n_out),
+                            t=np.zeros(n_out), contact=np.zeros(n_out, np.int8),
+                            nodes_on_wall=np.zeros(n_out, np.int64), wall_force=np.zeros(n_out))
         start = _time.perf_counter()
-        a, fnl, st = kernel.initial_state(*common, q, v, flags, fr.nl_data)
-        fnl_rate = np.zeros_like(fnl)
-        qs[0], vs[0], cs[0] = q, v, 1
-        stored, status, event = 1, kernel.OK, -1.0
+        init = kernel.initial_state(model, q, v)
+        state = kernel.State(q=q, v=v, a=init.a, fnl=init.fnl, fnl_rate=np.zeros(n),
+                             wall=np.zeros(2))
+        trial = kernel.State(*(np.empty(n) for _ in range(5)), wall=np.zeros(2))
+        st = init.st
+        out.q[0], out.v[0], out.contact[0] = q, v, 1
+        stored, status, event = 1, driver.OK, -1.0
         bounds = step_chunks(n_steps, out_every, most=200)
         bar = progress_bar(t_end, progress, "simulating (full 3D)")
         for k0, k1 in itertools.pairwise(bounds):
-            status, stored, event = kernel.advance(
-                *common, q, v, a, fnl, fnl_rate, st, dt, int(k1 - k0), out_every, sim.tolerance,
-                sim.max_iterations, flags, fr.nl_data, qs, vs, fs, ts, cs, ws, fw,
-                stored)
+            res = kernel.advance(model, state, trial, out, st, stored, int(k1 - k0), stepping)
+            stored, status, event = res.rows, res.status, res.event
             bar.update(round((k1 - k0) * dt, 6))
-            if status != kernel.OK:
+            if status != driver.OK:
                 break
         bar.close()
         wall = _time.perf_counter() - start
-        if status == kernel.NOT_CONVERGED:
+        if status == driver.NOT_CONVERGED:
             raise not_converged(event, sim, "simulation.time_step")
         t = np.arange(stored) * out_every * dt
-        if status == kernel.LIFTED_OFF:
+        if status == driver.LIFTED_OFF:
             t[-1] = event
-        ds = self._dataset(t, qs[:stored], vs[:stored], fs[:stored], ts[:stored],
-                           cs[:stored], ws[:stored], fw[:stored], st)
-        first = st[kernel.FIRST_LIFT]
-        return Response(dataset=ds, status="ok" if status == kernel.OK else "lifted-off",
+        ds = self._dataset(t, *(x[:stored] for x in out), st)
+        first = st[driver.FIRST_LIFT]
+        return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
                         lift_off_time=None if first < 0 else float(first),
-                        lift_off_count=int(st[kernel.N_LIFT]), n_steps=n_steps,
+                        lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps,
                         wall_time_s=wall)
 
     def _dataset(self, t, qs, vs, fs, ts, cs, ws, fw, st) -> xr.Dataset:
@@ -282,9 +291,9 @@ class FullString:
                   "mode_type": ("mode", np.array(red.modes.types, dtype=str))}
         sim = cfg.simulation
         attrs = {"model": "full", "scheme": sim.scheme, "time_step_s": sim.time_step,
-                 "iterations": int(st[kernel.ITERATIONS]),
+                 "iterations": int(st[driver.ITERATIONS]),
                  "outer_iterations": int(st[kernel.OUTER]),
-                 "step_halvings": int(st[kernel.HALVINGS]),
+                 "step_halvings": int(st[driver.HALVINGS]),
                  "steps_with_wall_contact": int(st[kernel.WALL_STEPS]),
                  "top_speed_rad_s": omega, "static_bit_force_n": red.static_bit_force,
                  "lift_off": sim.lift_off, "config": cfg.to_toml(),

@@ -17,7 +17,7 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from drillstring.config import BitRock, Simulation
-from drillstring.dynamics.kernels import newmark
+from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.thesis import law_parameters
 
@@ -64,7 +64,7 @@ def not_converged(event: float, sim: Simulation, hint: str) -> IntegrationError:
     """The error of a step that did not converge even after the halvings (names the time)."""
     return IntegrationError(
         f"time integration failed at t = {event:.6g} s: the {sim.scheme} iterations did not "
-        f"converge within {sim.max_iterations} iterations even after {newmark.MAX_HALVINGS} "
+        f"converge within {sim.max_iterations} iterations even after {driver.MAX_HALVINGS} "
         f"halvings of the step {sim.time_step:g} s; try a smaller {hint}")
 
 
@@ -86,36 +86,44 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     if n_steps < 1:
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
     p = law_parameters(bitrock, bitrock_germ)
-    args = (model.mass, model.damping, model.stiffness, model.source, model.bit_axial,
-            model.bit_rotation, model.top_speed, model.static_bit_force, p)
-    q = np.zeros(model.size)
+    kernel = newmark.bundle(model.mass, model.damping, model.stiffness, model.source,
+                            model.bit_axial, model.bit_rotation, model.top_speed,
+                            model.static_bit_force, p)
+    stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
+                               max_iterations=sim.max_iterations,
+                               newton=sim.scheme == "newton", bit_rock=True,
+                               bounce=sim.lift_off == "bounce")
+    n = model.size
+    q = np.zeros(n)
     v = model.initial_velocity.copy()
     n_out = n_steps // out_every + 1
-    qs, vs = np.zeros((n_out, model.size)), np.zeros((n_out, model.size))
-    fs, ts, cs = np.zeros(n_out), np.zeros(n_out), np.zeros(n_out, dtype=np.int8)
+    out = newmark.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)), f=np.zeros(n_out),
+                         t=np.zeros(n_out), contact=np.zeros(n_out, dtype=np.int8))
     start = _time.perf_counter()
-    a, st, fs[0], ts[0] = newmark.initial_state(*args, q, v)
-    qs[0], vs[0], cs[0] = q, v, 1
-    stored, status, event = 1, newmark.OK, -1.0
+    init = newmark.initial_state(kernel, q, v)
+    state = newmark.State(q, v, init.a)
+    trial = newmark.State(np.empty(n), np.empty(n), np.empty(n))
+    st = init.st
+    out.q[0], out.v[0], out.f[0], out.t[0], out.contact[0] = q, v, init.f_bit, init.t_bit, 1
+    stored, status, event = 1, driver.OK, -1.0
     # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
     # the GIL back, which a busy thread (the Monte Carlo writer) may hold for a switch interval
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
     bar = progress_bar(t_end, progress, "simulating")
     for k0, k1 in itertools.pairwise(bounds):
-        status, stored, event = newmark.advance(
-            *args, q, v, a, st, dt, int(k1 - k0), out_every, sim.tolerance, sim.max_iterations,
-            sim.scheme == "newton", sim.lift_off == "bounce", qs, vs, fs, ts, cs, stored)
+        res = newmark.advance(kernel, state, trial, out, st, stored, int(k1 - k0), stepping)
+        stored, status, event = res.rows, res.status, res.event
         bar.update(round((k1 - k0) * dt, 6))
-        if status != newmark.OK:
+        if status != driver.OK:
             break
     bar.close()
     wall = _time.perf_counter() - start
-    if status == newmark.NOT_CONVERGED:
+    if status == driver.NOT_CONVERGED:
         raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt
-    if status == newmark.LIFTED_OFF:  # the last stored state is the lift-off instant
+    if status == driver.LIFTED_OFF:  # the last stored state is the lift-off instant
         t[-1] = event
-    qs, vs, fs, ts, cs = qs[:stored], vs[:stored], fs[:stored], ts[:stored], cs[:stored]
+    qs, vs, fs, ts, cs = (x[:stored] for x in out)
     omega_bit = model.top_speed + vs @ model.bit_rotation
     ds = xr.Dataset(
         {"q": (("time", "mode"), qs, {"units": "generalised (mass-normalised modes)",
@@ -136,10 +144,10 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
                 "mode_frequency": ("mode", model.modes.frequency_hz, {"units": "Hz"}),
                 "mode_type": ("mode", np.array(model.modes.types, dtype=str))},
         attrs={"scheme": sim.scheme, "time_step_s": dt,
-               "iterations": int(st[newmark.ITERATIONS]),
-               "step_halvings": int(st[newmark.HALVINGS]), "top_speed_rad_s": model.top_speed,
+               "iterations": int(st[driver.ITERATIONS]),
+               "step_halvings": int(st[driver.HALVINGS]), "top_speed_rad_s": model.top_speed,
                "static_bit_force_n": model.static_bit_force, "lift_off": sim.lift_off})
-    first = st[newmark.FIRST_LIFT]
-    return Response(dataset=ds, status="ok" if status == newmark.OK else "lifted-off",
+    first = st[driver.FIRST_LIFT]
+    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
                     lift_off_time=None if first < 0 else float(first),
-                    lift_off_count=int(st[newmark.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
+                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)

@@ -1,28 +1,99 @@
-"""Compiled Newmark integration of a reduced model driven by the bit-rock law (Appendix D).
+"""The axial-torsional step for the driver: Newmark on a reduced model with the bit-rock law.
 
-Plain arrays in, plain arrays out.  The equation in reduced coordinates q is
+Plain arrays and NamedTuples in, plain arrays out.  The equation in reduced coordinates q is
 
     M q'' + C q' + K q = g + b_u (f_bit + f_c) + b_t t_bit                 (3-49, 4-46)
 
 with u_dot_bit = b_u . q', omega_bit = Omega + b_t . q' (the lifting of the imposed top rotation
 turns the whole string at Omega) and the law (3-31) evaluated by
 :func:`drillstring.interactions.bit.thesis.bit_force_torque`.  f_bit replaces the static reaction
--f_c
-balanced by the prestress, so the load about u_S is f_bit + f_c (NOTES.md on 4-45).
+-f_c balanced by the prestress, so the load about u_S is f_bit + f_c (NOTES.md on 4-45).
+
+This module supplies the model's part of the time stepping: the step condensed onto the two bit
+speeds (:func:`step`), its matrices per step size (:func:`prepare`), :func:`accept` and the
+output rows (:func:`record`); the loop (step halving, lift-off and bounce, output sampling) is
+:func:`drillstring.dynamics.kernels.driver.advance`, compiled here into :func:`advance`.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
+from drillstring.dynamics.kernels import driver
+from drillstring.dynamics.kernels.driver import (
+    CONTACT,
+    FIRST_LIFT,
+    HOLE,
+    ITERATIONS,
+    ST_SIZE,
+    StepResult,
+)
 from drillstring.interactions.bit.thesis import random_bit_force_torque
 
-# status codes returned by integrate_bit
-OK, LIFTED_OFF, NOT_CONVERGED = 0, 1, 2
-MAX_HALVINGS = 12
+__all__ = ["Model", "Output", "Plan", "Start", "State", "accept", "advance", "bundle",
+           "initial_state", "prepare", "record", "step"]
+
+
+class Model(NamedTuple):
+    """The reduced model with the bit-rock law, as the kernels take it."""
+
+    M: np.ndarray          # reduced mass (n, n)
+    C: np.ndarray          # reduced damping (n, n)
+    K: np.ndarray          # reduced stiffness (n, n)
+    g: np.ndarray          # constant reduced source (n,)
+    bu: np.ndarray         # row of the basis at the bit's axial DOF (n,)
+    bt: np.ndarray         # row at the bit's rotation DOF (n,)
+    U: np.ndarray          # [bu bt] (n, 2), C-contiguous
+    omega_top: float       # imposed top speed Omega, rad/s
+    f_c: float             # static bit reaction, N
+    p: np.ndarray          # law constants (a1, a2, a3, a4, a5, e) and germ (G11, G12, G22)
+
+
+class State(NamedTuple):
+    """Newmark state: q, q', q'' (n,) each; also the buffers of a trial step."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+class Output(NamedTuple):
+    """Stored rows: q, q' (rows, n), f_bit, t_bit (rows,), bit on the rock (rows,) int8."""
+
+    q: np.ndarray
+    v: np.ndarray
+    f: np.ndarray
+    t: np.ndarray
+    contact: np.ndarray
+
+
+class Plan(NamedTuple):
+    """What a step of size h needs (:func:`_step_matrices`)."""
+
+    km: np.ndarray         # K_eff^-1 M
+    kc: np.ndarray         # K_eff^-1 C
+    c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
+    ku: np.ndarray         # K_eff^-1 U
+    S: np.ndarray          # b1 U^T K_eff^-1 U
+
+
+class Start(NamedTuple):
+    """Result of :func:`initial_state`."""
+
+    a: np.ndarray          # q''(0)
+    st: np.ndarray         # the driver's scalar state
+    f_bit: float
+    t_bit: float
+
+
+def bundle(M, C, K, g, bu, bt, omega_top: float, f_c: float, p) -> Model:
+    """The :class:`Model` of these arrays (see its fields)."""
+    return Model(M, C, K, g, bu, bt, np.ascontiguousarray(np.column_stack([bu, bt])),
+                 float(omega_top), float(f_c), p)
 
 
 @njit(cache=True)
@@ -58,7 +129,7 @@ def _step_matrices(M, C, K, g, U, f_c, h):
     return kinv @ M, kinv @ C, kinv @ (g + U[:, 0] * f_c), ku, b1 * (U.T @ ku)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton, contact,
           q1, v1, a1):
     """One implicit average-acceleration Newmark step of size h (Appendix D), from (q, v, a)
@@ -71,7 +142,7 @@ def _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton,
     Appendix D iterates it (the same iterates as re-solving the full system with the previous
     load).  Convergence: |dx_k| <= tol (|x_k| + s_k) with the law's scales s = (a1, e).
     Written as explicit loops: no temporary arrays in the hot path.
-    Returns (converged, f_bit, t_bit, iterations).
+    Returns (converged, f_bit, t_bit, iterations, u_bit = b_u . q1).
     """
     b0, b1, b2, b3, b4, b5, b6, b7 = _constants(h)
     n = q.size
@@ -117,117 +188,75 @@ def _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton,
             break
         if abs(d0) <= tol * (abs(x0) + p[0]) and abs(d1) <= tol * (abs(x1) + p[5]):
             f, t, _, _, _, _ = _law(x0, x1, contact, p)
+            u_bit = 0.0
             for i in range(n):
                 q1[i] += ku[i, 0] * f + ku[i, 1] * t
                 a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
-            return True, f, t, it
-    return False, 0.0, 0.0, max_iter
-
-
-@njit(cache=True, inline="always")
-def _dot(x, y):
-    """x . y without the call overhead of a BLAS dot on short vectors."""
-    s = 0.0
-    for i in range(x.size):
-        s += x[i] * y[i]
-    return s
-
-
-# layout of the integrator state vector
-TIME, CONTACT, HOLE, FIRST_LIFT, N_LIFT, ITERATIONS, HALVINGS, STATE_SIZE = range(8)
+                u_bit += U[i, 0] * q1[i]
+            return True, f, t, it, u_bit
+    return False, 0.0, 0.0, max_iter, 0.0
 
 
 @njit(cache=True)
-def initial_state(M, C, K, g, bu, bt, omega_top, f_c, p, q, v):
-    """Acceleration at t = 0 from the equation of motion, and the state vector (bit on the
-    rock, hole bottom at the bit)."""
-    f, t, _, _, _, _ = _law(bu @ v, omega_top + bt @ v, True, p)
-    a = np.linalg.solve(M, g + bu * (f + f_c) + bt * t - C @ v - K @ q)
-    st = np.zeros(STATE_SIZE)
+def initial_state(model, q, v):
+    """Acceleration at t = 0 from the equation of motion, and the driver's scalar state (bit on
+    the rock, hole bottom at the bit).  Returns :class:`Start`."""
+    bu, bt = model.bu, model.bt
+    f, t, _, _, _, _ = _law(bu @ v, model.omega_top + bt @ v, True, model.p)
+    a = np.linalg.solve(model.M, model.g + bu * (f + model.f_c) + bt * t - model.C @ v
+                        - model.K @ q)
+    st = np.zeros(ST_SIZE)
     st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, bu @ q, -1.0
-    return a, st, f, t
+    return Start(a, st, f, t)
+
+
+def prepare(model, h):
+    """The :class:`Plan` of a step of size h."""
+    return Plan(*_step_matrices(model.M, model.C, model.K, model.g, model.U, model.f_c, h))
+
+
+def step(model, plan, stepping, state, trial, h, contact, st):
+    """One step of size h from ``state`` into ``trial`` (:func:`_step`); counts its
+    iterations in st.  Returns :class:`~drillstring.dynamics.kernels.driver.StepResult`."""
+    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
+                                model.omega_top, model.p, state.q, state.v, state.a, h,
+                                stepping.tolerance, stepping.max_iterations, stepping.newton,
+                                contact, trial.q, trial.v, trial.a)
+    st[ITERATIONS] += it
+    return StepResult(ok, f, t, u_bit)
+
+
+def accept(model, state, trial, h, st):
+    """state <- trial."""
+    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
+    for i in range(q.size):
+        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
+
+
+def record(model, out, row, src, f_bit, t_bit, contact):
+    """Output row ``row``: q, q', f_bit, t_bit and the contact flag."""
+    out.q[row], out.v[row], out.f[row], out.t[row] = src.q, src.v, f_bit, t_bit
+    out.contact[row] = contact
 
 
 @njit(cache=True, nogil=True)
-def advance(M, C, K, g, bu, bt, omega_top, f_c, p, q, v, a, st, dt, n_steps, out_every, tol,
-            max_iter, newton, bounce, qs, vs, fs, ts, cs, stored):
-    """Advance the state (q, v, a and st, updated in place) by n_steps steps of dt, storing
-    every out_every steps into qs, vs, fs, ts, cs from row ``stored`` on.
+def advance(model, state, trial, out, st, rows, n_steps, stepping):
+    """Advance ``state`` and ``st`` (in place) by n_steps steps of ``stepping.dt``, storing
+    every ``stepping.out_every`` steps into ``out`` from row ``rows`` on: the driver
+    (:func:`drillstring.dynamics.kernels.driver.advance`) with this model's step.
 
     Parameters
     ----------
-    M, C, K : reduced matrices (n, n); g : constant reduced source (n,)
-    bu, bt : rows of the basis at the bit's axial and rotation DOFs (n,)
-    omega_top : imposed top speed Omega, rad/s; f_c : static bit reaction, N
-    p : bit-rock constants (a1, a2, a3, a4, a5, e) and germ (G11, G12, G22) of (4-15)
-    newton : Newton (True) or fixed point (False); bounce : unilateral contact (True) or stop
-        at the first lift-off (False)
+    model : :class:`Model`; state, trial : :class:`State` (trial: the step's buffers)
+    out : :class:`Output`; st : the driver's scalar state; rows : rows stored so far
+    stepping : :class:`~drillstring.dynamics.kernels.driver.Stepping` (``bit_rock`` True)
 
     Returns
     -------
-    status (OK, LIFTED_OFF, NOT_CONVERGED), rows stored so far, time of the event
-    (lift-off with ``bounce`` False, or failure; -1 otherwise)
+    :class:`~drillstring.dynamics.kernels.driver.Advance` (status, rows, event)
     """
-    n = q.size
-    U = np.empty((n, 2))
-    U[:, 0], U[:, 1] = bu, bt
-    plan_dt = _step_matrices(M, C, K, g, U, f_c, dt)
-    q1, v1, a1 = np.empty(n), np.empty(n), np.empty(n)
-    contact = st[CONTACT] > 0.5
-    f = t = 0.0
-    full = 1 << MAX_HALVINGS   # a step in integer units, so sub-steps add up exactly
-    for _ in range(n_steps):
-        remaining, units, depth = full, full, 0
-        while remaining > 0:
-            units = min(units, remaining)
-            h = dt * units / full
-            km, kc, c0, ku, S = plan_dt if units == full else \
-                _step_matrices(M, C, K, g, U, f_c, h)
-            ok, f, t, it = _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter,
-                                 newton, contact, q1, v1, a1)
-            st[ITERATIONS] += it
-            if ok:
-                switch = False
-                now = st[TIME] + dt * (full - remaining + units) / full
-                if contact and f > 0.0:          # the law would pull: the bit lifts off
-                    if st[FIRST_LIFT] < 0.0:
-                        st[FIRST_LIFT] = now
-                    st[N_LIFT] += 1
-                    if not bounce:  # the contact force has just fallen to zero
-                        qs[stored], vs[stored], fs[stored], ts[stored] = q1, v1, 0.0, 0.0
-                        cs[stored] = 1
-                        q[:], v[:], a[:] = q1, v1, a1
-                        st[TIME] = now
-                        return LIFTED_OFF, stored + 1, now
-                    contact, switch = False, True
-                    st[HOLE] = _dot(bu, q1)
-                elif not contact and _dot(bu, q1) >= st[HOLE]:    # back on the rock
-                    contact, switch = True, True
-                if switch:  # redo the step with the new contact state
-                    ok, f, t, it = _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol,
-                                         max_iter, newton, contact, q1, v1, a1)
-                    st[ITERATIONS] += it
-                    if not ok:
-                        contact = not contact
-            if ok:
-                for i in range(n):
-                    q[i], v[i], a[i] = q1[i], v1[i], a1[i]
-                if contact:
-                    st[HOLE] = max(st[HOLE], _dot(bu, q))
-                remaining -= units
-            else:
-                depth += 1
-                st[HALVINGS] += 1
-                units //= 2
-                if depth > MAX_HALVINGS:
-                    st[CONTACT] = 1.0 if contact else 0.0
-                    return NOT_CONVERGED, stored, st[TIME] + dt * (full - remaining) / full
-        st[TIME] += dt
-        st[CONTACT] = 1.0 if contact else 0.0
-        k = round(st[TIME] / dt)
-        if k % out_every == 0 and stored < qs.shape[0]:
-            qs[stored], vs[stored], fs[stored], ts[stored] = q, v, f, t
-            cs[stored] = 1 if contact else 0
-            stored += 1
-    return OK, stored, -1.0
+    return driver.advance(model, state, trial, out, st, rows, n_steps, stepping)
+
+
+driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))

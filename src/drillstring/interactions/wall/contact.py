@@ -1,7 +1,8 @@
 """Impact and rubbing of the string against the borehole wall (3-27, 3-28), compiled.
 
 This is the only place the contact law is written; the full-model integrator
-(:mod:`drillstring.dynamics.kernels.full`) calls it per node.
+(:mod:`drillstring.dynamics.kernels.interface`, :mod:`drillstring.dynamics.kernels.full`) calls
+it per node.
 """
 
 from __future__ import annotations
