@@ -17,8 +17,6 @@ against the borehole (3-27, 3-28) and the geometric and gyroscopic forces f_se, 
 from __future__ import annotations
 
 import dataclasses
-import itertools
-import time as _time
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -31,9 +29,9 @@ from drillstring.dynamics.integrate import (
     IntegrationError,
     Response,
     diverged,
-    load_compiled,
     not_converged,
     progress_bar,
+    run_chunks,
     step_chunks,
 )
 from drillstring.dynamics.kernels import driver, nonlinear
@@ -228,24 +226,10 @@ class FullString:
         trial = kernel.State(*(np.empty(n) for _ in range(5)), wall=np.zeros(2))
         st = init.st
         out.q[0], out.v[0], out.contact[0] = q, v, 1
-        stored, status, event = 1, driver.OK, -1.0
         bounds = step_chunks(n_steps, out_every, most=200)
-        load_compiled(kernel.advance, model, state, trial, out, st, stored, 1,
-                      stepping)   # outside the clock of wall_time_s
-        bar = progress_bar(t_end, progress, "simulating (full 3D)")
-        start = _time.perf_counter()
-        for k0, k1 in itertools.pairwise(bounds):
-            try:
-                res = kernel.advance(model, state, trial, out, st, stored, int(k1 - k0), stepping)
-            except np.linalg.LinAlgError:     # a solve met NaN: the response diverged
-                bar.close()
-                raise diverged(float(st[driver.TIME])) from None
-            stored, status, event = res.rows, res.status, res.event
-            bar.update(round((k1 - k0) * dt, 6))
-            if status != driver.OK:
-                break
-        bar.close()
-        wall = _time.perf_counter() - start
+        stored, status, event, wall = run_chunks(
+            kernel.advance, (model, state, trial, out), st, stepping, bounds,
+            progress_bar(t_end, progress, "simulating (full 3D)"))
         if status == driver.NOT_CONVERGED:
             raise not_converged(event, sim, "simulation.time_step")
         t = np.arange(stored) * out_every * dt

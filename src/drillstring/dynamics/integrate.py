@@ -23,7 +23,7 @@ from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.thesis import law_parameters
 
 __all__ = ["IntegrationError", "Response", "diverged", "integrate", "load_compiled",
-           "not_converged", "progress_bar", "step_chunks"]
+           "not_converged", "progress_bar", "run_chunks", "step_chunks"]
 
 
 class IntegrationError(RuntimeError):
@@ -88,6 +88,30 @@ def diverged(event: float) -> IntegrationError:
         "(it diverged); try a smaller simulation.time_step, or check the configuration")
 
 
+
+def run_chunks(advance, bundles: tuple, st: np.ndarray, stepping, bounds: np.ndarray,
+               bar) -> tuple[int, int, float, float]:
+    """Run a model's compiled ``advance`` (the shared driver of :mod:`.kernels.driver`) over
+    the step chunks ``bounds``, from the one stored row at t = 0, updating ``bar``.  The
+    kernel is loaded before the clock of ``wall_time_s`` starts; a solve that meets NaN is a
+    diverged response (:func:`diverged`).  Returns (rows stored, driver status, time of the
+    event or -1, wall time of the stepping, s)."""
+    stored, status, event = 1, driver.OK, -1.0
+    load_compiled(advance, *bundles, st, stored, 1, stepping)
+    start = _time.perf_counter()
+    for k0, k1 in itertools.pairwise(bounds):
+        try:
+            res = advance(*bundles, st, stored, int(k1 - k0), stepping)
+        except np.linalg.LinAlgError:     # a solve met NaN: the response diverged
+            bar.close()
+            raise diverged(float(st[driver.TIME])) from None
+        stored, status, event = res.rows, res.status, res.event
+        bar.update(round((k1 - k0) * stepping.dt, 6))
+        if status != driver.OK:
+            break
+    bar.close()
+    return stored, status, event, _time.perf_counter() - start
+
 def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
               t_end: float | None = None, progress: bool = False,
               bitrock_germ: np.ndarray | None = None) -> Response:
@@ -127,25 +151,12 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     trial = newmark.State(np.empty(n), np.empty(n), np.empty(n))
     st = init.st
     out.q[0], out.v[0], out.f[0], out.t[0], out.contact[0] = q, v, init.f_bit, init.t_bit, 1
-    stored, status, event = 1, driver.OK, -1.0
     # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
     # the GIL back, which a busy thread (the Monte Carlo writer) may hold for a switch interval
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
-    load_compiled(newmark.advance, kernel, state, trial, out, st, stored, 1, stepping)
-    bar = progress_bar(t_end, progress, "simulating")
-    start = _time.perf_counter()
-    for k0, k1 in itertools.pairwise(bounds):
-        try:
-            res = newmark.advance(kernel, state, trial, out, st, stored, int(k1 - k0), stepping)
-        except np.linalg.LinAlgError:
-            bar.close()
-            raise diverged(float(st[driver.TIME])) from None
-        stored, status, event = res.rows, res.status, res.event
-        bar.update(round((k1 - k0) * dt, 6))
-        if status != driver.OK:
-            break
-    bar.close()
-    wall = _time.perf_counter() - start
+    stored, status, event, wall = run_chunks(newmark.advance, (kernel, state, trial, out), st,
+                                             stepping, bounds,
+                                             progress_bar(t_end, progress, "simulating"))
     if status == driver.NOT_CONVERGED:
         raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt
