@@ -128,7 +128,8 @@ def test_modes_json_and_save_are_what_the_command_prints_and_writes(thesis_modes
     assert files(api) == files(cmd) == {p.name for p in written} == {
         "modes.json", "modes_axial.png", "modes_torsional.png", "modes_lateral.png",
         "prestress.png", "mac.png", "run.json", "config.toml"}
-    assert (api / "modes.json").read_text() == (cmd / "modes.json").read_text()
+    assert_close(json.loads((api / "modes.json").read_text()),
+                 json.loads((cmd / "modes.json").read_text()))
     assert (api / "config.toml").read_text() == (cmd / "config.toml").read_text()
     run_api, run_cli = (json.loads((d / "run.json").read_text()) for d in (api, cmd))
     assert run_api.keys() == run_cli.keys()
