@@ -19,11 +19,13 @@ from threadpoolctl import threadpool_limits
 from drillstring.config import Config, axial_torsional_config
 from drillstring.dynamics.integrate import Response, integrate
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
+from drillstring.dynamics.top_drive import TopDriveModel, integrate_top_drive, with_top_drive
 from drillstring.fem import assembly
 from drillstring.fem import axial_torsional_element as at
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes, solve_modes
 from drillstring.fem.prestress import Prestress, solve_prestress
+from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
 __all__ = ["AxialTorsionalString"]
 
@@ -148,8 +150,43 @@ class AxialTorsionalString:
         if matrices is not None:
             m, c, k = (np.ascontiguousarray(a, dtype=float) for a in matrices)
             red = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
+        if self.has_top_drive:
+            return integrate_top_drive(self._top_drive(red), cfg.simulation, cfg.bitrock,
+                                       t_end=t_end, progress=progress,
+                                       bitrock_germ=bitrock_germ)
         return integrate(red, cfg.simulation, cfg.bitrock, t_end=t_end, progress=progress,
                          bitrock_germ=bitrock_germ)
+
+    # --- the top drive (issue 15; dynamics/top_drive.py) --------------------------------
+    @property
+    def has_top_drive(self) -> bool:
+        """A speed controller turns the top (``top_drive.controller`` is not ``imposed``)."""
+        return self.config.top_drive.controller != "imposed"
+
+    @cached_property
+    def top_drive_gains(self) -> Gains:
+        """The controller's constants: zeta = J sqrt(G rho) of the top element and f_c =
+        the first torsional frequency of the imposed-speed model (``top_drive`` settings
+        replace the rules)."""
+        m = self.mesh
+        zeta = torsional_impedance(float(m.polar_inertia[0]), m.shear_modulus, m.density)
+        first = float(self.reduced_model.modes.frequencies_of("torsional")[0])
+        return controller_gains(self.config.top_drive, zeta, first)
+
+    def _top_drive(self, red: ReducedModel) -> TopDriveModel:
+        d, m = self.config.damping, self.mesh
+        return with_top_drive(red, self.mass_matrix, self.total_stiffness(), d.alpha, d.beta,
+                              d.model == "modal", int(self.dof(0, "theta_x")),
+                              int(self.dof(1, "theta_x")),
+                              m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0]),
+                              self.top_drive_gains)
+
+    @property
+    def response_basis(self) -> np.ndarray:
+        """The basis of the response's coordinates q: [Phi], or [Phi r] with a top drive."""
+        red = self.reduced_model
+        return (np.column_stack([red.basis, red.lifting]) if self.has_top_drive
+                else red.basis)
 
     def element_forces(self, du: np.ndarray, dtheta: np.ndarray, element: int
                        ) -> tuple[np.ndarray, np.ndarray]:

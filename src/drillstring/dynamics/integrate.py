@@ -23,7 +23,8 @@ from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.thesis import law_parameters
 
 __all__ = ["IntegrationError", "Response", "diverged", "integrate", "load_compiled",
-           "not_converged", "progress_bar", "run_chunks", "step_chunks"]
+           "not_converged", "progress_bar", "response_dataset", "run_chunks",
+           "step_chunks"]
 
 
 class IntegrationError(RuntimeError):
@@ -163,6 +164,19 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     if status == driver.LIFTED_OFF:  # the last stored state is the lift-off instant
         t[-1] = event
     qs, vs, fs, ts, cs = (x[:stored] for x in out)
+    ds = response_dataset(model, sim, st, t, qs, vs, fs, ts, cs)
+    first = st[driver.FIRST_LIFT]
+    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
+                    lift_off_time=None if first < 0 else float(first),
+                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
+
+
+def response_dataset(model: ReducedModel, sim: Simulation, st: np.ndarray, t: np.ndarray,
+                     qs: np.ndarray, vs: np.ndarray, fs: np.ndarray, ts: np.ndarray,
+                     cs: np.ndarray) -> xr.Dataset:
+    """The response Dataset of the stored rows (q, q', f_bit, t_bit, contact at times t) of a
+    reduced model, with the driver's counters ``st`` in the attributes."""
+    dt = sim.time_step
     omega_bit = model.top_speed + vs @ model.bit_rotation
     ds = xr.Dataset(
         {"q": (("time", "mode"), qs, {"units": "generalised (mass-normalised modes)",
@@ -186,7 +200,4 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
                "iterations": int(st[driver.ITERATIONS]),
                "step_halvings": int(st[driver.HALVINGS]), "top_speed_rad_s": model.top_speed,
                "static_bit_force_n": model.static_bit_force, "lift_off": sim.lift_off})
-    first = st[driver.FIRST_LIFT]
-    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
-                    lift_off_time=None if first < 0 else float(first),
-                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
+    return ds

@@ -48,7 +48,7 @@ def critical_stress(model: AxialTorsionalString, response: Response, limits: Int
     dofs = [model.dof(e, "u"), model.dof(e, "theta_x"), model.dof(e + 1, "u"),
             model.dof(e + 1, "theta_x")]
     # only the element's four nodal histories: u1, theta1, u2, theta2
-    u = ds["q"].values @ model.reduced_model.basis[dofs].T
+    u = ds["q"].values @ model.response_basis[dofs].T
     axial, torque = model.element_forces(u[:, 2] - u[:, 0], u[:, 3] - u[:, 1], e)
     do, di = model.mesh.outer_diameter[e], model.mesh.inner_diameter[e]
     y = z = do / 2 * np.cos(np.pi / 4)
@@ -77,7 +77,8 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
           for d in ("thesis", "field")}
     sigma, _, _, e = critical_stress(model, response, limits)
     red = model.reduced_model
-    node_speed = red.top_speed + ds["q_dot"].values @ red.basis[model.dof(e + 1, "theta_x")]
+    node_speed = red.top_speed + ds["q_dot"].values @ model.response_basis[model.dof(e + 1,
+                                                                          "theta_x")]
     damage = {}
     for c in CYCLE_CHOICES:
         d_window = integrity.fatigue_damage(

@@ -1,0 +1,323 @@
+"""The axial-torsional step with a top drive and its speed controller, for the driver.
+
+The reduced model of :mod:`drillstring.dynamics.top_drive` has one more coordinate than the
+imposed-speed model: q_r, the rigid rotation of the whole string (theta_x = 1 at every node),
+which carries the top drive's rotation (its inertia I_td lumped on the top DOF).  In the frame
+turning at the set point omega_sp the equation is
+
+    M q'' + C q' + K q = g + b_u (f_bit + f_c) + b_t t_bit + e_r tau_m
+
+with omega_td = omega_sp + q_r', omega_bit = omega_sp + b_t . q' and the torque at the top of
+the string tau_top = b_top . q (the elastic torque of the top element).  The motor torque of
+the PI loop, discretised with the trapezoidal rule of the Newmark step
+(:mod:`drillstring.interactions.top.filters`),
+
+    e1 = -q_r'1 - Z z1,   xi1 = xi0 + h/2 (e0 + e1),   tau_m1 = sat(K_p e1 + K_i xi1)
+
+(z: the high-passed, low-passed tau_top of Z-Torque, Z = 0 otherwise; sat: the clamp to
+[0, tau_max]) is affine in q_r'1 and tau_top1 within a step, and tau_top1 is affine in the
+step's loads F = (f_bit, t_bit, tau_m).  The step is condensed exactly onto the three speeds
+x = U^T v1, U = [b_u b_t e_r]: x = x_lin + S F(x), S = b1 U^T K_eff^-1 U, with tau_m
+eliminated in closed form, and Newton solves this 3x3 system with the exact Jacobian (zero
+in tau_m where it saturates).  Anti-windup by clamping: the integral stops while the motor
+is saturated and the error pushes further into saturation.
+
+The bit law is called through :func:`drillstring.dynamics.kernels.newmark._law`, the same as
+the imposed-speed step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from drillstring.dynamics.kernels import driver
+from drillstring.dynamics.kernels.driver import (
+    CONTACT,
+    FIRST_LIFT,
+    HOLE,
+    ITERATIONS,
+    ST_SIZE,
+    StepResult,
+)
+from drillstring.dynamics.kernels.newmark import _constants, _law
+from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
+
+__all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
+           "controller_constants", "initial_state", "prepare", "record", "step"]
+
+# layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
+# high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
+XI, ERR, LP, HP, TAU_M, TAU_TOP, SAT, CTL_SIZE = range(8)
+# layout of the controller constants: K_p, K_i, Z, t_hp, t_lp, tau_max
+KP, KI, ZF, T_HP, T_LP, TAU_MAX = range(6)
+
+
+class Model(NamedTuple):
+    """The reduced model with the top drive, as the kernels take it."""
+
+    M: np.ndarray          # reduced mass, I_td included (n, n)
+    C: np.ndarray          # reduced damping (n, n)
+    K: np.ndarray          # reduced stiffness (n, n)
+    g: np.ndarray          # constant reduced source (n,)
+    bu: np.ndarray         # row of the basis at the bit's axial DOF (n,)
+    bt: np.ndarray         # row at the bit's rotation DOF (n,)
+    U: np.ndarray          # [bu bt e_r] (n, 3), C-contiguous
+    btop: np.ndarray       # tau_top = btop . q (n,), N m
+    omega_top: float       # set point omega_sp, rad/s
+    f_c: float             # static bit reaction, N
+    p: np.ndarray          # law constants (as the imposed-speed step)
+    ctl: np.ndarray        # controller constants K_p, K_i, Z, t_hp, t_lp, tau_max
+
+
+class State(NamedTuple):
+    """Newmark state q, q', q'' (n,) and the controller state c (CTL_SIZE,)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    c: np.ndarray
+
+
+class Output(NamedTuple):
+    """Stored rows: q, q' (rows, n), f_bit, t_bit, tau_m, tau_top (rows,), bit on the rock."""
+
+    q: np.ndarray
+    v: np.ndarray
+    f: np.ndarray
+    t: np.ndarray
+    tau_m: np.ndarray
+    tau_top: np.ndarray
+    contact: np.ndarray
+
+
+class Plan(NamedTuple):
+    """What a step of size h needs (:func:`_step_matrices`)."""
+
+    km: np.ndarray         # K_eff^-1 M
+    kc: np.ndarray         # K_eff^-1 C
+    c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
+    ku: np.ndarray         # K_eff^-1 U (n, 3)
+    S: np.ndarray          # b1 U^T K_eff^-1 U (3, 3)
+    T: np.ndarray          # btop^T K_eff^-1 U (3,): tau_top per load
+    coef: np.ndarray       # Tustin coefficients (a, b) low-pass, (c, d) high-pass
+
+
+def controller_constants(kp: float, ki: float, z: float, t_hp: float, t_lp: float,
+                         tau_max: float) -> np.ndarray:
+    """The ``ctl`` array of :class:`Model` (SI units)."""
+    return np.array([kp, ki, z, t_hp, t_lp, tau_max], dtype=float)
+
+
+def bundle(M, C, K, g, bu, bt, btop, omega_top: float, f_c: float, p, ctl) -> Model:
+    """The :class:`Model` of these arrays; the last coordinate is the rigid rotation q_r."""
+    e_r = np.zeros(bu.size)
+    e_r[-1] = 1.0
+    return Model(M, C, K, g, bu, bt, np.ascontiguousarray(np.column_stack([bu, bt, e_r])),
+                 np.ascontiguousarray(btop, dtype=float), float(omega_top), float(f_c), p,
+                 np.ascontiguousarray(ctl, dtype=float))
+
+
+@njit(cache=True)
+def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
+    """K_eff^-1 M, K_eff^-1 C, K_eff^-1 (g + b_u f_c), K_eff^-1 U, S = b1 U^T K_eff^-1 U,
+    T = btop^T K_eff^-1 U and the filters' coefficients, once per step size."""
+    b0, b1 = _constants(h)[:2]
+    kinv = np.linalg.inv(K + b0 * M + b1 * C)
+    ku = kinv @ U
+    la, lb = lowpass_coefficients(h, ctl[T_LP])
+    hc, hd = highpass_coefficients(h, ctl[T_HP])
+    return (kinv @ M, kinv @ C, kinv @ (g + U[:, 0] * f_c), ku, b1 * (U.T @ ku), btop @ ku,
+            np.array([la, lb, hc, hd]))
+
+
+@njit(cache=True)
+def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max):
+    """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m)
+    clamped to [0, tau_max], and its derivatives by (x0, x1, x2)."""
+    tau = (pc - g_ * x2 - w_ * (t0 * f + t1 * t)) / den
+    if tau > tau_max:
+        return tau_max, 0.0, 0.0, 0.0
+    if tau < 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    return tau, -w_ * (t0 * dfu + t1 * dtu) / den, -w_ * (t0 * dfw + t1 * dtw) / den, -g_ / den
+
+
+@njit(cache=True)
+def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
+          max_iter, newton, contact, q1, v1, a1, c1):
+    """One average-acceleration Newmark step of size h with the controller (module
+    docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Convergence: |dx_k| <= tol
+    (|x_k| + s_k), s = (a1, e, |omega_sp| + e).  Returns (converged, f_bit, t_bit,
+    iterations, u_bit)."""
+    b0, b1, b2, b3, b4, b5, b6, b7 = _constants(h)
+    n = q.size
+    for i in range(n):
+        q1[i] = b0 * q[i] + b2 * v[i] + b3 * a[i]
+        a1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
+    for i in range(n):
+        s = c0[i]
+        for j in range(n):
+            s += km[i, j] * q1[j] + kc[i, j] * a1[j]
+        v1[i] = s
+    xl0 = xl1 = xl2 = x0 = x1 = x2 = tl = 0.0
+    for i in range(n):
+        q1[i] = v1[i]
+        vl = v[i] + b6 * a[i] + b7 * (b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i])
+        ve = v[i] + h * a[i]
+        xl0 += U[i, 0] * vl
+        xl1 += U[i, 1] * vl
+        xl2 += U[i, 2] * vl
+        x0 += U[i, 0] * ve
+        x1 += U[i, 1] * ve
+        x2 += U[i, 2] * ve
+        tl += btop[i] * q1[i]
+    xl1 += omega_top
+    x1 += omega_top
+    # the motor torque: u = P - G x2 - W tau_top1 before the clamp (module docstring)
+    kp, ki, zf, tau_max = ctl[KP], ctl[KI], ctl[ZF], ctl[TAU_MAX]
+    la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
+    g_ = kp + 0.5 * h * ki
+    ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
+    cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
+    w_ = g_ * zf * hd * lb
+    pc = ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz - w_ * tl
+    den = 1.0 + w_ * T[2]
+    t0, t1 = T[0], T[1]
+    scale2 = abs(omega_top) + p[5]
+    tau = 0.0
+    for it in range(1, max_iter + 1):
+        f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
+        tau, m0, m1, m2 = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1,
+                                 den, tau_max)
+        r0 = x0 - xl0 - (S[0, 0] * f + S[0, 1] * t + S[0, 2] * tau)
+        r1 = x1 - xl1 - (S[1, 0] * f + S[1, 1] * t + S[1, 2] * tau)
+        r2 = x2 - xl2 - (S[2, 0] * f + S[2, 1] * t + S[2, 2] * tau)
+        if newton:
+            # J = I - S dF/dx, dF/dx rows: (dfu, dfw, 0), (dtu, dtw, 0), (m0, m1, m2)
+            j00 = 1.0 - (S[0, 0] * dfu + S[0, 1] * dtu + S[0, 2] * m0)
+            j01 = -(S[0, 0] * dfw + S[0, 1] * dtw + S[0, 2] * m1)
+            j02 = -S[0, 2] * m2
+            j10 = -(S[1, 0] * dfu + S[1, 1] * dtu + S[1, 2] * m0)
+            j11 = 1.0 - (S[1, 0] * dfw + S[1, 1] * dtw + S[1, 2] * m1)
+            j12 = -S[1, 2] * m2
+            j20 = -(S[2, 0] * dfu + S[2, 1] * dtu + S[2, 2] * m0)
+            j21 = -(S[2, 0] * dfw + S[2, 1] * dtw + S[2, 2] * m1)
+            j22 = 1.0 - S[2, 2] * m2
+            k00 = j11 * j22 - j12 * j21
+            k01 = j02 * j21 - j01 * j22
+            k02 = j01 * j12 - j02 * j11
+            k10 = j12 * j20 - j10 * j22
+            k11 = j00 * j22 - j02 * j20
+            k12 = j02 * j10 - j00 * j12
+            k20 = j10 * j21 - j11 * j20
+            k21 = j01 * j20 - j00 * j21
+            k22 = j00 * j11 - j01 * j10
+            det = j00 * k00 + j01 * k10 + j02 * k20
+            d0 = -(k00 * r0 + k01 * r1 + k02 * r2) / det
+            d1 = -(k10 * r0 + k11 * r1 + k12 * r2) / det
+            d2 = -(k20 * r0 + k21 * r1 + k22 * r2) / det
+        else:
+            d0, d1, d2 = -r0, -r1, -r2
+        x0 += d0
+        x1 += d1
+        x2 += d2
+        if not (math.isfinite(x0) and math.isfinite(x1) and math.isfinite(x2)):
+            break
+        if (abs(d0) <= tol * (abs(x0) + p[0]) and abs(d1) <= tol * (abs(x1) + p[5])
+                and abs(d2) <= tol * (abs(x2) + scale2)):
+            f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
+            tau = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den,
+                         tau_max)[0]
+            u_bit = 0.0
+            tau_top = 0.0
+            for i in range(n):
+                q1[i] += ku[i, 0] * f + ku[i, 1] * t + ku[i, 2] * tau
+                a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
+                v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
+                u_bit += U[i, 0] * q1[i]
+                tau_top += btop[i] * q1[i]
+            y1 = ly0 + lb * tau_top
+            z1 = hc * c[HP] + hd * (y1 - c[LP])
+            e1 = -v1[n - 1] - zf * z1
+            saturated = (tau >= tau_max and e1 > 0.0) or (tau <= 0.0 and e1 < 0.0)
+            c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
+            c1[ERR], c1[LP], c1[HP] = e1, y1, z1
+            c1[TAU_M], c1[TAU_TOP] = tau, tau_top
+            c1[SAT] = 1.0 if (tau >= tau_max or tau <= 0.0) else 0.0
+            return True, f, t, it, u_bit
+    return False, 0.0, 0.0, max_iter, 0.0
+
+
+@njit(cache=True)
+def initial_state(model, q, v):
+    """Acceleration at t = 0 and the controller's state: the top drive turns at the set point
+    and the motor gives the torque of the steady rotation, -t_bit - g_r (bit torque and the
+    damping of the rigid rotation), clamped to [0, tau_max]; the integral holds it
+    (xi = tau_m / K_i) when K_i > 0.  Returns (a, st, f_bit, t_bit, c)."""
+    bu, bt, ctl = model.bu, model.bt, model.ctl
+    n = bu.size
+    f, t, _, _, _, _ = _law(bu @ v, model.omega_top + bt @ v, True, model.p)
+    tau = min(max(-t - model.g[n - 1], 0.0), ctl[TAU_MAX])
+    c = np.zeros(CTL_SIZE)
+    if ctl[KI] > 0.0:
+        c[XI] = tau / ctl[KI]
+    else:
+        tau = 0.0
+    c[TAU_M] = tau
+    c[TAU_TOP] = model.btop @ q
+    c[LP] = c[TAU_TOP]
+    rhs = model.g + bu * (f + model.f_c) + bt * t - model.C @ v - model.K @ q
+    rhs[n - 1] += tau
+    a = np.linalg.solve(model.M, rhs)
+    st = np.zeros(ST_SIZE)
+    st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, bu @ q, -1.0
+    return a, st, f, t, c
+
+
+def prepare(model, h):
+    """The :class:`Plan` of a step of size h."""
+    return Plan(*_step_matrices(model.M, model.C, model.K, model.g, model.U, model.btop,
+                                model.f_c, model.ctl, h))
+
+
+def step(model, plan, stepping, state, trial, h, contact, st):
+    """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
+    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, plan.T, plan.coef,
+                                model.U, model.btop, model.omega_top, model.p, model.ctl,
+                                state.q, state.v, state.a, state.c, h, stepping.tolerance,
+                                stepping.max_iterations, stepping.newton, contact, trial.q,
+                                trial.v, trial.a, trial.c)
+    st[ITERATIONS] += it
+    return StepResult(ok, f, t, u_bit)
+
+
+def accept(model, state, trial, h, st):
+    """state <- trial (the controller's state with it)."""
+    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
+    for i in range(q.size):
+        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
+    c, c1 = state.c, trial.c
+    for i in range(c.size):
+        c[i] = c1[i]
+
+
+def record(model, out, row, src, f_bit, t_bit, contact):
+    """Output row ``row``: q, q', f_bit, t_bit, tau_m, tau_top and the contact flag."""
+    out.q[row], out.v[row], out.f[row], out.t[row] = src.q, src.v, f_bit, t_bit
+    out.tau_m[row], out.tau_top[row] = src.c[TAU_M], src.c[TAU_TOP]
+    out.contact[row] = contact
+
+
+@njit(cache=True, nogil=True)
+def advance(model, state, trial, out, st, rows, n_steps, stepping):
+    """Advance ``state`` and ``st`` by n_steps steps: the driver
+    (:func:`drillstring.dynamics.kernels.driver.advance`) with this model's step (see
+    :func:`drillstring.dynamics.kernels.newmark.advance` for the arguments)."""
+    return driver.advance(model, state, trial, out, st, rows, n_steps, stepping)
+
+
+driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))

@@ -1,0 +1,184 @@
+"""The axial-torsional model with a top drive: its reduced basis, and its time integration.
+
+With a speed controller instead of the imposed top speed (``top_drive.controller``; issue 15,
+docs/top-drive.md) the top rotation is free, the top drive's inertia I_td lumped on it.  The
+basis is that of Craig and Bampton with the top rotation as the interface DOF: the fixed-
+interface modes [Phi] of the imposed-speed model (top rotation fixed) and the static
+constraint mode of a unit top rotation, which for a string free in torsion at the bit is the
+rigid rotation r itself.  Working in the frame that turns at the set point omega_sp keeps the
+lifting: the displacement about u_S is
+
+    u(t) = omega_sp t r + [Phi] q(t) + r q_r(t),     omega_td = omega_sp + q_r'
+
+so the imposed case is the same model with q_r = 0, and [Phi] is the very basis of the thesis'
+runs.  Projected on B = [Phi r]: M_B = B^T M B + I_td e_r e_r^T, K_B = B^T K B (K r = 0:
+its last row and column vanish), C_B = B^T C B ([C] = alpha M + beta K; the top drive adds no
+damping), and the source of the frame rotation g_B = -omega_sp C_B e_r.  The motor torque
+acts on q_r (r is 1 at the top DOF), the bit loads on the rows of B at the bit.
+
+The torque at the top of the string tau_top is the elastic torque of the top element,
+k_0 (theta_0 - theta_1), k_0 = G J / l_0: what a torque sub under the top drive measures
+(Z-Torque's feedback signal).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from drillstring.config import BitRock, Simulation
+from drillstring.dynamics.integrate import (
+    IntegrationError,
+    Response,
+    diverged,
+    not_converged,
+    progress_bar,
+    response_dataset,
+    run_chunks,
+    step_chunks,
+)
+from drillstring.dynamics.kernels import driver, topdrive
+from drillstring.dynamics.reduced import ReducedModel
+from drillstring.fem.modes import Modes
+from drillstring.interactions.bit.thesis import law_parameters
+from drillstring.interactions.top.tuning import Gains
+
+__all__ = ["TopDriveModel", "integrate_top_drive", "with_top_drive"]
+
+
+@dataclass(frozen=True)
+class TopDriveModel:
+    """The reduced model on B = [Phi r] (module docstring) and what the step needs.
+
+    reduced : the ReducedModel on B (mass with I_td; the last coordinate is q_r)
+    top_torque_row : b_top, tau_top = b_top . q, N m per generalised coordinate
+    gains : the controller's constants
+    """
+
+    reduced: ReducedModel
+    top_torque_row: np.ndarray
+    gains: Gains
+
+
+def with_top_drive(red: ReducedModel, mass, stiffness, damping_alpha: float,
+                   damping_beta: float, modal: bool, top_rotation_dof: int,
+                   below_top_rotation_dof: int, top_element_stiffness: float,
+                   gains: Gains) -> TopDriveModel:
+    """The model on B = [Phi r] of the imposed-speed reduced model ``red`` (module docstring).
+
+    Parameters
+    ----------
+    red : the reduced model of the imposed top speed; its (M_r, C_r, K_r) may be random
+    mass, stiffness : the global [M] and [K] + [K_g] (for the rigid column)
+    damping_alpha, damping_beta : Rayleigh coefficients; ``modal``: modal damping (the rigid
+        rotation is then undamped, as in the imposed case)
+    top_rotation_dof, below_top_rotation_dof : theta_x of the top node and of the next one
+    top_element_stiffness : k_0 = G J / l_0 of the top element, N m/rad
+    """
+    r = red.lifting
+    phi = red.basis
+    n = red.size
+    mr, kr = mass @ r, stiffness @ r
+    m_b = np.zeros((n + 1, n + 1))
+    m_b[:n, :n] = red.mass
+    m_b[:n, n] = m_b[n, :n] = phi.T @ mr
+    m_b[n, n] = r @ mr + gains.inertia
+    k_b = np.zeros((n + 1, n + 1))
+    k_b[:n, :n] = red.stiffness
+    c_b = np.zeros((n + 1, n + 1))
+    c_b[:n, :n] = red.damping
+    if not modal:
+        c_col = phi.T @ (damping_alpha * mr + damping_beta * kr)
+        c_b[:n, n] = c_b[n, :n] = c_col
+        c_b[n, n] = r @ (damping_alpha * mr + damping_beta * kr)
+    source = -red.top_speed * c_b[:, n]
+    if modal:
+        source[:n] = red.source
+    basis = np.column_stack([phi, r])
+    top_row = np.zeros(n + 1)
+    top_row[:n] = -top_element_stiffness * (phi[below_top_rotation_dof]
+                                            - phi[top_rotation_dof])
+    m = red.modes
+    modes = Modes(eigenvalues=np.append(m.eigenvalues, 0.0), shapes=basis,
+                  types=[*m.types, "rigid"], energy_share=np.vstack([m.energy_share,
+                                                                     [0.0, 1.0, 0.0]]),
+                  pair=np.append(m.pair, -1), x=m.x, label=m.label + ", top drive")
+    ext = dataclasses.replace(
+        red, mass=m_b, damping=c_b, stiffness=k_b, basis=basis, source=source,
+        bit_axial=np.append(red.bit_axial, 0.0), bit_rotation=np.append(red.bit_rotation, 1.0),
+        initial_velocity=np.append(red.initial_velocity, 0.0), modes=modes)
+    return TopDriveModel(reduced=ext, top_torque_row=top_row, gains=gains)
+
+
+def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
+                        t_end: float | None = None, progress: bool = False,
+                        bitrock_germ: np.ndarray | None = None) -> Response:
+    """Integrate the model with the top drive from rest about u_S, the top drive turning at
+    the set point (:func:`drillstring.dynamics.kernels.topdrive.initial_state`), over
+    [0, t_end] (default ``sim.t_end``).  The response is that of
+    :func:`drillstring.dynamics.integrate.integrate` plus ``top_drive_speed``,
+    ``motor_torque`` and ``surface_torque``.
+
+    Raises
+    ------
+    IntegrationError
+        when a step does not converge even after 12 halvings (names the time).
+    """
+    red, g = model.reduced, model.gains
+    t_end = sim.t_end if t_end is None else t_end
+    dt = sim.time_step
+    n_steps = round(t_end / dt)
+    out_every = max(1, round(sim.output_interval / dt))
+    if n_steps < 1:
+        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
+                                        g.highpass_time, g.lowpass_time, g.max_torque)
+    kernel = topdrive.bundle(red.mass, red.damping, red.stiffness, red.source, red.bit_axial,
+                             red.bit_rotation, model.top_torque_row, red.top_speed,
+                             red.static_bit_force, law_parameters(bitrock, bitrock_germ), ctl)
+    stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
+                               max_iterations=sim.max_iterations,
+                               newton=sim.scheme == "newton", bit_rock=True,
+                               bounce=sim.lift_off == "bounce")
+    n = red.size
+    q = np.zeros(n)
+    v = red.initial_velocity.copy()
+    n_out = n_steps // out_every + 1
+    out = topdrive.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)), f=np.zeros(n_out),
+                          t=np.zeros(n_out), tau_m=np.zeros(n_out), tau_top=np.zeros(n_out),
+                          contact=np.zeros(n_out, dtype=np.int8))
+    try:
+        a, st, f0, t0, c = topdrive.initial_state(kernel, q, v)
+    except np.linalg.LinAlgError:
+        raise diverged(0.0) from None
+    state = topdrive.State(q, v, a, c)
+    trial = topdrive.State(np.empty(n), np.empty(n), np.empty(n), c.copy())
+    out.q[0], out.v[0], out.f[0], out.t[0], out.contact[0] = q, v, f0, t0, 1
+    out.tau_m[0], out.tau_top[0] = c[topdrive.TAU_M], c[topdrive.TAU_TOP]
+    bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
+    stored, status, event, wall = run_chunks(topdrive.advance, (kernel, state, trial, out), st,
+                                             stepping, bounds,
+                                             progress_bar(t_end, progress, "simulating"))
+    if status == driver.NOT_CONVERGED:
+        raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
+    t = np.arange(stored) * out_every * dt
+    if status == driver.LIFTED_OFF:
+        t[-1] = event
+    qs, vs, fs, ts, tm, tt, cs = (x[:stored] for x in out)
+    ds = response_dataset(red, sim, st, t, qs, vs, fs, ts, cs)
+    ds["top_drive_speed"] = ("time", red.top_speed + vs[:, -1],
+                             {"units": "rad/s", "long_name": "top-drive speed omega_td"})
+    ds["motor_torque"] = ("time", tm, {"units": "N m", "long_name": "motor torque tau_m"})
+    ds["surface_torque"] = ("time", tt, {"units": "N m", "long_name": "torque at the top of "
+                                         "the string tau_top (top element)"})
+    ds.attrs.update({"top_drive_controller": g.controller, "top_drive_inertia_kg_m2": g.inertia,
+                     "top_drive_kp_n_m_s": g.proportional, "top_drive_ki_n_m": g.integral,
+                     "top_drive_z_rad_n_m_s": g.torque_feedback,
+                     "top_drive_max_torque_n_m": g.max_torque,
+                     "torsional_impedance_n_m_s": g.impedance})
+    first = st[driver.FIRST_LIFT]
+    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
+                    lift_off_time=None if first < 0 else float(first),
+                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
