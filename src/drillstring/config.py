@@ -334,6 +334,10 @@ class TopDrive(_Model):
                               json_schema_extra=_plausible(100.0, 20e3, "small to large rigs"))
     max_torque: Positive = Field(60e3, description="largest motor torque tau_max, N m",
                                  json_schema_extra=_plausible(1e3, 200e3))
+    min_torque: Annotated[float, Field(le=0.0)] = Field(
+        0.0, description="lowest motor torque tau_min, N m: 0 for a drive that only drives, "
+                         "negative for one that brakes (four-quadrant drive)",
+        json_schema_extra=_plausible(-200e3, 0.0))
     proportional_gain: NonNegative = Field(
         0.0, description="K_p, N m s/rad: 0 takes the rule (100 zeta stiff and z-torque, "
                          "zeta soft-torque)", json_schema_extra=_plausible(0.0, 1e8))

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
 import xarray as xr
 
 from drillstring import __version__
@@ -57,7 +58,8 @@ FULL_VARIANTS: dict[str, list[str]] = {
     "linear-structure": ["full_model.geometric_nonlinearity=false"],
 }
 # summary keys shown by SimulationResult.text()
-_SHOWN = {"axial-torsional": ("status", "status_reason", "mean_rop_m_s", "stick_slip_factor",
+_SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop_m_s",
+                              "stick_slip_factor", "surface_torque_mean_n_m",
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "bit_lift_off", "lift_off_time_s", "n_steps", "wall_time_s"),
           "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",
@@ -87,7 +89,8 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
                       fc: float | None = None, dt: float | None = None,
                       scheme: str | None = None, lift_off: str | None = None,
                       fluid: bool | None = None,
-                      geometric_nonlinearity: bool | None = None) -> Config:
+                      geometric_nonlinearity: bool | None = None,
+                      top_drive: str | None = None) -> Config:
     """The configuration ``simulate()`` runs: ``config`` (default: the case of ``model``)
     with the options applied (see ``simulate()`` for their meaning).
 
@@ -104,14 +107,15 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
     """
     cfg, notes = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                scheme=scheme, lift_off=lift_off, fluid=fluid,
-                               geometric_nonlinearity=geometric_nonlinearity)
+                               geometric_nonlinearity=geometric_nonlinearity,
+                               top_drive=top_drive)
     for note in notes:
         log.info(note)
     return cfg
 
 
 def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, scheme, lift_off,
-                  fluid, geometric_nonlinearity) -> tuple[Config, list[str]]:
+                  fluid, geometric_nonlinearity, top_drive=None) -> tuple[Config, list[str]]:
     """``simulation_config()`` and its notes (not logged yet)."""
     _check_model(model)
     full = model == "full"
@@ -145,7 +149,14 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
         over.append(f'simulation.scheme="{scheme}"')
     if lift_off is not None:
         over.append(f'simulation.lift_off="{lift_off}"')
-    return with_overrides(cfg, over), notes
+    if top_drive is not None:
+        over.append(f'top_drive.controller="{top_drive}"')
+    cfg = with_overrides(cfg, over)
+    if full and cfg.top_drive.controller != "imposed":
+        raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
+                          "implemented for the full model yet (only 'imposed')",
+                          parameter="top_drive.controller")
+    return cfg, notes
 
 
 def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
@@ -154,6 +165,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
              lift_off: Literal["bounce", "stop"] | None = None, fluid: bool | None = None,
              geometric_nonlinearity: bool | None = None,
              compare: str | Sequence[str] | None = None,
+             top_drive: Literal["imposed", "stiff-pi", "soft-torque", "z-torque"] | None = None,
              progress: bool = False, allow_implausible: bool = False) -> SimulationResult:
     """Simulate the drill string at one operating point and measure the steady response.
 
@@ -191,6 +203,11 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         Full model: also run these variants (``"no-fluid"``, ``"linear-structure"``;
         Figs 3.22-3.24); their responses are ``SimulationResult.comparisons`` and their
         measures ``summary["compare_<name>"]``.
+    top_drive : str, optional
+        Axial-torsional model: the top boundary (``top_drive.controller``; docs/top-drive.md):
+        ``"imposed"`` (the thesis' imposed top speed), or a top drive turned by a speed
+        controller, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"``, with the set point
+        the top speed.  The full model runs ``"imposed"`` only.
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool
@@ -232,7 +249,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         raise ConfigError("compare: variants of model='full' only")
     cfg, options = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                  scheme=scheme, lift_off=lift_off, fluid=fluid,
-                                 geometric_nonlinearity=geometric_nonlinearity)
+                                 geometric_nonlinearity=geometric_nonlinearity,
+                                 top_drive=top_drive)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=2)
@@ -244,7 +262,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
                        model=None if model == "axial-torsional" else model, t_end=t_end,
                        rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
                        geometric_nonlinearity=geometric_nonlinearity, compare=variants,
-                       allow_implausible=allow_implausible or None)
+                       top_drive=top_drive, allow_implausible=allow_implausible or None)
     result._provenance = Provenance.of_call("simulate", call, started, result.warnings)
     return result
 
@@ -308,6 +326,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                                        f"critical point (element {e}, Appendix I)"})
     ds["critical_axial_force"] = ("time", axial, {"units": "N", "long_name": "tension > 0"})
     ds["critical_torque"] = ("time", torque, {"units": "N m"})
+    top = _top_of_string(model, ds, window)
     measures, undefined = None, None
     if response.status == "ok":
         try:
@@ -322,10 +341,31 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                     "wall_time_s": response.wall_time_s}
     summary = {"status": status, "status_reason": reason, "model": "axial-torsional",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
-               **measures}
+               **measures, **top}
     ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
     return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)
+
+
+def _top_of_string(model, ds, window) -> dict:
+    """The top's series (the surface torque of an imposed-speed run added to ``ds``) and its
+    summary keys (:func:`drillstring.post.top_drive.top_measures`)."""
+    from drillstring.post.top_drive import top_measures
+
+    t, top = ds["time"].values, model.config.top_drive
+    set_point = 2 * math.pi * model.config.operation.top_speed_hz
+    if not model.has_top_drive:
+        m = model.mesh
+        k0 = m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0])
+        rows = model.response_basis[[model.dof(0, "theta_x"), model.dof(1, "theta_x")]]
+        twist = ds["q"].values @ (rows[0] - rows[1])
+        ds["surface_torque"] = ("time", k0 * twist, {
+            "units": "N m", "long_name": "torque at the top of the string (top element)"})
+    speed = (ds["top_drive_speed"].values if model.has_top_drive
+             else np.full(t.size, set_point))
+    motor = ds["motor_torque"].values if model.has_top_drive else None
+    return top_measures(t, ds["surface_torque"].values, speed, motor, window, top.controller,
+                        set_point, (top.min_torque, top.max_torque))
 
 
 def _run_full(model, label: str, progress: bool):

@@ -36,6 +36,10 @@ def add_parser(sub) -> None:
                     help="iterations of the implicit Newmark step (default newton)")
     pd.add_argument("--lift-off", choices=["bounce", "stop"],
                     help="when the bit leaves the rock: bounce (default) or stop the run")
+    pd.add_argument("--top-drive", choices=["imposed", "stiff-pi", "soft-torque", "z-torque"],
+                    help="top boundary (axial-torsional model): the imposed top speed of the "
+                         "thesis (default) or a top drive with that speed controller "
+                         "(top_drive.controller; docs/top-drive.md)")
     pd.add_argument("--out", metavar="DIR", type=Path, default=Path("out/simulate"),
                     help="folder for response.nc, summary.json and figures (default "
                          "out/simulate)")
@@ -67,7 +71,7 @@ def run(args) -> int:
                           dt=args.dt, scheme=args.scheme, lift_off=args.lift_off,
                           fluid=False if args.no_fluid else None,
                           geometric_nonlinearity=False if args.linear_structure else None,
-                          compare=compare, progress=not args.quiet and sys.stderr.isatty(),
+                          compare=compare, top_drive=args.top_drive, progress=not args.quiet and sys.stderr.isatty(),
                           allow_implausible=args.allow_implausible)
     written = result.save(args.out, report=args.report, provenance=provenance(args))
     if not args.quiet:

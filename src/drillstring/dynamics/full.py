@@ -81,6 +81,10 @@ class FullString:
 
     def __init__(self, config: Config | None = None):
         self.config = config if config is not None else Config()
+        if self.config.top_drive.controller != "imposed":   # issue 15: the AT model only
+            raise ConfigError(f"config: top_drive.controller: {self.config.top_drive.controller!r}"
+                              " is not implemented for the full model yet (only 'imposed')",
+                              parameter="top_drive.controller")
         length = self.config.length
         positions = self.config.full_model.positions
         for i, x in enumerate(positions):

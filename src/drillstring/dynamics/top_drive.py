@@ -134,7 +134,8 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
     if n_steps < 1:
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
     ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
-                                        g.highpass_time, g.lowpass_time, g.max_torque)
+                                        g.highpass_time, g.lowpass_time, g.max_torque,
+                                        g.min_torque)
     kernel = topdrive.bundle(red.mass, red.damping, red.stiffness, red.source, red.bit_axial,
                              red.bit_rotation, model.top_torque_row, red.top_speed,
                              red.static_bit_force, law_parameters(bitrock, bitrock_germ), ctl)

@@ -15,7 +15,7 @@ the PI loop, discretised with the trapezoidal rule of the Newmark step
     e1 = -q_r'1 - Z z1,   xi1 = xi0 + h/2 (e0 + e1),   tau_m1 = sat(K_p e1 + K_i xi1)
 
 (z: the high-passed, low-passed tau_top of Z-Torque, Z = 0 otherwise; sat: the clamp to
-[0, tau_max]) is affine in q_r'1 and tau_top1 within a step, and tau_top1 is affine in the
+[tau_min, tau_max], tau_min = 0 unless the drive brakes) is affine in q_r'1 and tau_top1 within a step, and tau_top1 is affine in the
 step's loads F = (f_bit, t_bit, tau_m).  The step is condensed exactly onto the three speeds
 x = U^T v1, U = [b_u b_t e_r]: x = x_lin + S F(x), S = b1 U^T K_eff^-1 U, with tau_m
 eliminated in closed form, and Newton solves this 3x3 system with the exact Jacobian (zero
@@ -52,8 +52,8 @@ __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", 
 # layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
 # high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
 XI, ERR, LP, HP, TAU_M, TAU_TOP, SAT, CTL_SIZE = range(8)
-# layout of the controller constants: K_p, K_i, Z, t_hp, t_lp, tau_max
-KP, KI, ZF, T_HP, T_LP, TAU_MAX = range(6)
+# layout of the controller constants: K_p, K_i, Z, t_hp, t_lp, tau_max, tau_min
+KP, KI, ZF, T_HP, T_LP, TAU_MAX, TAU_MIN = range(7)
 
 
 class Model(NamedTuple):
@@ -70,7 +70,7 @@ class Model(NamedTuple):
     omega_top: float       # set point omega_sp, rad/s
     f_c: float             # static bit reaction, N
     p: np.ndarray          # law constants (as the imposed-speed step)
-    ctl: np.ndarray        # controller constants K_p, K_i, Z, t_hp, t_lp, tau_max
+    ctl: np.ndarray        # controller constants K_p, K_i, Z, t_hp, t_lp, tau_max, tau_min
 
 
 class State(NamedTuple):
@@ -107,9 +107,9 @@ class Plan(NamedTuple):
 
 
 def controller_constants(kp: float, ki: float, z: float, t_hp: float, t_lp: float,
-                         tau_max: float) -> np.ndarray:
+                         tau_max: float, tau_min: float = 0.0) -> np.ndarray:
     """The ``ctl`` array of :class:`Model` (SI units)."""
-    return np.array([kp, ki, z, t_hp, t_lp, tau_max], dtype=float)
+    return np.array([kp, ki, z, t_hp, t_lp, tau_max, tau_min], dtype=float)
 
 
 def bundle(M, C, K, g, bu, bt, btop, omega_top: float, f_c: float, p, ctl) -> Model:
@@ -135,14 +135,15 @@ def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
 
 
 @njit(cache=True)
-def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max):
+def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max,
+           tau_min):
     """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m)
-    clamped to [0, tau_max], and its derivatives by (x0, x1, x2)."""
+    clamped to [tau_min, tau_max], and its derivatives by (x0, x1, x2)."""
     tau = (pc - g_ * x2 - w_ * (t0 * f + t1 * t)) / den
     if tau > tau_max:
         return tau_max, 0.0, 0.0, 0.0
-    if tau < 0.0:
-        return 0.0, 0.0, 0.0, 0.0
+    if tau < tau_min:
+        return tau_min, 0.0, 0.0, 0.0
     return tau, -w_ * (t0 * dfu + t1 * dtu) / den, -w_ * (t0 * dfw + t1 * dtw) / den, -g_ / den
 
 
@@ -178,7 +179,7 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     xl1 += omega_top
     x1 += omega_top
     # the motor torque: u = P - G x2 - W tau_top1 before the clamp (module docstring)
-    kp, ki, zf, tau_max = ctl[KP], ctl[KI], ctl[ZF], ctl[TAU_MAX]
+    kp, ki, zf, tau_max, tau_min = ctl[KP], ctl[KI], ctl[ZF], ctl[TAU_MAX], ctl[TAU_MIN]
     la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
     g_ = kp + 0.5 * h * ki
     ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
@@ -192,7 +193,7 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     for it in range(1, max_iter + 1):
         f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
         tau, m0, m1, m2 = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1,
-                                 den, tau_max)
+                                 den, tau_max, tau_min)
         r0 = x0 - xl0 - (S[0, 0] * f + S[0, 1] * t + S[0, 2] * tau)
         r1 = x1 - xl1 - (S[1, 0] * f + S[1, 1] * t + S[1, 2] * tau)
         r2 = x2 - xl2 - (S[2, 0] * f + S[2, 1] * t + S[2, 2] * tau)
@@ -231,7 +232,7 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
                 and abs(d2) <= tol * (abs(x2) + scale2)):
             f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
             tau = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den,
-                         tau_max)[0]
+                         tau_max, tau_min)[0]
             u_bit = 0.0
             tau_top = 0.0
             for i in range(n):
@@ -243,11 +244,11 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
             y1 = ly0 + lb * tau_top
             z1 = hc * c[HP] + hd * (y1 - c[LP])
             e1 = -v1[n - 1] - zf * z1
-            saturated = (tau >= tau_max and e1 > 0.0) or (tau <= 0.0 and e1 < 0.0)
+            saturated = (tau >= tau_max and e1 > 0.0) or (tau <= tau_min and e1 < 0.0)
             c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
             c1[ERR], c1[LP], c1[HP] = e1, y1, z1
             c1[TAU_M], c1[TAU_TOP] = tau, tau_top
-            c1[SAT] = 1.0 if (tau >= tau_max or tau <= 0.0) else 0.0
+            c1[SAT] = 1.0 if (tau >= tau_max or tau <= tau_min) else 0.0
             return True, f, t, it, u_bit
     return False, 0.0, 0.0, max_iter, 0.0
 
@@ -261,7 +262,7 @@ def initial_state(model, q, v):
     bu, bt, ctl = model.bu, model.bt, model.ctl
     n = bu.size
     f, t, _, _, _, _ = _law(bu @ v, model.omega_top + bt @ v, True, model.p)
-    tau = min(max(-t - model.g[n - 1], 0.0), ctl[TAU_MAX])
+    tau = min(max(-t - model.g[n - 1], ctl[TAU_MIN]), ctl[TAU_MAX])
     c = np.zeros(CTL_SIZE)
     if ctl[KI] > 0.0:
         c[XI] = tau / ctl[KI]

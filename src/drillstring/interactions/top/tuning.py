@@ -35,6 +35,7 @@ class Gains(NamedTuple):
     controller: str
     inertia: float              # I_td, kg m^2
     max_torque: float           # tau_max, N m
+    min_torque: float           # tau_min, N m (0; negative: a drive that brakes)
     proportional: float         # K_p, N m s/rad
     integral: float             # K_i, N m/rad
     torque_feedback: float      # Z, rad/(N m s); 0 without torque feedback
@@ -68,6 +69,7 @@ def controller_gains(top: TopDrive, impedance: float, first_torsional_hz: float)
         kp = ki = 0.0
     z = (top.torque_feedback_gain or 1.0 / impedance) if name == "z-torque" else 0.0
     return Gains(controller=name, inertia=inertia, max_torque=top.max_torque,
+                 min_torque=top.min_torque,
                  proportional=top.proportional_gain or kp, integral=top.integral_gain or ki,
                  torque_feedback=z, highpass_time=top.highpass_time_constant,
                  lowpass_time=top.lowpass_time_constant, impedance=impedance,

@@ -1,0 +1,42 @@
+"""Measures of the top of the string (issue 15): surface torque and top-drive speed.
+
+The surface torque is the torque at the top of the string, the elastic torque of the top
+element k_0 (theta_0 - theta_1) (what a torque sub under the top drive reads).  With the
+imposed top speed of the thesis the top turns at Omega; with a top drive the response holds
+``top_drive_speed``, ``motor_torque`` and ``surface_torque``
+(:mod:`drillstring.dynamics.top_drive`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["STALL_FRACTION", "top_measures"]
+
+#: the top drive has stalled when its speed at the end of the run is below this fraction of
+#: the set point
+STALL_FRACTION = 0.1
+
+
+def top_measures(t: np.ndarray, surface_torque: np.ndarray, top_speed: np.ndarray,
+                 motor_torque: np.ndarray | None, window: tuple[float, float],
+                 controller: str, set_point: float, limits: tuple[float, float]) -> dict:
+    """The summary keys of the top over the window (t0, t1), s: surface torque mean and
+    largest (N m), top speed range (rad/s), the controller and, with a top drive, the share
+    of the window the motor spends at a torque limit and whether it stalled."""
+    t0, t1 = window
+    w = (t >= t0) & (t <= t1)
+    if not w.any():
+        w = np.ones(t.size, dtype=bool)
+    out = {"controller": controller,
+           "surface_torque_mean_n_m": float(surface_torque[w].mean()),
+           "surface_torque_max_n_m": float(surface_torque[w].max()),
+           "top_speed_min_rad_s": float(top_speed[w].min()),
+           "top_speed_max_rad_s": float(top_speed[w].max())}
+    if motor_torque is not None:
+        lo, hi = limits
+        m = motor_torque[w]
+        out["motor_torque_mean_n_m"] = float(m.mean())
+        out["motor_saturated_fraction"] = float(((m >= hi) | (m <= lo)).mean())
+        out["top_drive_stalled"] = bool(top_speed[-1] < STALL_FRACTION * set_point)
+    return out
