@@ -495,7 +495,8 @@ class SimulationResult(Result):
     def plot(self, out_dir: str | Path) -> list[Path]:
         """Write the figures of ``drillstring simulate`` into ``out_dir`` and return their
         paths.  Axial-torsional (Figs 4.17-4.20): ``bit_axial.png``, ``bit_speed.png``,
-        ``weight_on_bit.png``, ``von_mises.png``, ``bit_speed_spectrum.png``; full (Figs
+        ``weight_on_bit.png``, ``von_mises.png``, ``bit_speed_spectrum.png`` (with a top
+        drive also ``top_and_bit_speed.png`` and ``surface_torque.png``); full (Figs
         3.13-3.24): the radial response, the speeds and lateral motion at each position and
         their spectra, the bit, and with comparisons ``comparison.png``."""
         out = Path(out_dir)
@@ -509,9 +510,14 @@ class SimulationResult(Result):
             return written
         from drillstring.output.plots.simulation import plot_simulation
 
-        return plot_simulation(self.dataset, self.dataset["von_mises"].values,
-                               self.window if self.status == "ok" else None, out,
-                               {"stress_limit": self.config.integrity.stress_limit})
+        window = self.window if self.status == "ok" else None
+        written = plot_simulation(self.dataset, self.dataset["von_mises"].values, window, out,
+                                  {"stress_limit": self.config.integrity.stress_limit})
+        if "top_drive_speed" in self.dataset:
+            from drillstring.output.plots.top_drive import plot_top_of_string
+
+            written += plot_top_of_string(self.dataset, window, out)
+        return written
 
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:

@@ -1,0 +1,175 @@
+"""The top drive and its speed controllers (issue 15; docs/top-drive.md).
+
+References: the analytic reflection coefficient of a PI top drive (SoftTorque tuning: zero at
+f_c); the imposed-speed run of the thesis (a very stiff controller must reproduce it); the
+energy balance of the extended model (motor work = bit work + dissipation + change of stored
+energy, computed here from the stored response and the reduced matrices); a motor torque limit
+below the bit's torque; the exactness of Newton's Jacobian through its iteration count.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import drillstring
+from drillstring.cli import main
+from drillstring.config import ConfigError, TopDrive, axial_torsional_config, with_overrides
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.interactions.top.reflection import reflection_coefficient, top_impedance
+from drillstring.interactions.top.tuning import controller_gains, torsional_impedance
+
+ZETA = 312.0       # about the impedance of the Table 4.1 drill pipe, N m s
+F_C = 0.4          # Hz
+
+
+def _config(controller: str, *more: str):
+    return with_overrides(axial_torsional_config(), [f'top_drive.controller="{controller}"',
+                                                     *more])
+
+
+# ------------------------------------------------------------------ tuning and reflection
+
+def test_impedance_of_the_table_4_1_drill_pipe():
+    # J sqrt(G rho) of the 120/95 mm pipe, written out: pi/32 (D^4 - d^4) sqrt(G rho)
+    j = math.pi / 32 * (0.12**4 - 0.095**4)
+    m = AxialTorsionalString(axial_torsional_config()).mesh
+    zeta = torsional_impedance(float(m.polar_inertia[0]), m.shear_modulus, m.density)
+    assert zeta == pytest.approx(j * math.sqrt(m.shear_modulus * m.density), rel=1e-12)
+
+
+def test_soft_torque_reflects_nothing_at_the_tuning_frequency():
+    g = controller_gains(TopDrive(controller="soft-torque"), ZETA, F_C)
+    assert g.proportional == ZETA and g.integral == pytest.approx((2 * math.pi * F_C)**2 * 2900)
+    # analytic: I s + K_i / s = 0 at s = i 2 pi f_c, so C = K_p = zeta and R = 0
+    assert top_impedance(g, np.array([F_C]))[0] == pytest.approx(ZETA, rel=1e-12)
+    assert reflection_coefficient(g, np.array([F_C]))[0] < 1e-12
+    # away from f_c the top reflects again
+    assert reflection_coefficient(g, np.array([0.1 * F_C, 10 * F_C])).min() > 0.5
+
+
+def test_a_stiff_controller_reflects_nearly_everything():
+    g = controller_gains(TopDrive(controller="stiff-pi"), ZETA, F_C)
+    assert g.proportional == pytest.approx(100 * ZETA) and g.integral == pytest.approx(5 * 2900)
+    f = np.linspace(0.05, 5.0, 200)
+    assert reflection_coefficient(g, f).min() > 0.97     # |C| >= 100 zeta: R >= 99/101
+
+
+def test_z_torque_matches_the_string_in_its_band():
+    g = controller_gains(TopDrive(controller="z-torque"), ZETA, F_C)
+    assert g.torque_feedback == pytest.approx(1 / ZETA)
+    # (P + I s) / (1 + P Z H) -> zeta where P >> I |s|, |H| ~ 1 (0.1 to 1 Hz): R small
+    assert reflection_coefficient(g, np.array([0.2, 0.4])).max() < 0.1
+
+
+def test_configured_gains_replace_the_rules():
+    top = TopDrive(controller="soft-torque", proportional_gain=500.0, integral_gain=7e3,
+                   tuning_frequency_hz=0.3)
+    g = controller_gains(top, ZETA, F_C)
+    assert (g.proportional, g.integral, g.tuning_frequency_hz) == (500.0, 7e3, 0.3)
+
+
+# ------------------------------------------------------------------ dynamics
+
+def test_a_very_stiff_controller_reproduces_the_imposed_speed():
+    imposed = drillstring.simulate(t_end=30.0)
+    stiff = drillstring.simulate(_config("stiff-pi", "top_drive.proportional_gain=1e8",
+                                         "top_drive.integral_gain=1e9",
+                                         "top_drive.max_torque=1e7"),
+                                 t_end=30.0, allow_implausible=True)
+    a, b = imposed.summary, stiff.summary
+    for key in ("mean_rop_m_s", "stick_slip_factor", "fundamental_frequency_hz"):
+        assert b[key] == pytest.approx(a[key], rel=0.01), key
+    speed = stiff.dataset["top_drive_speed"].values
+    assert np.abs(speed / (2 * math.pi * 100 / 60) - 1).max() < 0.01
+
+
+def test_energy_balance_over_a_window():
+    """d/dt (1/2 w^T M_B w + 1/2 q^T K_B q) = tau_m omega_td + t_bit omega_bit
+    + (f_bit + f_c) u_dot_bit - w^T C_B w, w = q' + omega_sp e_r (dynamics/top_drive.py):
+    integrated by the trapezoidal rule over every step of a window with the motor at work."""
+    cfg = _config("soft-torque", "simulation.output_interval=1e-3")
+    model = AxialTorsionalString(cfg)
+    ds = model.simulate(t_end=4.0).dataset
+    red = model._top_drive(model.reduced_model).reduced
+    t = ds["time"].values
+    w = (t >= 1.0) & (t <= 4.0)
+    q, v = ds["q"].values[w], ds["q_dot"].values[w].copy()
+    v[:, -1] += red.top_speed
+    stored = 0.5 * np.einsum("ti,ij,tj->t", v, red.mass, v) \
+        + 0.5 * np.einsum("ti,ij,tj->t", q, red.stiffness, q)
+    motor = ds["motor_torque"].values[w] * ds["top_drive_speed"].values[w]
+    bit = (-ds["torque_on_bit"].values[w] * ds["bit_speed"].values[w]
+           + (-ds["weight_on_bit"].values[w] + red.static_bit_force) * ds["rop"].values[w])
+    dissipation = np.einsum("ti,ij,tj->t", v, red.damping, v)
+    tw = t[w]
+    motor_work = np.trapezoid(motor, tw)
+    balance = motor_work + np.trapezoid(bit - dissipation, tw) - (stored[-1] - stored[0])
+    assert motor_work > 1e4                       # the motor does work in the window
+    # second order in dt = 1e-3 s over oscillations of ~0.4 Hz: ~1e-6 of the motor work
+    assert abs(balance) < 1e-4 * motor_work
+
+
+def test_a_torque_limit_below_the_bit_torque_stalls_the_top_drive_cleanly():
+    r = drillstring.simulate(_config("stiff-pi", "top_drive.max_torque=1000.0"), t_end=20.0)
+    ds = r.dataset
+    for name in ("top_drive_speed", "motor_torque", "surface_torque", "bit_speed"):
+        assert np.isfinite(ds[name].values).all(), name
+    assert ds["motor_torque"].values.max() <= 1000.0
+    s = r.summary
+    assert s["top_drive_stalled"] is True
+    assert s["motor_saturated_fraction"] == pytest.approx(1.0)
+    assert s["top_speed_max_rad_s"] < 0.1 * 2 * math.pi * 100 / 60
+
+
+@pytest.mark.parametrize("controller", ["soft-torque", "z-torque"])
+def test_newton_keeps_two_iterations_a_step(controller):
+    # an exact Jacobian of the condensed 3x3 system: as few iterations as the imposed case
+    imposed = drillstring.simulate(t_end=10.0).dataset.attrs["iterations"]
+    r = drillstring.simulate(_config(controller), t_end=10.0)
+    assert r.dataset.attrs["step_halvings"] == 0
+    assert r.dataset.attrs["iterations"] <= 1.05 * imposed
+
+
+def test_a_four_quadrant_z_torque_drive_removes_the_stick_slip():
+    # the Table 4.1 case sticks and slips under the imposed speed (factor > 1)
+    r = drillstring.simulate(_config("z-torque", "top_drive.min_torque=-60e3"), t_end=60.0)
+    assert r.summary["stick_slip_factor"] < 0.05
+    assert r.summary["top_speed_min_rad_s"] > 0.8 * 2 * math.pi * 100 / 60
+
+
+# ------------------------------------------------------------------ inputs
+
+@pytest.mark.parametrize("setting", ["top_drive.inertia=-1.0", "top_drive.integral_gain=-3.0",
+                                     "top_drive.proportional_gain=-1.0",
+                                     'top_drive.controller="pid"'])
+def test_bad_top_drive_input_is_one_line_exit_2(setting, capsys, tmp_path):
+    assert main(["simulate", "--set", setting, "--t-end", "1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "top_drive." in err
+
+
+def test_the_full_model_refuses_a_controller_in_one_line(capsys, tmp_path):
+    assert main(["simulate", "--model", "full", "--top-drive", "z-torque", "--t-end", "1",
+                 "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "not implemented for the full model" in err
+    with pytest.raises(ConfigError, match="top_drive.controller"):
+        drillstring.simulate(model="full", top_drive="stiff-pi")
+
+
+def test_simulate_writes_the_top_of_the_string(tmp_path, capsys):
+    assert main(["simulate", "--top-drive", "soft-torque", "--t-end", "10", "--out",
+                 str(tmp_path)]) == 0
+    import json
+
+    import xarray as xr
+    s = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("surface_torque_mean_n_m", "surface_torque_max_n_m", "top_speed_min_rad_s",
+                "top_speed_max_rad_s"):
+        assert math.isfinite(s[key]), key
+    assert s["controller"] == "soft-torque"
+    with xr.open_dataset(tmp_path / "response.nc") as ds:
+        assert {"top_drive_speed", "motor_torque", "surface_torque"} <= set(ds.data_vars)
+    assert (tmp_path / "top_and_bit_speed.png").is_file()
+    assert (tmp_path / "surface_torque.png").is_file()
