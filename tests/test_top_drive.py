@@ -154,7 +154,7 @@ def test_the_full_model_refuses_a_controller_in_one_line(capsys, tmp_path):
                  "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "not implemented for the full model" in err
-    with pytest.raises(ConfigError, match="top_drive.controller"):
+    with pytest.raises(ConfigError, match=r"top_drive\.controller"):
         drillstring.simulate(model="full", top_drive="stiff-pi")
 
 

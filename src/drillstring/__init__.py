@@ -52,6 +52,8 @@ _EXPORTS = {
     "optimize": "drillstring.api.optimization",
     "convergence": "drillstring.api.studies",
     "sweep": "drillstring.api.studies",
+    "TopDriveMapResult": "drillstring.api.top_drive",
+    "top_drive_map": "drillstring.api.top_drive",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]

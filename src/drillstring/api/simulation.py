@@ -24,7 +24,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Literal
 
-import numpy as np
 import xarray as xr
 
 from drillstring import __version__
@@ -313,6 +312,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                               notes: list[str], options: list[str]) -> SimulationResult:
     from drillstring.dynamics.axial_torsional import AxialTorsionalString
     from drillstring.post.measures import critical_element, critical_stress, summarize
+    from drillstring.post.top_drive import top_of_string
 
     model = AxialTorsionalString(cfg)
     critical_element(model, cfg.integrity.critical_point_x, cfg.integrity.critical_side)
@@ -326,7 +326,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                                        f"critical point (element {e}, Appendix I)"})
     ds["critical_axial_force"] = ("time", axial, {"units": "N", "long_name": "tension > 0"})
     ds["critical_torque"] = ("time", torque, {"units": "N m"})
-    top = _top_of_string(model, ds, window)
+    top = top_of_string(model, ds, window)
     measures, undefined = None, None
     if response.status == "ok":
         try:
@@ -345,27 +345,6 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
     ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
     return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)
-
-
-def _top_of_string(model, ds, window) -> dict:
-    """The top's series (the surface torque of an imposed-speed run added to ``ds``) and its
-    summary keys (:func:`drillstring.post.top_drive.top_measures`)."""
-    from drillstring.post.top_drive import top_measures
-
-    t, top = ds["time"].values, model.config.top_drive
-    set_point = 2 * math.pi * model.config.operation.top_speed_hz
-    if not model.has_top_drive:
-        m = model.mesh
-        k0 = m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0])
-        rows = model.response_basis[[model.dof(0, "theta_x"), model.dof(1, "theta_x")]]
-        twist = ds["q"].values @ (rows[0] - rows[1])
-        ds["surface_torque"] = ("time", k0 * twist, {
-            "units": "N m", "long_name": "torque at the top of the string (top element)"})
-    speed = (ds["top_drive_speed"].values if model.has_top_drive
-             else np.full(t.size, set_point))
-    motor = ds["motor_torque"].values if model.has_top_drive else None
-    return top_measures(t, ds["surface_torque"].values, speed, motor, window, top.controller,
-                        set_point, (top.min_torque, top.max_torque))
 
 
 def _run_full(model, label: str, progress: bool):

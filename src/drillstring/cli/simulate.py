@@ -71,7 +71,8 @@ def run(args) -> int:
                           dt=args.dt, scheme=args.scheme, lift_off=args.lift_off,
                           fluid=False if args.no_fluid else None,
                           geometric_nonlinearity=False if args.linear_structure else None,
-                          compare=compare, top_drive=args.top_drive, progress=not args.quiet and sys.stderr.isatty(),
+                          compare=compare, top_drive=args.top_drive,
+                          progress=not args.quiet and sys.stderr.isatty(),
                           allow_implausible=args.allow_implausible)
     written = result.save(args.out, report=args.report, provenance=provenance(args))
     if not args.quiet:

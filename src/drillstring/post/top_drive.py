@@ -9,9 +9,11 @@ imposed top speed of the thesis the top turns at Omega; with a top drive the res
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["STALL_FRACTION", "top_measures"]
+__all__ = ["STALL_FRACTION", "top_measures", "top_of_string"]
 
 #: the top drive has stalled when its speed at the end of the run is below this fraction of
 #: the set point
@@ -40,3 +42,22 @@ def top_measures(t: np.ndarray, surface_torque: np.ndarray, top_speed: np.ndarra
         out["motor_saturated_fraction"] = float(((m >= hi) | (m <= lo)).mean())
         out["top_drive_stalled"] = bool(top_speed[-1] < STALL_FRACTION * set_point)
     return out
+
+
+def top_of_string(model, ds, window: tuple[float, float]) -> dict:
+    """The summary keys of the top (:func:`top_measures`) of a response ``ds`` of the
+    axial-torsional ``model``; for an imposed-speed run the surface torque (the elastic
+    torque of the top element, from q) is added to ``ds`` first."""
+    t, top = ds["time"].values, model.config.top_drive
+    set_point = 2 * math.pi * model.config.operation.top_speed_hz
+    if not model.has_top_drive:
+        m = model.mesh
+        k0 = m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0])
+        rows = model.response_basis[[model.dof(0, "theta_x"), model.dof(1, "theta_x")]]
+        ds["surface_torque"] = ("time", k0 * (ds["q"].values @ (rows[0] - rows[1])), {
+            "units": "N m", "long_name": "torque at the top of the string (top element)"})
+    speed = (ds["top_drive_speed"].values if model.has_top_drive
+             else np.full(t.size, set_point))
+    motor = ds["motor_torque"].values if model.has_top_drive else None
+    return top_measures(t, ds["surface_torque"].values, speed, motor, window, top.controller,
+                        set_point, (top.min_torque, top.max_torque))

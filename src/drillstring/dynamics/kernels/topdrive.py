@@ -15,8 +15,9 @@ the PI loop, discretised with the trapezoidal rule of the Newmark step
     e1 = -q_r'1 - Z z1,   xi1 = xi0 + h/2 (e0 + e1),   tau_m1 = sat(K_p e1 + K_i xi1)
 
 (z: the high-passed, low-passed tau_top of Z-Torque, Z = 0 otherwise; sat: the clamp to
-[tau_min, tau_max], tau_min = 0 unless the drive brakes) is affine in q_r'1 and tau_top1 within a step, and tau_top1 is affine in the
-step's loads F = (f_bit, t_bit, tau_m).  The step is condensed exactly onto the three speeds
+[tau_min, tau_max], tau_min = 0 unless the drive brakes) is affine in q_r'1 and tau_top1
+within a step, and tau_top1 is affine in the step's loads F = (f_bit, t_bit, tau_m).  The
+step is condensed exactly onto the three speeds
 x = U^T v1, U = [b_u b_t e_r]: x = x_lin + S F(x), S = b1 U^T K_eff^-1 U, with tau_m
 eliminated in closed form, and Newton solves this 3x3 system with the exact Jacobian (zero
 in tau_m where it saturates).  Anti-windup by clamping: the integral stops while the motor

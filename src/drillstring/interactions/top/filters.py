@@ -4,10 +4,10 @@ Discretised with the same trapezoidal rule as the average-acceleration Newmark s
 filter output at the end of a step is affine in its input there, so the step's condensed
 Newton system keeps an exact Jacobian (:mod:`drillstring.dynamics.kernels.topdrive`).
 
-Low-pass, time constant t_lp:  y' = (x - y) / t_lp
-    y1 = a y0 + b (x0 + x1),  a = (1 - h/(2 t_lp)) / (1 + h/(2 t_lp)), b = h/(2 t_lp) / (1 + h/(2 t_lp))
-High-pass, time constant t_hp:  z' = y' - z / t_hp
-    z1 = c z0 + d (y1 - y0),  c = (1 - h/(2 t_hp)) / (1 + h/(2 t_hp)), d = 1 / (1 + h/(2 t_hp))
+Low-pass, time constant t_lp:  y' = (x - y) / t_lp, with r = h / (2 t_lp)
+    y1 = a y0 + b (x0 + x1),  a = (1 - r) / (1 + r),  b = r / (1 + r)
+High-pass, time constant t_hp:  z' = y' - z / t_hp, with r = h / (2 t_hp)
+    z1 = c z0 + d (y1 - y0),  c = (1 - r) / (1 + r),  d = 1 / (1 + r)
 PI integral:  xi1 = xi0 + h/2 (e0 + e1).
 """
 

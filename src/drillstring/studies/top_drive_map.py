@@ -1,0 +1,93 @@
+"""The stick-slip map of the top-drive controllers (issue 15; docs/top-drive.md).
+
+The axial-torsional model run with each controller (``top_drive.controller``) over a range of
+top speeds (the set point), with the stick-slip factor (4-57), the mean rate of penetration
+(4-50), the surface torque and the top-drive speed range over the steady window, and the
+reflection coefficient R(f) of each controller's top
+(:func:`drillstring.interactions.top.reflection.reflection_coefficient`).  One run at a time,
+in this process (a 100 s run takes about 0.3 s).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from drillstring.config import TOP_DRIVE_CONTROLLERS, Config, ConfigError, with_overrides
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.dynamics.integrate import IntegrationError
+from drillstring.interactions.top.reflection import reflection_coefficient
+from drillstring.post.measures import summarize
+from drillstring.post.top_drive import top_of_string
+
+__all__ = ["MAP_KEYS", "check_controllers", "map_point", "reflection_curves", "run_map"]
+
+#: the measures of one point of the map
+MAP_KEYS = ("stick_slip_factor", "mean_rop_m_s", "fundamental_frequency_hz",
+            "surface_torque_mean_n_m", "surface_torque_max_n_m", "top_speed_min_rad_s",
+            "top_speed_max_rad_s")
+
+
+def check_controllers(controllers: Sequence[str]) -> list[str]:
+    """The controllers, checked (unknown names: ConfigError naming ``controllers``)."""
+    names = list(controllers)
+    for name in names:
+        if name not in TOP_DRIVE_CONTROLLERS:
+            raise ConfigError(f"controllers: unknown controller {name!r}; expected one of "
+                              f"{', '.join(TOP_DRIVE_CONTROLLERS)}", parameter="controllers")
+    if not names:
+        raise ConfigError("controllers: no controller given", parameter="controllers")
+    return names
+
+
+def map_point(base: Config, controller: str, rpm: float, t_end: float,
+              window: tuple[float, float]) -> dict:
+    """The measures of one run (``MAP_KEYS``, ``status``; ``error`` when the run failed)."""
+    cfg = with_overrides(base, [f'top_drive.controller="{controller}"',
+                                f"operation.top_speed_hz={rpm / 60.0!r}",
+                                f"simulation.t_end={t_end!r}",
+                                f"simulation.window=[{window[0]!r}, {window[1]!r}]"])
+    model = AxialTorsionalString(cfg)
+    record: dict = {"controller": controller, "rpm": float(rpm)}
+    try:
+        response = model.simulate()
+    except IntegrationError as err:
+        return {**record, "status": "failed", "error": str(err)}
+    top = top_of_string(model, response.dataset, window)
+    try:
+        measures = summarize(model, response, cfg.integrity, window)
+    except ValueError as err:
+        return {**record, "status": response.status, "error": str(err), **top}
+    return {**record, "status": response.status, **{k: measures[k] for k in MAP_KEYS[:3]},
+            **{k: top[k] for k in MAP_KEYS[3:]},
+            **({"motor_saturated_fraction": top["motor_saturated_fraction"]}
+               if "motor_saturated_fraction" in top else {})}
+
+
+def run_map(base: Config, controllers: Sequence[str], rpms: Sequence[float], t_end: float,
+            window: tuple[float, float],
+            progress: Callable[[int, int], None] | None = None) -> list[dict]:
+    """:func:`map_point` for every controller and top speed (RPM), in that order."""
+    total, records = len(controllers) * len(rpms), []
+    for name in controllers:
+        for rpm in rpms:
+            records.append(map_point(base, name, float(rpm), t_end, window))
+            if progress is not None:
+                progress(len(records), total)
+    return records
+
+
+def reflection_curves(base: Config, controllers: Sequence[str], frequency_hz: np.ndarray
+                      ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+    """|R(f)| of each controller but ``imposed`` (R = 1) and their gains (SI units)."""
+    curves, gains = {}, {}
+    for name in controllers:
+        if name == "imposed":
+            curves[name] = np.ones_like(frequency_hz)
+            continue
+        cfg = with_overrides(base, [f'top_drive.controller="{name}"'])
+        g = AxialTorsionalString(cfg).top_drive_gains
+        curves[name] = reflection_coefficient(g, frequency_hz)
+        gains[name] = g._asdict()
+    return curves, gains
