@@ -24,9 +24,11 @@ k_0 (theta_0 - theta_1), k_0 = G J / l_0: what a torque sub under the top drive 
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numba.core.errors import NumbaIRAssumptionWarning
 
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.integrate import (
@@ -159,9 +161,13 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
     out.q[0], out.v[0], out.f[0], out.t[0], out.contact[0] = q, v, f0, t0, 1
     out.tau_m[0], out.tau_top[0] = c[topdrive.TAU_M], c[topdrive.TAU_TOP]
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
-    stored, status, event, wall = run_chunks(topdrive.advance, (kernel, state, trial, out), st,
-                                             stepping, bounds,
-                                             progress_bar(t_end, progress, "simulating"))
+    with warnings.catch_warnings():
+        # the step is inlined into the loop (kernels/topdrive.py: a call costs 25 % of the
+        # run); numba's pedantic SSA check then warns about loop variables at compile time
+        warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
+        stored, status, event, wall = run_chunks(
+            topdrive.advance, (kernel, state, trial, out), st, stepping, bounds,
+            progress_bar(t_end, progress, "simulating"))
     if status == driver.NOT_CONVERGED:
         raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt

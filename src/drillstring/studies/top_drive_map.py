@@ -18,7 +18,8 @@ from drillstring.config import TOP_DRIVE_CONTROLLERS, Config, ConfigError, with_
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import IntegrationError
 from drillstring.interactions.top.reflection import reflection_coefficient
-from drillstring.post.measures import summarize
+from drillstring.post.integrity import mean_rate_of_penetration, stick_slip_factor
+from drillstring.post.spectra import dominant_frequency
 from drillstring.post.top_drive import top_of_string
 
 __all__ = ["MAP_KEYS", "check_controllers", "map_point", "reflection_curves", "run_map"]
@@ -43,7 +44,9 @@ def check_controllers(controllers: Sequence[str]) -> list[str]:
 
 def map_point(base: Config, controller: str, rpm: float, t_end: float,
               window: tuple[float, float]) -> dict:
-    """The measures of one run (``MAP_KEYS``, ``status``; ``error`` when the run failed)."""
+    """The measures of one run (``MAP_KEYS``, ``status``; ``error`` when the run failed;
+    ``fundamental_frequency_hz`` None for a steady response) and, with a top drive, the
+    share of the window at a torque limit (``motor_saturated_fraction``)."""
     cfg = with_overrides(base, [f'top_drive.controller="{controller}"',
                                 f"operation.top_speed_hz={rpm / 60.0!r}",
                                 f"simulation.t_end={t_end!r}",
@@ -54,15 +57,22 @@ def map_point(base: Config, controller: str, rpm: float, t_end: float,
         response = model.simulate()
     except IntegrationError as err:
         return {**record, "status": "failed", "error": str(err)}
-    top = top_of_string(model, response.dataset, window)
-    try:
-        measures = summarize(model, response, cfg.integrity, window)
-    except ValueError as err:
-        return {**record, "status": response.status, "error": str(err), **top}
-    return {**record, "status": response.status, **{k: measures[k] for k in MAP_KEYS[:3]},
-            **{k: top[k] for k in MAP_KEYS[3:]},
-            **({"motor_saturated_fraction": top["motor_saturated_fraction"]}
-               if "motor_saturated_fraction" in top else {})}
+    ds = response.dataset
+    top = top_of_string(model, ds, window)
+    t, (t0, t1) = ds["time"].values, window
+    if response.status != "ok" or t[-1] < t1:
+        return {**record, "status": response.status, **top,
+                "error": f"the run ended at t = {t[-1]:.3f} s, before the end of the window"}
+    speed = ds["bit_speed"].values
+    try:        # a steady response (no stick-slip) has no spectral peak
+        fundamental = dominant_frequency(t, speed, t0, t1, f_min=0.02)
+    except ValueError:
+        fundamental = None
+    return {**record, "status": "ok",
+            "stick_slip_factor": stick_slip_factor(
+                t, speed, t0, t1, definition=cfg.integrity.stick_slip_definition),
+            "mean_rop_m_s": mean_rate_of_penetration(t, ds["rop"].values, t0, t1),
+            "fundamental_frequency_hz": fundamental, **top}
 
 
 def run_map(base: Config, controllers: Sequence[str], rpms: Sequence[float], t_end: float,

@@ -23,6 +23,13 @@ eliminated in closed form, and Newton solves this 3x3 system with the exact Jaco
 in tau_m where it saturates).  Anti-windup by clamping: the integral stops while the motor
 is saturated and the error pushes further into saturation.
 
+:func:`_step` is inlined into the loop (``inline="always"``): called, with its 27 arguments,
+it made the run 25-30 % slower than the imposed-speed one; inlined, it runs as fast
+(bench/top_drive.py).  numba's pedantic SSA check warns about its loop variables when it
+compiles the loop (NumbaIRAssumptionWarning, silenced by
+:func:`drillstring.dynamics.top_drive.integrate_top_drive`); the inlined and the called
+step give the same response to the last digit.
+
 The bit law is called through :func:`drillstring.dynamics.kernels.newmark._law`, the same as
 the imposed-speed step.
 """
@@ -135,20 +142,21 @@ def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
             np.array([la, lb, hc, hd]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max,
            tau_min):
-    """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m)
-    clamped to [tau_min, tau_max], and its derivatives by (x0, x1, x2)."""
-    tau = (pc - g_ * x2 - w_ * (t0 * f + t1 * t)) / den
+    """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m;
+    den = 1 / (1 + W T2)) clamped to [tau_min, tau_max], and its derivatives by (x0, x1,
+    x2)."""
+    tau = (pc - g_ * x2 - w_ * (t0 * f + t1 * t)) * den
     if tau > tau_max:
         return tau_max, 0.0, 0.0, 0.0
     if tau < tau_min:
         return tau_min, 0.0, 0.0, 0.0
-    return tau, -w_ * (t0 * dfu + t1 * dtu) / den, -w_ * (t0 * dfw + t1 * dtw) / den, -g_ / den
+    return tau, -w_ * (t0 * dfu + t1 * dtu) * den, -w_ * (t0 * dfw + t1 * dtw) * den, -g_ * den
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
           max_iter, newton, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h with the controller (module
@@ -165,18 +173,19 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
         for j in range(n):
             s += km[i, j] * q1[j] + kc[i, j] * a1[j]
         v1[i] = s
-    xl0 = xl1 = xl2 = x0 = x1 = x2 = tl = 0.0
+    xl0 = xl1 = x0 = x1 = tl = 0.0
     for i in range(n):
         q1[i] = v1[i]
         vl = v[i] + b6 * a[i] + b7 * (b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i])
         ve = v[i] + h * a[i]
         xl0 += U[i, 0] * vl
         xl1 += U[i, 1] * vl
-        xl2 += U[i, 2] * vl
         x0 += U[i, 0] * ve
         x1 += U[i, 1] * ve
-        x2 += U[i, 2] * ve
         tl += btop[i] * q1[i]
+    r = n - 1       # U[:, 2] = e_r: the third speed is q_r'
+    xl2 = v[r] + b6 * a[r] + b7 * (b0 * (q1[r] - q[r]) - b2 * v[r] - b3 * a[r])
+    x2 = v[r] + h * a[r]
     xl1 += omega_top
     x1 += omega_top
     # the motor torque: u = P - G x2 - W tau_top1 before the clamp (module docstring)
@@ -187,28 +196,30 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
     w_ = g_ * zf * hd * lb
     pc = ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz - w_ * tl
-    den = 1.0 + w_ * T[2]
+    den = 1.0 / (1.0 + w_ * T[2])
     t0, t1 = T[0], T[1]
     scale2 = abs(omega_top) + p[5]
     tau = 0.0
+    s00, s01, s02, s10, s11, s12 = S[0, 0], S[0, 1], S[0, 2], S[1, 0], S[1, 1], S[1, 2]
+    s20, s21, s22 = S[2, 0], S[2, 1], S[2, 2]
     for it in range(1, max_iter + 1):
         f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
         tau, m0, m1, m2 = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1,
                                  den, tau_max, tau_min)
-        r0 = x0 - xl0 - (S[0, 0] * f + S[0, 1] * t + S[0, 2] * tau)
-        r1 = x1 - xl1 - (S[1, 0] * f + S[1, 1] * t + S[1, 2] * tau)
-        r2 = x2 - xl2 - (S[2, 0] * f + S[2, 1] * t + S[2, 2] * tau)
+        r0 = x0 - xl0 - (s00 * f + s01 * t + s02 * tau)
+        r1 = x1 - xl1 - (s10 * f + s11 * t + s12 * tau)
+        r2 = x2 - xl2 - (s20 * f + s21 * t + s22 * tau)
         if newton:
             # J = I - S dF/dx, dF/dx rows: (dfu, dfw, 0), (dtu, dtw, 0), (m0, m1, m2)
-            j00 = 1.0 - (S[0, 0] * dfu + S[0, 1] * dtu + S[0, 2] * m0)
-            j01 = -(S[0, 0] * dfw + S[0, 1] * dtw + S[0, 2] * m1)
-            j02 = -S[0, 2] * m2
-            j10 = -(S[1, 0] * dfu + S[1, 1] * dtu + S[1, 2] * m0)
-            j11 = 1.0 - (S[1, 0] * dfw + S[1, 1] * dtw + S[1, 2] * m1)
-            j12 = -S[1, 2] * m2
-            j20 = -(S[2, 0] * dfu + S[2, 1] * dtu + S[2, 2] * m0)
-            j21 = -(S[2, 0] * dfw + S[2, 1] * dtw + S[2, 2] * m1)
-            j22 = 1.0 - S[2, 2] * m2
+            j00 = 1.0 - (s00 * dfu + s01 * dtu + s02 * m0)
+            j01 = -(s00 * dfw + s01 * dtw + s02 * m1)
+            j02 = -s02 * m2
+            j10 = -(s10 * dfu + s11 * dtu + s12 * m0)
+            j11 = 1.0 - (s10 * dfw + s11 * dtw + s12 * m1)
+            j12 = -s12 * m2
+            j20 = -(s20 * dfu + s21 * dtu + s22 * m0)
+            j21 = -(s20 * dfw + s21 * dtw + s22 * m1)
+            j22 = 1.0 - s22 * m2
             k00 = j11 * j22 - j12 * j21
             k01 = j02 * j21 - j01 * j22
             k02 = j01 * j12 - j02 * j11
@@ -218,10 +229,10 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
             k20 = j10 * j21 - j11 * j20
             k21 = j01 * j20 - j00 * j21
             k22 = j00 * j11 - j01 * j10
-            det = j00 * k00 + j01 * k10 + j02 * k20
-            d0 = -(k00 * r0 + k01 * r1 + k02 * r2) / det
-            d1 = -(k10 * r0 + k11 * r1 + k12 * r2) / det
-            d2 = -(k20 * r0 + k21 * r1 + k22 * r2) / det
+            inv = -1.0 / (j00 * k00 + j01 * k10 + j02 * k20)
+            d0 = (k00 * r0 + k01 * r1 + k02 * r2) * inv
+            d1 = (k10 * r0 + k11 * r1 + k12 * r2) * inv
+            d2 = (k20 * r0 + k21 * r1 + k22 * r2) * inv
         else:
             d0, d1, d2 = -r0, -r1, -r2
         x0 += d0
