@@ -350,7 +350,7 @@ class TopDrive(_Model):
     soft_proportional_factor: Positive = Field(
         1.0, description="SoftTorque K_p / zeta, -", json_schema_extra=_plausible(0.1, 10.0))
     torque_feedback_gain: NonNegative = Field(
-        0.0, description="Z-Torque feedback gain Z, rad/(N m s): 0 takes 1/zeta",
+        0.0, description="Z-Torque feedback gain Z (0 takes 1/zeta), rad/(N m s)",
         json_schema_extra=_plausible(0.0, 1.0))
     highpass_time_constant: Positive = Field(
         10.0, description="Z-Torque high-pass time constant t_hp, s",
