@@ -173,3 +173,40 @@ def test_simulate_writes_the_top_of_the_string(tmp_path, capsys):
         assert {"top_drive_speed", "motor_torque", "surface_torque"} <= set(ds.data_vars)
     assert (tmp_path / "top_and_bit_speed.png").is_file()
     assert (tmp_path / "surface_torque.png").is_file()
+
+
+# ------------------------------------------------------------------ the analyses accept it
+
+SHORT = ["simulation.t_end=12.0", "simulation.window=[6.0, 12.0]"]
+
+
+def test_monte_carlo_runs_a_top_drive_with_random_matrices(tmp_path):
+    # the stochastic layer randomises the string's reduced matrices; the top drive is added
+    # on top of each realisation (dynamics/top_drive.py)
+    cfg = _config("soft-torque", *SHORT)
+    mc = drillstring.monte_carlo(cfg, samples=2, delta_bitrock=0.02, delta_stiffness=0.01,
+                                 delta_mass=0.01, seed=1, out=tmp_path / "mc.zarr", workers=1)
+    assert (mc.done, mc.failed) == (2, 0)
+    rop = mc.dataset["mean_rop_m_s"].values
+    assert np.isfinite(rop).all() and rop[0] != rop[1]
+
+
+def test_the_deterministic_optimisation_runs_a_top_drive():
+    res = drillstring.optimize(_config("stiff-pi", *SHORT), rpm=[90, 110], fc=[100e3],
+                               workers=1)
+    assert [g.rpm for g in res.grid] == [90, 110]
+    assert all(np.isfinite(g.J_m_s) and np.isfinite(g.stick_slip) for g in res.grid)
+
+
+def test_the_map_compares_the_controllers(tmp_path):
+    r = drillstring.top_drive_map(_config("imposed", *SHORT), rpm=[80.0],
+                                  controllers=["imposed", "soft-torque"])
+    assert sorted(r.operating_point) == ["imposed", "soft-torque"]
+    assert {x["rpm"] for x in r.records} == {80.0, 100.0}      # the map and the point
+    imposed = r.operating_point["imposed"]
+    assert imposed["top_speed_min_rad_s"] == imposed["top_speed_max_rad_s"]
+    assert r.reflection["imposed"].max() == 1.0 and r.reflection["soft-torque"].min() < 0.01
+    names = {p.name for p in r.save(tmp_path)}
+    assert {"top_drive_map.json", "stick_slip_map.png", "reflection.png"} <= names
+    with pytest.raises(ConfigError, match="controllers"):
+        drillstring.top_drive_map(controllers=["pid"])

@@ -71,10 +71,10 @@ def top_drive_map(config: Config | None = None, *, rpm: Sequence[float] = DEFAUL
     point = base.operation.top_speed_hz * 60.0
     all_speeds = sorted({*speeds, round(point, 9)})
     records = run_map(base, names, all_speeds, t_end, window, progress)
-    curves, gains = reflection_curves(base, names, FREQUENCIES_HZ)
+    frequency, curves, gains = reflection_curves(base, names, FREQUENCIES_HZ)
     call = python_call("top_drive_map", config is not None, rpm=speeds, controllers=names,
                        t_end=t_end)
-    result = TopDriveMapResult(base, records, point, window, curves, gains, notes)
+    result = TopDriveMapResult(base, records, point, window, frequency, curves, gains, notes)
     result._provenance = Provenance.of_call("top-drive-map", call, started, notes)
     return result
 
@@ -102,7 +102,8 @@ class TopDriveMapResult(Result):
     """
 
     def __init__(self, config: Config, records: list[dict], rpm: float,
-                 window: tuple[float, float], reflection: dict[str, np.ndarray],
+                 window: tuple[float, float], frequency_hz: np.ndarray,
+                 reflection: dict[str, np.ndarray],
                  gains: dict[str, dict], warnings: list[str] | None = None):
         self.config = config
         self.records = records
@@ -110,7 +111,7 @@ class TopDriveMapResult(Result):
         self.window = (float(window[0]), float(window[1]))
         self.operating_point = {r["controller"]: r for r in records
                                 if abs(r["rpm"] - self.rpm) < 1e-6}
-        self.frequency_hz = FREQUENCIES_HZ
+        self.frequency_hz = frequency_hz
         self.reflection = reflection
         self.gains = gains
         self.warnings = list(warnings or [])

@@ -21,7 +21,7 @@ import numpy as np
 
 from drillstring.config import Config, ConfigError, Integrity, with_overrides
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
-from drillstring.dynamics.integrate import IntegrationError, integrate
+from drillstring.dynamics.integrate import IntegrationError
 from drillstring.post.measures import CYCLE_CHOICES, summarize
 from drillstring.stochastic.store import DONE, FAILED
 
@@ -69,7 +69,7 @@ def evaluate_point(config_toml: str, rpm: float, fc: float) -> dict:
     rec = {"rpm": float(rpm), "fc_n": float(fc)}
     model = AxialTorsionalString(cfg)
     try:
-        response = integrate(model.reduced(), cfg.simulation, cfg.bitrock)
+        response = model.simulate()       # with the top drive of cfg, if any
         s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
     except (IntegrationError, ValueError) as err:
         return {**rec, "error": str(err)}

@@ -146,10 +146,8 @@ def _simulate(cfg: Config, model: str, t_end: float, window: tuple[float, float]
                 resp = FullString(cfg).simulate(t_end=t_end)
             else:
                 from drillstring.dynamics.axial_torsional import AxialTorsionalString
-                from drillstring.dynamics.integrate import integrate
 
-                resp = integrate(AxialTorsionalString(cfg).reduced(), cfg.simulation,
-                                 cfg.bitrock, t_end=t_end)
+                resp = AxialTorsionalString(cfg).simulate(t_end=t_end)
     except (IntegrationError, ValueError) as err:
         return {"status": "failed", "error": str(err).splitlines()[0]}
     ds = resp.dataset

@@ -89,15 +89,15 @@ def run_map(base: Config, controllers: Sequence[str], rpms: Sequence[float], t_e
 
 
 def reflection_curves(base: Config, controllers: Sequence[str], frequency_hz: np.ndarray
-                      ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
-    """|R(f)| of each controller but ``imposed`` (R = 1) and their gains (SI units)."""
-    curves, gains = {}, {}
-    for name in controllers:
-        if name == "imposed":
-            curves[name] = np.ones_like(frequency_hz)
-            continue
-        cfg = with_overrides(base, [f'top_drive.controller="{name}"'])
-        g = AxialTorsionalString(cfg).top_drive_gains
-        curves[name] = reflection_coefficient(g, frequency_hz)
-        gains[name] = g._asdict()
-    return curves, gains
+                      ) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, dict]]:
+    """|R(f)| of each controller (``imposed``: R = 1) at the frequencies ``frequency_hz``
+    and the tuning frequencies f_c (where SoftTorque's dip is), and the controllers' gains
+    (SI units).  Returns (frequencies, curves, gains)."""
+    models = {name: AxialTorsionalString(with_overrides(
+        base, [f'top_drive.controller="{name}"'])) for name in controllers if name != "imposed"}
+    gains = {name: m.top_drive_gains for name, m in models.items()}
+    f = np.unique(np.concatenate([frequency_hz,
+                                  [g.tuning_frequency_hz for g in gains.values()]]))
+    curves = {name: (np.ones_like(f) if name == "imposed"
+                     else reflection_coefficient(gains[name], f)) for name in controllers}
+    return f, curves, {name: g._asdict() for name, g in gains.items()}
