@@ -68,7 +68,8 @@ def add_parser(sub) -> None:
     p.add_argument("--t-end", type=positive_float, metavar="S",
                    help="simulated time per run, s (default 100)")
     p.add_argument("--out", metavar="DIR", type=Path, default=Path("out/top-drive-map"),
-                   help="folder for top_drive_map.json and the figures")
+                   help="folder for top_drive_map.json and the figures (default "
+                        "out/top-drive-map)")
     p.add_argument("--json", action="store_true",
                    help="print top_drive_map.json on stdout instead of the table")
     add_report_arg(p)
