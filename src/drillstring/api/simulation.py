@@ -59,6 +59,7 @@ FULL_VARIANTS: dict[str, list[str]] = {
 # summary keys shown by SimulationResult.text()
 _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop_m_s",
                               "stick_slip_factor", "surface_torque_mean_n_m",
+                              "motor_saturated_fraction", "top_drive_stalled",
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "bit_lift_off", "lift_off_time_s", "n_steps", "wall_time_s"),
           "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",

@@ -22,9 +22,9 @@ from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.thesis import law_parameters
 
-__all__ = ["IntegrationError", "Response", "diverged", "integrate", "load_compiled",
+__all__ = ["IntegrationError", "Response", "diverged", "finished", "integrate", "load_compiled",
            "not_converged", "progress_bar", "response_dataset", "run_chunks",
-           "step_chunks"]
+           "step_chunks", "stepping_of"]
 
 
 class IntegrationError(RuntimeError):
@@ -124,20 +124,12 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     IntegrationError
         when a step does not converge even after 12 halvings (names the time).
     """
-    t_end = sim.t_end if t_end is None else t_end
-    dt = sim.time_step
-    n_steps = round(t_end / dt)
-    out_every = max(1, round(sim.output_interval / dt))
-    if n_steps < 1:
-        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    t_end, n_steps, stepping = stepping_of(sim, t_end)
+    dt, out_every = stepping.dt, stepping.out_every
     p = law_parameters(bitrock, bitrock_germ)
     kernel = newmark.bundle(model.mass, model.damping, model.stiffness, model.source,
                             model.bit_axial, model.bit_rotation, model.top_speed,
                             model.static_bit_force, p)
-    stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
-                               max_iterations=sim.max_iterations,
-                               newton=sim.scheme == "newton", bit_rock=True,
-                               bounce=sim.lift_off == "bounce")
     n = model.size
     q = np.zeros(n)
     v = model.initial_velocity.copy()
@@ -165,6 +157,32 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
         t[-1] = event
     qs, vs, fs, ts, cs = (x[:stored] for x in out)
     ds = response_dataset(model, sim, st, t, qs, vs, fs, ts, cs)
+    return finished(ds, status, st, n_steps, wall)
+
+
+def stepping_of(sim: Simulation, t_end: float | None) -> tuple[float, int, driver.Stepping]:
+    """(t_end, number of steps, the driver's Stepping) of the settings ``sim`` over
+    [0, t_end] (default ``sim.t_end``), the bit-rock law acting.
+
+    Raises
+    ------
+    IntegrationError
+        when t_end is shorter than one time step.
+    """
+    t_end = sim.t_end if t_end is None else t_end
+    dt = sim.time_step
+    n_steps = round(t_end / dt)
+    if n_steps < 1:
+        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    return t_end, n_steps, driver.Stepping(
+        dt=dt, out_every=max(1, round(sim.output_interval / dt)), tolerance=sim.tolerance,
+        max_iterations=sim.max_iterations, newton=sim.scheme == "newton", bit_rock=True,
+        bounce=sim.lift_off == "bounce")
+
+
+def finished(ds: xr.Dataset, status: int, st: np.ndarray, n_steps: int, wall: float
+             ) -> Response:
+    """The Response of a run that ended with the driver's ``status`` and scalar state ``st``."""
     first = st[driver.FIRST_LIFT]
     return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
                     lift_off_time=None if first < 0 else float(first),

@@ -32,14 +32,15 @@ from numba.core.errors import NumbaIRAssumptionWarning
 
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.integrate import (
-    IntegrationError,
     Response,
     diverged,
+    finished,
     not_converged,
     progress_bar,
     response_dataset,
     run_chunks,
     step_chunks,
+    stepping_of,
 )
 from drillstring.dynamics.kernels import driver, topdrive
 from drillstring.dynamics.reduced import ReducedModel
@@ -129,22 +130,14 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
         when a step does not converge even after 12 halvings (names the time).
     """
     red, g = model.reduced, model.gains
-    t_end = sim.t_end if t_end is None else t_end
-    dt = sim.time_step
-    n_steps = round(t_end / dt)
-    out_every = max(1, round(sim.output_interval / dt))
-    if n_steps < 1:
-        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    t_end, n_steps, stepping = stepping_of(sim, t_end)
+    dt, out_every = stepping.dt, stepping.out_every
     ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
                                         g.highpass_time, g.lowpass_time, g.max_torque,
                                         g.min_torque)
     kernel = topdrive.bundle(red.mass, red.damping, red.stiffness, red.source, red.bit_axial,
                              red.bit_rotation, model.top_torque_row, red.top_speed,
                              red.static_bit_force, law_parameters(bitrock, bitrock_germ), ctl)
-    stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
-                               max_iterations=sim.max_iterations,
-                               newton=sim.scheme == "newton", bit_rock=True,
-                               bounce=sim.lift_off == "bounce")
     n = red.size
     q = np.zeros(n)
     v = red.initial_velocity.copy()
@@ -185,7 +178,4 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
                      "top_drive_z_rad_n_m_s": g.torque_feedback,
                      "top_drive_max_torque_n_m": g.max_torque,
                      "torsional_impedance_n_m_s": g.impedance})
-    first = st[driver.FIRST_LIFT]
-    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
-                    lift_off_time=None if first < 0 else float(first),
-                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
+    return finished(ds, status, st, n_steps, wall)
