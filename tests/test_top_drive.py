@@ -84,11 +84,12 @@ def test_a_very_stiff_controller_reproduces_the_imposed_speed():
     assert np.abs(speed / (2 * math.pi * 100 / 60) - 1).max() < 0.01
 
 
-def test_energy_balance_over_a_window():
+@pytest.mark.parametrize("controller", ["soft-torque", "z-torque"])
+def test_energy_balance_over_a_window(controller):
     """d/dt (1/2 w^T M_B w + 1/2 q^T K_B q) = tau_m omega_td + t_bit omega_bit
     + (f_bit + f_c) u_dot_bit - w^T C_B w, w = q' + omega_sp e_r (dynamics/top_drive.py):
     integrated by the trapezoidal rule over every step of a window with the motor at work."""
-    cfg = _config("soft-torque", "simulation.output_interval=1e-3")
+    cfg = _config(controller, "simulation.output_interval=1e-3")
     model = AxialTorsionalString(cfg)
     ds = model.simulate(t_end=4.0).dataset
     red = model._top_drive(model.reduced_model).reduced
@@ -106,8 +107,9 @@ def test_energy_balance_over_a_window():
     motor_work = np.trapezoid(motor, tw)
     balance = motor_work + np.trapezoid(bit - dissipation, tw) - (stored[-1] - stored[0])
     assert motor_work > 1e4                       # the motor does work in the window
-    # second order in dt = 1e-3 s over oscillations of ~0.4 Hz: ~1e-6 of the motor work
-    assert abs(balance) < 1e-4 * motor_work
+    # the trapezoidal rule against the scheme's own balance: second order in dt = 1e-3 s
+    # over oscillations of ~0.4 Hz, measured 1e-7 of the motor work
+    assert abs(balance) < 1e-5 * motor_work
 
 
 def test_a_torque_limit_below_the_bit_torque_stalls_the_top_drive_cleanly():
