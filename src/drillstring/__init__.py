@@ -6,8 +6,9 @@ of the nonlinear dynamics of a drill-string with uncertainty modeling*, PUC-Rio.
 The public API (``import drillstring as dst``): configurations (:func:`thesis_config`,
 :func:`axial_torsional_config`, :func:`load_config`, :func:`with_overrides`), one function per
 analysis returning a typed result (:func:`modes`, :func:`simulate`, :func:`monte_carlo`,
-:func:`statistics`, :func:`identify`, :func:`optimize`, :func:`convergence`, :func:`sweep`),
-and the linear string model (:class:`DrillString`).  Names are imported on first use, so
+:func:`statistics`, :func:`identify`, :func:`optimize`, :func:`convergence`, :func:`sweep`,
+:func:`torque_drag`), the linear string model (:class:`DrillString`) and the well path
+(:class:`Trajectory`).  Names are imported on first use, so
 ``import drillstring`` (and the command line's start-up) stays cheap.
 """
 
@@ -52,6 +53,9 @@ _EXPORTS = {
     "optimize": "drillstring.api.optimization",
     "convergence": "drillstring.api.studies",
     "sweep": "drillstring.api.studies",
+    "TorqueDragResult": "drillstring.api.torque_drag",
+    "torque_drag": "drillstring.api.torque_drag",
+    "Trajectory": "drillstring.fem.trajectory",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]

@@ -37,6 +37,7 @@ from drillstring.cli import (
     report,
     simulate,
     sweep,
+    torque_drag,
 )
 from drillstring.cli.common import Parser, add_output_args
 
@@ -48,7 +49,7 @@ IntegrationError: Any = None
 
 # In the order of ``drillstring --help``.
 COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,
-                   report]
+                   torque_drag, report]
 
 EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
           "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "

@@ -24,6 +24,7 @@ from drillstring.fem import axial_torsional_element as at
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes, solve_modes
 from drillstring.fem.prestress import Prestress, solve_prestress
+from drillstring.fem.trajectory import require_vertical
 
 __all__ = ["AxialTorsionalString"]
 
@@ -37,6 +38,7 @@ class AxialTorsionalString:
 
     def __init__(self, config: Config | None = None):
         self.config = config if config is not None else axial_torsional_config()
+        require_vertical(self.config, "the axial-torsional dynamics")
         self.mesh = Mesh.from_config(self.config)
 
     @property

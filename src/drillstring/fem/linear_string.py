@@ -20,6 +20,7 @@ from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes, solve_modes
 from drillstring.fem.prestress import Prestress, solve_prestress
+from drillstring.fem.trajectory import require_vertical
 
 __all__ = ["DrillString", "FluidTerms", "Matrices"]
 
@@ -63,6 +64,7 @@ class DrillString:
     """A drill string built from a :class:`~drillstring.config.Config`."""
 
     def __init__(self, config: Config):
+        require_vertical(config, "the modes and the full 3D dynamics")
         self.config = config
         self.mesh = Mesh.from_config(config)
         self.flow = fluid.flow(self.mesh, config)
