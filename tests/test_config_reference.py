@@ -1,10 +1,19 @@
 """The configuration reference (docs, generated at build time) covers every field of the
 pydantic model with its unit, default and range."""
 
+from typing import get_args
+
 from pydantic import BaseModel
 
 from drillstring.config import Config
 from drillstring.output.config_reference import fields, markdown, unit_of
+
+
+def _item_model(model, name):
+    """The model of the entries of the list field ``name`` (None: not a list of groups)."""
+    args = get_args(type(model).model_fields[name].annotation)
+    return args[0] if args and isinstance(args[0], type) and issubclass(args[0], BaseModel) \
+        else None
 
 
 def _leaf_keys(model, prefix=""):
@@ -14,6 +23,9 @@ def _leaf_keys(model, prefix=""):
             yield from _leaf_keys(value, f"{prefix}{name}.")
         elif isinstance(value, list) and value and isinstance(value[0], BaseModel):
             yield from _leaf_keys(value[0], f"{prefix}{name}[].")
+        elif isinstance(value, list) and not value and _item_model(model, name):
+            # an empty list of groups (trajectory.friction_intervals): the group's fields
+            yield from (f"{prefix}{name}[].{k}" for k in _item_model(model, name).model_fields)
         else:
             yield prefix + name
 

@@ -369,7 +369,7 @@ class FrictionInterval(_Model):
 
     top: NonNegative = Field(description="measured depth of the interval's top, m",
                              json_schema_extra=_plausible(0.0, 15e3))
-    bottom: Positive = Field(description="measured depth of the interval's bottom, m",
+    bottom: NonNegative = Field(description="measured depth of the interval's bottom, m",
                              json_schema_extra=_plausible(0.0, 15e3))
     friction_coefficient: NonNegative = Field(
         description="sliding (kinetic) friction coefficient mu over the interval, -",

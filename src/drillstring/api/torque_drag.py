@@ -3,7 +3,7 @@ model of Johancsik, Friesen & Dawson 1984; :mod:`drillstring.fem.torque_drag`).
 
 >>> import drillstring as dst
 >>> r = dst.torque_drag(wob=100e3, tob=5e3)      # the thesis' vertical well
->>> round(r.pickup_hookload_n - r.buoyed_weight_n, 6), round(r.drilling_surface_torque_n_m)
+>>> round(abs(r.pickup_hookload_n - r.buoyed_weight_n), 6), round(r.drilling_surface_torque_n_m)
 (0.0, 5000)
 >>> round(r.pickup_hookload_n - r.drilling_hookload_n)                     # the WOB, N
 100000
