@@ -60,6 +60,7 @@ nav:
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
       - Robust optimisation: robust-optimization.md
+      - Torque and drag (deviated wells): torque-drag.md
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md

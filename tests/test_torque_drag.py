@@ -291,3 +291,17 @@ def test_a_vertical_survey_is_the_thesis_case():
     assert dst.DrillString(vertical).mesh.n_elements == 56      # no refusal
     with pytest.raises(ConfigError, match="tool_joint_diameters has 1 values for 2"):
         with_overrides(THESIS, ["trajectory.tool_joint_diameters=[0.17]"])
+
+
+def test_the_worked_example_gives_the_table_of_the_docs_page():
+    # docs/torque-drag.md, "A worked example": hook loads and torques in kN, 2 decimals
+    from pathlib import Path
+
+    toml = Path(__file__).resolve().parent.parent / "examples" / "s_shaped_well.toml"
+    r = dst.torque_drag(dst.load_config(toml), depths=2)
+    shown = [r.pickup_hookload_n, r.slackoff_hookload_n, r.rotating_hookload_n,
+             r.rotating_surface_torque_n_m, r.drilling_hookload_n,
+             r.drilling_surface_torque_n_m, r.buoyed_weight_n, r.tob_n_m]
+    assert [round(v / 1e3, 2) for v in shown] == [1013.40, 602.39, 777.37, 16.99, 677.37,
+                                                  19.85, 849.00, 5.35]
+    assert round(r.bit_tvd_m) == 2690 and round(r.max_inclination_deg, 6) == 40.0
