@@ -2,6 +2,7 @@
 message), never a command-line flag; the command line names its flag instead, in one line with
 exit status 2 (:mod:`drillstring.cli.errors`)."""
 
+import math
 import pickle
 from pathlib import Path
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from drillstring.api.torque_drag import torque_drag
 from drillstring.cli import build_parser, main
 from drillstring.cli.errors import PARAMETER_DESTS, command_parser, flag_for, message
 from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
@@ -146,6 +148,13 @@ CASES = [
     ("sweep", "--window", "window",
      lambda tmp: sw.run_sweep(AT, [], model="axial-torsional", t_end=60.0,
                               window=(10.0, 100.0))),
+    # torque and drag
+    ("torque-drag", "--wob", "wob", lambda tmp: torque_drag(wob=-1.0)),
+    ("torque-drag", "--tob", "tob", lambda tmp: torque_drag(tob=math.nan)),
+    ("torque-drag", "--friction", "friction", lambda tmp: torque_drag(friction=[0.2, -0.1])),
+    ("torque-drag", "--friction", "friction", lambda tmp: torque_drag(friction=[])),
+    ("torque-drag", "--step", "step", lambda tmp: torque_drag(step=0.0)),
+    ("torque-drag", "--depths", "depths", lambda tmp: torque_drag(depths=0)),
 ]
 IDS = [f"{c[2]}-{k}" for k, c in enumerate(CASES)]
 
