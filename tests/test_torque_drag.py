@@ -21,7 +21,7 @@ from drillstring.fem.torque_drag import (
     run_in_hole,
     soft_string,
 )
-from drillstring.fem.trajectory import Trajectory
+from drillstring.fem.trajectory import WellPath
 
 THESIS = dst.thesis_config()
 S_WELL = ("trajectory.survey=[[0, 0, 0], [300, 0, 0], [900, 60, 45], [1100, 60, 45], "
@@ -60,7 +60,7 @@ def test_straight_inclined_hole_matches_the_closed_forms(inclination_deg):
     # T(top) = w L (cos theta +- mu sin theta), torque = mu w L sin theta r
     L, w, r, mu = 2000.0, 300.0, 0.08, 0.3
     th = math.radians(inclination_deg)
-    well = Trajectory.from_survey([[0.0, inclination_deg, 40.0], [L, inclination_deg, 40.0]],
+    well = WellPath.from_survey([[0.0, inclination_deg, 40.0], [L, inclination_deg, 40.0]],
                                   L)
     sol = soft_string(well, _one_section(L, w, r), FrictionProfile.uniform(mu),
                       load_cases(0.0, 0.0), step=50.0)
@@ -94,7 +94,7 @@ ARCS = [((30.0, 80.0), 300e3, 1.0),     # build, tension-dominated: on the high 
 def test_constant_curvature_arc_matches_the_analytic_soft_string_solution(angles, t_bit, side,
                                                                           sigma):
     L, w, mu = 600.0, 400.0, 0.25
-    well = Trajectory.from_survey([[0.0, angles[0], 0.0], [L, angles[1], 0.0]], L)
+    well = WellPath.from_survey([[0.0, angles[0], 0.0], [L, angles[1], 0.0]], L)
     case = LoadCase("x", sigma, False, t_bit)
     sol = soft_string(well, _one_section(L, w), FrictionProfile.uniform(mu), [case], step=2.0)
     q = math.radians(angles[1] - angles[0]) / L
@@ -108,7 +108,7 @@ def test_constant_curvature_arc_matches_the_analytic_soft_string_solution(angles
 def test_capstan_without_weight():
     # w = 0: T_top = T_bit exp(mu beta) pulling, T_bit exp(-mu beta) lowering (any plane)
     L, mu, t_bit = 500.0, 0.3, 1e5
-    well = Trajectory.from_survey([[0.0, 20.0, 10.0], [L, 75.0, 130.0]], L)
+    well = WellPath.from_survey([[0.0, 20.0, 10.0], [L, 75.0, 130.0]], L)
     beta = float(well.dogleg[0])
     sol = soft_string(well, _one_section(L, 0.0), FrictionProfile.uniform(mu),
                       [LoadCase("p", 1.0, False, t_bit), LoadCase("s", -1.0, False, t_bit)],
@@ -120,7 +120,7 @@ def test_capstan_without_weight():
 def test_minimum_curvature_puts_the_hole_on_a_circular_arc():
     R = 400.0
     L = math.pi / 2 * R
-    well = Trajectory.from_survey([[0.0, 0.0, 0.0], [L, 90.0, 90.0]], L)
+    well = WellPath.from_survey([[0.0, 0.0, 0.0], [L, 90.0, 90.0]], L)
     md = np.linspace(0.0, L, 7)
     angle = md / R
     # a quarter circle turning east: east = R (1 - cos), TVD = R sin
@@ -171,7 +171,7 @@ def test_hook_loads_converge_with_the_survey_spacing_to_the_exact_path():
     cases = load_cases(0.0, 0.0)[:2]
     errors = []
     for spacing in (240.0, 120.0, 60.0, 30.0):
-        well = Trajectory.from_survey(_survey(spacing), S_TOTAL)
+        well = WellPath.from_survey(_survey(spacing), S_TOTAL)
         sol = soft_string(well, _one_section(S_TOTAL, w), FrictionProfile.uniform(mu), cases,
                           step=10.0)
         errors.append(np.abs(sol.tension[:, 0] - exact))
@@ -183,7 +183,7 @@ def test_hook_loads_converge_with_the_survey_spacing_to_the_exact_path():
 
 def test_hook_loads_and_torque_converge_with_the_integration_step():
     cfg = with_overrides(THESIS, [S_WELL])
-    well, sections = Trajectory.of_config(cfg), StringSections.of_config(cfg)
+    well, sections = WellPath.of_config(cfg), StringSections.of_config(cfg)
     friction = FrictionProfile.of_config(cfg)
     cases = load_cases(100e3, 5e3)
     reference = soft_string(well, sections, friction, cases, step=1.0)
@@ -218,7 +218,7 @@ def test_friction_intervals_set_mu_by_depth_of_the_hole():
 
 def test_running_in_reaches_the_solution_with_the_bit_at_the_bottom():
     cfg = with_overrides(THESIS, [S_WELL])
-    well, sections = Trajectory.of_config(cfg), StringSections.of_config(cfg)
+    well, sections = WellPath.of_config(cfg), StringSections.of_config(cfg)
     cases = load_cases(0.0, 0.0)[:3]
     full = soft_string(well, sections, FrictionProfile.uniform(0.2), cases, step=5.0)
     hook, torque = run_in_hole(well, sections, np.array([150.0, 800.0, 1600.0]),

@@ -8,7 +8,7 @@ The public API (``import drillstring as dst``): configurations (:func:`thesis_co
 analysis returning a typed result (:func:`modes`, :func:`simulate`, :func:`monte_carlo`,
 :func:`statistics`, :func:`identify`, :func:`optimize`, :func:`convergence`, :func:`sweep`,
 :func:`torque_drag`), the linear string model (:class:`DrillString`) and the well path
-(:class:`Trajectory`).  Names are imported on first use, so
+(:class:`WellPath`).  Names are imported on first use, so
 ``import drillstring`` (and the command line's start-up) stays cheap.
 """
 
@@ -55,7 +55,7 @@ _EXPORTS = {
     "sweep": "drillstring.api.studies",
     "TorqueDragResult": "drillstring.api.torque_drag",
     "torque_drag": "drillstring.api.torque_drag",
-    "Trajectory": "drillstring.fem.trajectory",
+    "WellPath": "drillstring.fem.trajectory",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]

@@ -29,7 +29,7 @@ from drillstring.fem.torque_drag import (
     run_in_hole,
     soft_string,
 )
-from drillstring.fem.trajectory import Trajectory
+from drillstring.fem.trajectory import WellPath
 
 __all__ = ["BROOMSTICK_FRICTION", "Broomstick", "TorqueDragProfile", "TorqueDragResult",
            "torque_drag"]
@@ -245,7 +245,7 @@ def torque_drag(config: Config | None = None, *, wob: float | None = None,
 
     wob_n = cfg.operation.static_bit_force if wob is None else float(wob)
     tob_n_m = _thesis_bit_torque(cfg, wob_n) if tob is None else float(tob)
-    trajectory = Trajectory.of_config(cfg)
+    trajectory = WellPath.of_config(cfg)
     sections = StringSections.of_config(cfg)
     friction_profile = FrictionProfile.of_config(cfg)
     cases = load_cases(wob_n, tob_n_m)

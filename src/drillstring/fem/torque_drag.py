@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from drillstring.config import Config
-from drillstring.fem.trajectory import Trajectory
+from drillstring.fem.trajectory import WellPath
 
 __all__ = ["FrictionProfile", "LoadCase", "SoftString", "StringSections", "load_cases",
            "run_in_hole", "soft_string"]
@@ -162,7 +162,7 @@ def _grid(breaks: np.ndarray, end: float, step: float) -> np.ndarray:
     return np.concatenate([*pieces, [end]])
 
 
-def _geometry(trajectory: Trajectory, md_points: np.ndarray, md_mid: np.ndarray):
+def _geometry(trajectory: WellPath, md_points: np.ndarray, md_mid: np.ndarray):
     """cos(theta), |dt/ds|^2, d cos(theta)/ds, sin^2(theta) at ``md_points`` (n_steps, 3,
     ...: the bottom, middle and top of each step), on the arc of the interval that holds the
     step's middle ``md_mid`` (n_steps, ...): a step across a station keeps one arc."""
@@ -212,7 +212,7 @@ def _march(h, cos, a, b, c, w, r, mu, sigma, rotating, t_bit, m_bit, active=None
     return tension, torque, normal
 
 
-def soft_string(trajectory: Trajectory, sections: StringSections, friction: FrictionProfile,
+def soft_string(trajectory: WellPath, sections: StringSections, friction: FrictionProfile,
                 cases: list[LoadCase], step: float = 5.0) -> SoftString:
     """Tension, torque and normal force along the string with its bit at the bottom of the
     string (md = L), for each load case; RK4 with steps of at most ``step`` m."""
@@ -234,7 +234,7 @@ def soft_string(trajectory: Trajectory, sections: StringSections, friction: Fric
                       normal_force=normal.T)
 
 
-def run_in_hole(trajectory: Trajectory, sections: StringSections, depths: np.ndarray,
+def run_in_hole(trajectory: WellPath, sections: StringSections, depths: np.ndarray,
                 friction: np.ndarray, cases: list[LoadCase], step: float = 5.0
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Hook load (N) and surface torque (N m) with the bit at each of ``depths`` (m): the

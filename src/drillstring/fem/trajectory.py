@@ -25,7 +25,7 @@ import numpy as np
 
 from drillstring.config import Config, ConfigError
 
-__all__ = ["Trajectory", "require_vertical"]
+__all__ = ["WellPath", "require_vertical"]
 
 # below this dogleg (rad) an interval is straight (sin(f beta)/sin(beta) -> f)
 _STRAIGHT = 1e-9
@@ -38,7 +38,7 @@ def _tangent(inclination: np.ndarray, azimuth: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class WellPath:
     """A well path by minimum curvature.
 
     Attributes
@@ -60,7 +60,7 @@ class Trajectory:
         object.__setattr__(self, "_stations", self._station_positions())
 
     @classmethod
-    def from_survey(cls, survey: list[list[float]], length: float) -> Trajectory:
+    def from_survey(cls, survey: list[list[float]], length: float) -> WellPath:
         """The trajectory of a configuration's survey ([md m, inclination deg, azimuth deg]
         rows); an empty survey is a vertical well of ``length`` m."""
         if not survey:
@@ -70,7 +70,7 @@ class Trajectory:
                    azimuth=np.radians(s[:, 2]))
 
     @classmethod
-    def of_config(cls, cfg: Config) -> Trajectory:
+    def of_config(cls, cfg: Config) -> WellPath:
         """The trajectory of ``cfg.trajectory`` (vertical when its survey is empty)."""
         return cls.from_survey(cfg.trajectory.survey, cfg.length)
 
