@@ -258,6 +258,8 @@ BAD = [
      "config: trajectory.survey: station 1: inclination 181 deg is outside [0, 180]"),
     (["--set", "trajectory.survey=[[0, 0, 0], [1500, 30, 0]]"],
      "config: trajectory.survey ends at md 1500 m, above the bit (string length 1600 m)"),
+    (["--set", "trajectory.survey=[[0, 0, 0], [100, 180, 0], [2000, 180, 0]]"],
+     "config: trajectory.survey: stations 0 and 1 point in opposite directions"),
     (["--set", "trajectory.friction_coefficient=-0.2"],
      "config: trajectory.friction_coefficient: Input should be greater than or equal to 0"),
     (["--friction", "0.1,-0.2"], "--friction: [0.1, -0.2] holds [-0.2]"),

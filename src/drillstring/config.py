@@ -376,17 +376,13 @@ class FrictionInterval(_Model):
         json_schema_extra=_plausible(0.0, 0.8, "lubricated casing to sticky open hole"))
     static_friction_coefficient: NonNegative = Field(
         description="static friction coefficient mu_s over the interval (for the dynamics; "
-                    "at least the sliding one), -",
+                    "usually at least the sliding one), -",
         json_schema_extra=_plausible(0.0, 1.0))
 
     @model_validator(mode="after")
     def _ordered(self) -> FrictionInterval:
         if not self.top < self.bottom:
             raise ValueError(f"top ({self.top} m) must be above bottom ({self.bottom} m)")
-        if self.static_friction_coefficient < self.friction_coefficient:
-            raise ValueError(f"static_friction_coefficient ({self.static_friction_coefficient})"
-                             f" must not be below friction_coefficient "
-                             f"({self.friction_coefficient})")
         return self
 
 
@@ -408,7 +404,7 @@ class Trajectory(_Model):
         json_schema_extra=_plausible(0.0, 0.8, "lubricated casing to sticky open hole"))
     static_friction_coefficient: NonNegative = Field(
         0.3, description="static friction coefficient mu_s outside the friction intervals "
-                         "(for the dynamics; at least the sliding one), -",
+                         "(for the dynamics; usually at least the sliding one), -",
         json_schema_extra=_plausible(0.0, 1.0))
     friction_intervals: list[FrictionInterval] = Field(
         default_factory=list, description="friction coefficients over intervals of measured "
@@ -432,6 +428,9 @@ class Trajectory(_Model):
                 raise ValueError(f"station {i}: inclination {inc:g} deg is outside [0, 180]")
             if not 0.0 <= azi <= 360.0:
                 raise ValueError(f"station {i}: azimuth {azi:g} deg is outside [0, 360]")
+            if i > 0 and _turns_back(survey[i - 1], survey[i]):
+                raise ValueError(f"stations {i - 1} and {i} point in opposite directions: no "
+                                 f"minimum-curvature arc joins them (add a station between)")
         return survey
 
     @model_validator(mode="after")
@@ -441,16 +440,20 @@ class Trajectory(_Model):
             if t1 < b0:
                 raise ValueError(f"friction_intervals overlap: one starts at {t1:g} m above "
                                  f"the end of another at {b0:g} m")
-        if self.static_friction_coefficient < self.friction_coefficient:
-            raise ValueError(f"static_friction_coefficient ({self.static_friction_coefficient})"
-                             f" must not be below friction_coefficient "
-                             f"({self.friction_coefficient})")
         return self
 
     @property
     def is_vertical(self) -> bool:
         """True for the thesis' vertical well: no survey, or every inclination 0."""
         return all(inc == 0.0 for _, inc, _ in self.survey)
+
+
+def _turns_back(a: list[float], b: list[float]) -> bool:
+    """Whether the tangents of two survey stations are (nearly) opposite."""
+    def tangent(row):
+        inc, azi = math.radians(row[1]), math.radians(row[2])
+        return (math.sin(inc) * math.cos(azi), math.sin(inc) * math.sin(azi), math.cos(inc))
+    return sum(x * y for x, y in zip(tangent(a), tangent(b), strict=True)) < -1.0 + 1e-9
 
 
 def _trajectory_fits_the_string(cfg: Config) -> None:

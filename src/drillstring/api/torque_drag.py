@@ -42,7 +42,8 @@ class TorqueDragProfile(Record):
     """The soft-string solution along the string, at the integration nodes from the top
     (md 0) to the bit: position, angles, friction, and per load case (pick-up, slack-off,
     rotating off bottom, drilling) the effective tension (N, positive in tension), the
-    torque (N m) and the normal force per length (N/m)."""
+    torque (N m) and the normal force per length (N/m; at a survey station, section end or
+    friction-interval end, the value just below it)."""
 
     md_m: np.ndarray
     tvd_m: np.ndarray
