@@ -208,7 +208,7 @@ def test_friction_intervals_set_mu_by_depth_of_the_hole():
                           "trajectory.static_friction_coefficient=0.5",
                           "trajectory.friction_intervals=[{top=0.0, bottom=1000.0, "
                           "friction_coefficient=0.1, static_friction_coefficient=0.1}]"])
-    r = dst.torque_drag(cfg, depths=2)
+    r = dst.torque_drag(cfg, tob=0.0, depths=2)
     w = StringSections.of_config(cfg).weight[0]
     th = math.radians(50.0)
     pickup = w * 1000 * (math.cos(th) + 0.1 * math.sin(th)) + w * 1000 * (

@@ -172,6 +172,11 @@ def _geometry(trajectory: WellPath, md_points: np.ndarray, md_mid: np.ndarray):
     return cos, np.einsum("...i,...i->...", dt, dt), dt[..., 2], np.clip(1.0 - cos**2, 0, 1)
 
 
+def _trailing(x: np.ndarray, ndim: int) -> np.ndarray:
+    """``x`` with unit axes appended up to ``ndim`` axes (per-step data against the batch)."""
+    return x.reshape(x.shape + (1,) * (ndim - x.ndim))
+
+
 def _march(h, cos, a, b, c, w, r, mu, sigma, rotating, t_bit, m_bit, active=None):
     """RK4 from the bit (the last step) up: dT/du = w cos + sigma mu N, dM/du = rho mu N r
     with u = -s.  Geometry arrays (n_steps, 3, *batch), step data (n_steps, *batch) or
@@ -184,31 +189,36 @@ def _march(h, cos, a, b, c, w, r, mu, sigma, rotating, t_bit, m_bit, active=None
     normal = np.zeros_like(tension)
     T = np.broadcast_to(np.asarray(t_bit, dtype=float), shape).copy()
     M = np.broadcast_to(np.asarray(m_bit, dtype=float), shape).copy()
-    rho = np.asarray(rotating, dtype=float)
+    # N^2 = T^2 a + 2 T w b + w^2 c = T (T a + b2) + c2; the products formed once, not per
+    # Runge-Kutta stage (the march is a Python loop over the steps)
+    w3 = _trailing(w.reshape(w.shape[0], 1, *w.shape[1:]), b.ndim)    # a stage axis
+    b2, c2, wcos = 2.0 * w3 * b, w3 * w3 * c, w3 * cos
+    sigma_mu = sigma * mu
+    rho_mu_r = np.asarray(rotating, dtype=float) * mu * _trailing(r, mu.ndim)
 
-    def rhs(k, j, T):
-        wk = w[k]
-        nk = np.sqrt(np.maximum(T * T * a[k, j] + 2.0 * T * wk * b[k, j]
-                                + wk * wk * c[k, j], 0.0))
-        return wk * cos[k, j] + sigma * mu[k] * nk, rho * mu[k] * nk * r[k], nk
+    def normal_force(k, j, T):
+        return np.sqrt(np.maximum(T * (T * a[k, j] + b2[k, j]) + c2[k, j], 0.0))
 
     tension[n], torque[n] = T, M
-    normal[n] = rhs(n - 1, 0, T)[2]
+    normal[n] = normal_force(n - 1, 0, T)
     for k in range(n - 1, -1, -1):
-        hk = h[k]
-        f1, g1, _ = rhs(k, 0, T)
-        f2, g2, _ = rhs(k, 1, T + 0.5 * hk * f1)
-        f3, g3, _ = rhs(k, 1, T + 0.5 * hk * f2)
-        f4, g4, n4 = rhs(k, 2, T + hk * f3)
+        hk, sk, rk = h[k], sigma_mu[k], rho_mu_r[k]
+        n1 = normal_force(k, 0, T)
+        f1 = wcos[k, 0] + sk * n1
+        n2 = normal_force(k, 1, T + 0.5 * hk * f1)
+        f2 = wcos[k, 1] + sk * n2
+        n3 = normal_force(k, 1, T + 0.5 * hk * f2)
+        f3 = wcos[k, 1] + sk * n3
+        n4 = normal_force(k, 2, T + hk * f3)
+        f4 = wcos[k, 2] + sk * n4
         T_new = T + hk / 6.0 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-        M_new = M + hk / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4)
+        M_new = M + hk / 6.0 * rk * (n1 + 2.0 * n2 + 2.0 * n3 + n4)
+        n_top = normal_force(k, 2, T_new)
         if active is not None:
             T_new, M_new = np.where(active[k], T_new, T), np.where(active[k], M_new, M)
-            n4 = np.where(active[k], rhs(k, 2, T_new)[2], 0.0)
-        else:
-            n4 = rhs(k, 2, T_new)[2]
+            n_top = np.where(active[k], n_top, 0.0)
         T, M = T_new, M_new
-        tension[k], torque[k], normal[k] = T, M, n4
+        tension[k], torque[k], normal[k] = T, M, n_top
     return tension, torque, normal
 
 
