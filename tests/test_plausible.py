@@ -109,7 +109,7 @@ def test_the_issue_example_is_refused_in_one_line(capsys):
 
 COMMANDS = [("config",), ("modes",), ("simulate",), ("convergence", "--modes", "4,8"),
             ("optimize", "--deterministic"), ("montecarlo", "--samples", "2"),
-            ("identify", "--synthetic-delta", "0.06")]
+            ("identify", "--synthetic-delta", "0.06"), ("torque-drag",)]
 
 
 @pytest.mark.parametrize("command", COMMANDS, ids=[c[0] for c in COMMANDS])
