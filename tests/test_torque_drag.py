@@ -176,9 +176,10 @@ def test_hook_loads_converge_with_the_survey_spacing_to_the_exact_path():
                           step=10.0)
         errors.append(np.abs(sol.tension[:, 0] - exact))
     errors = np.array(errors)
-    # minimum curvature is second order in the spacing: ~4x smaller per halving
-    assert np.all(errors[:-1] / errors[1:] > 3.0), errors
-    assert np.all(errors[-1] < 2e-4 * exact), errors
+    # minimum curvature is second order in the spacing: 4x smaller per halving (measured
+    # 3.98 to 4.00); 30 m between stations is within 5e-5 of the exact path
+    assert np.all(errors[:-1] / errors[1:] > 3.8), errors
+    assert np.all(errors[-1] < 6e-5 * exact), errors
 
 
 def test_hook_loads_and_torque_converge_with_the_integration_step():
@@ -193,8 +194,9 @@ def test_hook_loads_and_torque_converge_with_the_integration_step():
         sol = soft_string(well, sections, friction, cases, step=step)
         errors.append(np.abs(np.concatenate([sol.tension[:, 0], sol.torque[2:, 0]]) - ref))
     errors = np.array(errors)
-    # RK4, second order at worst (a slack-off string leaves the wall where N changes sign)
-    assert np.all(errors[:-1] / errors[1:] > 3.0), errors
+    # RK4 on a grid through every station and section end: fourth order (16x per halving)
+    # here, since N keeps its sign within each step (where it changes sign, |.| has a kink)
+    assert np.all(errors[:-1] / errors[1:] > 10.0), errors
     assert np.all(errors[-1] < 1e-5 * np.abs(ref)), errors
 
 
