@@ -279,6 +279,21 @@ def test_bad_input_is_one_line_with_exit_status_2(argv, start, tmp_path, capsys)
     assert not (tmp_path / "out").exists()
 
 
+def test_a_short_radius_bend_is_implausible_unless_allowed(tmp_path, capsys):
+    sharp = ["--set", "trajectory.survey=[[0, 0, 0], [500, 0, 0], [530, 45, 0], [1600, 45, 0]]"]
+    rc = main(["-q", "torque-drag", *sharp, "--depths", "2", "--out", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert err.startswith("drillstring: error: config: trajectory.survey: dogleg severity 45 "
+                          "deg/30 m between stations 1 and 2 is outside the plausible range")
+    assert "--allow-implausible runs it anyway" in err
+    rc = main(["-q", "torque-drag", *sharp, "--depths", "2", "--allow-implausible", "--out",
+               str(tmp_path / "b")])
+    assert rc == 0
+    run = json.loads((tmp_path / "b" / "run.json").read_text())
+    assert run["warnings"][0].startswith("config: trajectory.survey: dogleg severity 45")
+
+
 @pytest.mark.parametrize("model", ["axial-torsional", "full"])
 def test_the_dynamics_refuse_a_deviated_well_in_one_line(model, tmp_path, capsys):
     rc = main(["-q", "simulate", "--model", model, "--set", S_WELL, "--out",

@@ -21,7 +21,14 @@ import numpy as np
 
 from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
-from drillstring.config import Config, ConfigError, ImplausibleWarning, check_plausible
+from drillstring.config import (
+    Config,
+    ConfigError,
+    Finding,
+    ImplausibleWarning,
+    check_plausible,
+    enforce,
+)
 from drillstring.fem.torque_drag import (
     FrictionProfile,
     StringSections,
@@ -177,6 +184,24 @@ def _non_negative(name: str, value: float | None) -> None:
         raise ConfigError(f"{name} = {value!r} must be a finite number >= 0", parameter=name)
 
 
+#: the largest plausible dogleg severity, deg/30 m: beyond it (short-radius wells) the pipe's
+#: bending stiffness, which the soft string leaves out, carries much of the contact force
+MAX_DOGLEG_SEVERITY = 30.0
+
+
+def _dogleg_findings(path: WellPath, length: float) -> list[Finding]:
+    """The first interval of the survey above the bit with an implausible dogleg severity."""
+    severity = path.dogleg_severity()
+    for i, dls in enumerate(severity):
+        if path.md[i] < length and dls > MAX_DOGLEG_SEVERITY:
+            return [Finding("trajectory.survey",
+                            f"config: trajectory.survey: dogleg severity {dls:.3g} deg/30 m "
+                            f"between stations {i} and {i + 1} is outside the plausible range "
+                            f"0 to {MAX_DOGLEG_SEVERITY:g} deg/30 m (a short-radius bend: the "
+                            f"soft string leaves out the bending stiffness)")]
+    return []
+
+
 def _thesis_bit_torque(cfg: Config, wob: float) -> float:
     """The torque on bit of the thesis law (3-30, 3-31) in steady drilling at ``wob`` and
     the top speed (the bit turning with the top): a5 + a4 DOC, 0 without penetration."""
@@ -240,13 +265,15 @@ def torque_drag(config: Config | None = None, *, wob: float | None = None,
     if not (isinstance(depths, int) and depths >= 1):
         raise ConfigError(f"depths = {depths!r} must be a positive integer",
                           parameter="depths")
+    trajectory = WellPath.of_config(cfg)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
+    notes += enforce(_dogleg_findings(trajectory, cfg.length),
+                     allow_implausible=allow_implausible)
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=2)
 
     wob_n = cfg.operation.static_bit_force if wob is None else float(wob)
     tob_n_m = _thesis_bit_torque(cfg, wob_n) if tob is None else float(tob)
-    trajectory = WellPath.of_config(cfg)
     sections = StringSections.of_config(cfg)
     friction_profile = FrictionProfile.of_config(cfg)
     cases = load_cases(wob_n, tob_n_m)
