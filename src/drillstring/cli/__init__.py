@@ -38,6 +38,7 @@ from drillstring.cli import (
     simulate,
     sweep,
     top_drive_map,
+    torque_drag,
 )
 from drillstring.cli.common import Parser, add_output_args
 
@@ -49,7 +50,7 @@ IntegrationError: Any = None
 
 # In the order of ``drillstring --help``.
 COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,
-                   report, top_drive_map]
+                   torque_drag, top_drive_map, report]
 
 EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
           "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "
