@@ -189,4 +189,4 @@ def test_a_file_that_is_not_text_is_one_line(tmp_path):
 
 
 def test_the_si_units_are_the_first_of_each_table():
-    assert SI == {q: next(iter(UNITS[q])) for q in QUANTITIES}
+    assert SI == {q: next(iter(UNITS[q])) for q in UNITS}
