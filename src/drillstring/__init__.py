@@ -6,9 +6,10 @@ of the nonlinear dynamics of a drill-string with uncertainty modeling*, PUC-Rio.
 The public API (``import drillstring as dst``): configurations (:func:`thesis_config`,
 :func:`axial_torsional_config`, :func:`load_config`, :func:`with_overrides`), one function per
 analysis returning a typed result (:func:`modes`, :func:`simulate`, :func:`monte_carlo`,
-:func:`statistics`, :func:`identify`, :func:`optimize`, :func:`convergence`, :func:`sweep`),
-and the linear string model (:class:`DrillString`).  Names are imported on first use, so
-``import drillstring`` (and the command line's start-up) stays cheap.
+:func:`statistics`, :func:`identify`, :func:`analyze`, :func:`optimize`,
+:func:`convergence`, :func:`sweep`), and the linear string model (:class:`DrillString`).
+Names are imported on first use, so ``import drillstring`` (and the command line's start-up)
+stays cheap.
 """
 
 from __future__ import annotations
@@ -46,6 +47,10 @@ _EXPORTS = {
     "statistics": "drillstring.api.stochastic",
     "IdentificationResult": "drillstring.api.identification",
     "identify": "drillstring.api.identification",
+    "RecordAnalysisResult": "drillstring.api.analysis",
+    "analyze": "drillstring.api.analysis",
+    "MeasuredRecord": "drillstring.post.records",
+    "read_record": "drillstring.post.records",
     "OptimizationResult": "drillstring.api.optimization",
     "ConvergenceResult": "drillstring.api.studies",
     "SweepResult": "drillstring.api.studies",
