@@ -187,6 +187,46 @@ class OverExperiments(Record):
     _keys: ClassVar = {"excludes_delta_le_0_02": "excludes_delta_le_0.02"}
 
 
+class JointCalibration(Record):
+    """The tempering τ_K of a joint estimate: calibrated on ``groups`` disjoint groups of K
+    held-out pseudo-experiments of the same δ; the coverage of their HPD sets at τ_K and at
+    τ = 1."""
+
+    groups: int
+    coverage: float
+    coverage_untempered: float
+
+
+class JointEstimate(Record):
+    """One estimate from K independent records (:mod:`drillstring.identification.joint`).
+
+    Attributes
+    ----------
+    records : K.
+    log_likelihood : Σ_k L_k(δ), log10, per candidate; ``log_likelihood_std`` its bootstrap
+        std.
+    delta_opt : its maximiser (4-34) on the grid.
+    posterior, credible_interval, credible_mass : the posterior ∝ prior 10^(Σ L_k / τ_K) and
+        its HPD interval.
+    temperature : τ_K (``calibration``).
+    labels : the records' labels; ``delta_true`` their common δ_true (synthetic).
+    """
+
+    records: int
+    log_likelihood: NDArray
+    log_likelihood_std: NDArray
+    delta_opt: float
+    posterior: NDArray
+    credible_interval: list[float]
+    credible_mass: float
+    temperature: float
+    labels: list[str]
+    delta_true: float | None
+    calibration: JointCalibration
+    _records: ClassVar = {"calibration": JointCalibration}
+    _arrays = frozenset({"log_likelihood", "log_likelihood_std", "posterior"})
+
+
 class Observation(Record):
     """What was observed and how (4-20).
 
@@ -266,6 +306,9 @@ class IdentificationResult(Record):
     experiments : :class:`ExperimentResult` per experiment.
     identification_time_s : wall time of the statistics, s.
     over_experiments : :class:`OverExperiments` (several experiments; else None).
+    joint : :class:`JointEstimate` (``joint=True`` or several records; else None); the
+        headline ``log_likelihood``, ``delta_opt``, ``posterior`` and ``credible_interval``
+        are then its own.
     observation : :class:`Observation`.
     samples, seed : realisations per candidate and the ensembles' root seed.
     experiment_seed, synthetic_delta : the synthetic experiments' root seed and δ_true (None
@@ -301,6 +344,7 @@ class IdentificationResult(Record):
     experiments: list[ExperimentResult]
     identification_time_s: float
     over_experiments: OverExperiments | None = None
+    joint: JointEstimate | None = None
     observation: Observation
     samples: int
     seed: int
@@ -311,6 +355,7 @@ class IdentificationResult(Record):
     data: IdentificationData
     _records: ClassVar = {"calibration": Calibration, "ensembles": EnsembleSummary,
                           "experiments": ExperimentResult, "over_experiments": OverExperiments,
+                          "joint": JointEstimate,
                           "observation": Observation}
     _arrays = frozenset({"delta_grid", "log_likelihood", "posterior"})
     _extra = frozenset({"config", "data"})
@@ -345,7 +390,8 @@ def _grid(deltas: str | Sequence[float]) -> list[float]:
 
 def identify(config: Config | None = None, *, ensembles: str | Path,
              model: str = "axial-torsional", rpm: float | None = None, fc: float | None = None,
-             synthetic_delta: float | None = None, observed: str | Path | None = None,
+             synthetic_delta: float | None = None,
+             observed: str | Path | Sequence[str | Path] | None = None,
              observe: str | Sequence[str] = "bit_speed",
              observed_window: tuple[float, float] | None = None,
              deltas: str | Sequence[float] = "0.01:0.10:0.01", samples: int = 150,
@@ -354,7 +400,8 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
              band: tuple[float, float] = (0.0, 1.5), n_omega: int = 250, epsilon: float = 1e-4,
              n_red: int | None = None, n_red_cap: int | None = None,
              likelihood: str = "density", bootstrap: int = 100, level: float = 0.9,
-             prior: str = "uniform", refine: bool = False, workers: int | None = None,
+             prior: str = "uniform", refine: bool = False, joint: bool = False,
+             workers: int | None = None,
              scheduler: str | None = None,
              progress: Callable[[str, int, int], None] | None = None) -> IdentificationResult:
     """Identify the dispersion δ of the bit-rock law (4-16) by maximum likelihood (4-34) from
@@ -370,8 +417,10 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
     synthetic_delta : δ_true of synthetic experiments (realisations of the model from a seed
         independent of the ensembles').
-    observed : a measured record instead: CSV (``time [s],bit_speed [rpm]``, a column per
-        observed quantity) or NetCDF (:mod:`drillstring.identification.records`).
+    observed : a measured record instead, or several: CSV (``time [s],bit_speed [rpm]``, a
+        column per observed quantity) or NetCDF (:mod:`drillstring.post.records`).  Several
+        records are independent realisations of the random bit-rock law: one joint
+        posterior (``joint`` implied).
     observe : observed quantities among bit_speed, rop, weight_on_bit, torque_on_bit
         ("a,b" or a sequence; default the bit speed, the thesis' choice).
     observed_window : (t0, t1) of the record to use, s (default the model's window; it must
@@ -392,6 +441,10 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     level : probability of the HPD credible interval.
     prior : 'uniform' or 'log-uniform' over the candidates.
     refine : refine δ_opt by a local parabola through the grid optimum.
+    joint : the experiments (synthetic or observed) are independent records of one δ: the
+        headline estimate is their joint one (product of their likelihoods, tempering τ_K
+        calibrated on groups of K held-out realisations; ``IdentificationResult.joint``).
+        With one experiment it equals the single-record estimate exactly.
     workers, scheduler : local worker processes (default one per core; 1: in this process) or
         an existing Dask scheduler.
     progress : called as ``progress(store_name, done, total)`` while the stores fill.
@@ -405,7 +458,9 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     from drillstring.identification.observation import parse_quantities
 
     values, started = dict(locals()), time.time()
-    if observed is not None and experiments != 1:
+    paths = [] if observed is None else [observed] if isinstance(observed, str | Path) \
+        else list(observed)
+    if paths and experiments != 1:
         raise ConfigError(f"experiments = {experiments} needs synthetic experiments: a "
                           "measured record is one experiment", parameter="experiments")
     if prior not in PRIORS:
@@ -420,10 +475,10 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     grid = _grid(deltas)
     ident = estimator.run(
         cfg, grid, samples, seed, ensembles, synthetic_delta=synthetic_delta,
-        experiments=experiments, experiment_seed=experiment_seed, observed=observed,
+        experiments=experiments, experiment_seed=experiment_seed, observed=paths or None,
         observed_window=observed_window, band=band, n_omega=n_omega, workers=workers,
         scheduler=scheduler, progress=progress, epsilon=epsilon, n_red=n_red, cap=n_red_cap,
-        kind=likelihood, bootstrap=bootstrap, level=level, refine=refine,
+        kind=likelihood, bootstrap=bootstrap, level=level, refine=refine, joint=joint,
         prior=None if prior == "uniform" else 1.0 / np.array(grid), model=model,
         observe=quantities)
     summary = {**ident.summary, "prior": prior}
@@ -431,7 +486,8 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
                               ident.reductions, ident.bootstrap, ident.log_likelihood,
                               ident.posteriors, {"L": ident.cv["L"], "truth": ident.cv["truth"]})
     extra = {"synthetic_delta": synthetic_delta, "experiment_seed": experiment_seed,
-             "observed": None if observed is None else str(observed), "samples": samples,
+             "observed": None if not paths else str(paths[0]) if len(paths) == 1
+             else [str(p) for p in paths], "samples": samples,
              "deltas": grid, "observe": list(quantities)}
     return IdentificationResult.from_dict(
         summary, config=cfg, data=data, _run_extra=extra, _provenance=Provenance.of_call(

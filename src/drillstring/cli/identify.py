@@ -32,10 +32,13 @@ def add_parser(sub) -> None:
     what.add_argument("--synthetic-delta", type=float, metavar="D",
                       help="synthetic experiment(s): realisations of the model at delta_true = D"
                            " from a seed independent of the ensembles'")
-    what.add_argument("--observed", type=Path, metavar="FILE",
+    what.add_argument("--observed", type=Path, metavar="FILE", action="append",
                       help="measured record: CSV with header 'time [s],bit_speed [rpm]' (or "
-                           "rad/s; plus a column per --observe quantity), or NetCDF with "
-                           "variables time, bit_speed (the --observe quantities) and units")
+                           "rad/s, or 'time_s,bit_speed_rpm'; plus a column per --observe "
+                           "quantity), or NetCDF with variables time, bit_speed (the --observe "
+                           "quantities) and units; repeat for several records of the well "
+                           "(independent realisations of the bit-rock law: one joint "
+                           "posterior)")
     pid.add_argument("--observe", default="bit_speed", metavar="Q[,Q...]",
                      help="observed quantities, among bit_speed, rop, weight_on_bit, "
                           "torque_on_bit (default bit_speed, the thesis' choice); several: "
@@ -51,6 +54,10 @@ def add_parser(sub) -> None:
                      help="realisations per candidate (default 150)")
     pid.add_argument("--experiments", type=positive_int, default=1, metavar="K",
                      help="synthetic: number of independent experiments (default 1)")
+    pid.add_argument("--joint", action="store_true",
+                     help="the --experiments are independent records of one well: one joint "
+                          "posterior (product of their likelihoods; implied by several "
+                          "--observed)")
     pid.add_argument("--seed", type=int, default=0,
                      help="root seed of the ensembles (and of the bootstrap; default 0)")
     pid.add_argument("--experiment-seed", type=int, metavar="S",
@@ -118,6 +125,7 @@ def run(args) -> int:
         band=pair(args.band, "band"), n_omega=args.n_omega, epsilon=args.epsilon,
         n_red=args.n_red, n_red_cap=args.n_red_cap, likelihood=args.likelihood,
         bootstrap=args.bootstrap, level=args.level, prior=args.prior, refine=args.refine,
+        joint=args.joint,
         workers=args.workers, scheduler=args.scheduler, progress=progress)
     written = s.save(args.out, report=args.report, provenance=provenance(args))
     saved(args, written)
@@ -135,6 +143,11 @@ def run(args) -> int:
               + ("" if e.delta_opt_refined is None else f" (refined {e.delta_opt_refined:.4g})")
               + f", {s.level:.0%} HPD [{lo:g}, {hi:g}]"
               + ("" if e.delta_true is None else f", delta_true = {e.delta_true:g}"))
+    if s.joint is not None:
+        j = s.joint
+        lo, hi = j.credible_interval
+        print(f"  joint ({j.records} records, tau_K = {j.temperature:g}): delta_opt = "
+              f"{j.delta_opt:g}, {s.level:.0%} HPD [{lo:g}, {hi:g}]")
     print(f"identification.json and {sum(p.suffix == '.png' for p in written)} figures in "
           f"{args.out}/")
     return 0

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -97,21 +97,41 @@ def identify(ensembles: list[Ensemble], experiments: list[Experiment], *,
              epsilon: float = EPSILON, n_red: int | None = None, cap: int | None = None,
              kind: str = "density", bootstrap: int = 100, folds: int = 5, level: float = 0.9,
              refine: bool = False, prior: ArrayLike | None = None, seed: int = 0,
-             frequencies: NDArray | None = None) -> Identification:
+             frequencies: NDArray | None = None, joint: bool = False) -> Identification:
     """Maximum likelihood (4-34) over the candidate grid for every experiment, with the
     bootstrap band, the calibrated posterior and its HPD credible interval.
 
     N_red = min(max_δ N_ε(δ), cap) for all δ (cap: :func:`likelihood.component_cap` of the
     smallest ensemble), unless ``n_red`` is given; L is also reported without the cap (N_ε,
     "uncapped") and as printed in the thesis (``log_likelihood_thesis``).  Runs with one BLAS
-    thread (hundreds of small SVDs: threads only contend)."""
+    thread (hundreds of small SVDs: threads only contend).
+
+    ``joint``: the experiments are independent records of one well (:mod:`drillstring.
+    identification.joint`): the headline estimate (``log_likelihood``, ``delta_opt``,
+    ``posterior``, ``credible_interval``) is then their joint one, also under ``joint`` with
+    its temperature τ_K; with one experiment it equals the single-record estimate exactly."""
     with threadpool_limits(limits=1):
         return _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, folds,
-                         level, refine, prior, seed, frequencies)
+                         level, refine, prior, seed, frequencies, joint)
+
+
+def _joint(L, boot, L_cv_n, truth, grid, level, prior, seed, experiments, bootstrap) -> dict:
+    """The joint estimate of the experiments (``summary["joint"]``)."""
+    from drillstring.identification import joint as jt
+
+    tau, cov, raw, groups = jt.joint_temperature(L_cv_n, truth, grid, level, len(experiments),
+                                                 np.random.default_rng(seed + 1))
+    est = jt.joint_estimate(L, grid, tau, level, prior, boot if bootstrap else None)
+    truths = {x.delta_true for x in experiments}
+    est.update({"labels": [x.label for x in experiments],
+                "delta_true": truths.pop() if len(truths) == 1 else None,
+                "calibration": {"groups": groups, "coverage": cov,
+                                "coverage_untempered": raw}})
+    return est
 
 
 def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, folds, level,
-              refine, prior, seed, frequencies) -> Identification:
+              refine, prior, seed, frequencies, joint=False) -> Identification:
     start = time.perf_counter()
     if folds < 2 or bootstrap < 0:
         raise ConfigError(f"identification: need folds >= 2 and bootstrap >= 0, got {folds}, "
@@ -187,9 +207,11 @@ def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, fold
                         grid, lk.posterior(g, prior), level)[:2])}
         per.append(rec)
         posts.append(post)
+    both = _joint(L, boot, L_cv[:, :, n_use - 1], truth, grid, level, prior, seed,
+                  experiments, bootstrap) if joint else None
     summary = {"model": "axial-torsional", "delta_grid": grid.tolist(),
-               **{key: per[0][key] for key in ("log_likelihood", "delta_opt", "posterior",
-                                               "credible_interval")},
+               **{key: (per[0] if both is None else both)[key]
+                  for key in ("log_likelihood", "delta_opt", "posterior", "credible_interval")},
                "n_red": n_use, "n_red_epsilon": max(n_eps), "n_red_cap": cap,
                "n_red_uncapped": n_unc, "epsilon": epsilon, "likelihood": kind,
                "level": level, "credible_set": "highest posterior density on the grid",
@@ -216,6 +238,8 @@ def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, fold
                                            if r["delta_true"] is not None)),
             "excludes_delta_le_0.02": int(sum(lo > 0.02 + 1e-9 for lo, _ in lo_hi)),
             "count": len(per)}
+    if both is not None:
+        summary["joint"] = both
     f = np.array([]) if frequencies is None else np.asarray(frequencies)
     return Identification(summary, ensembles, experiments, reds, f, boot, L,
                           np.array(posts), {"L": L_cv, "truth": truth, "table": table})
@@ -223,7 +247,8 @@ def _identify(ensembles, experiments, epsilon, n_red, cap, kind, bootstrap, fold
 
 def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: str | Path, *,
         synthetic_delta: float | None = None, experiments: int = 1,
-        experiment_seed: int | None = None, observed: str | Path | None = None,
+        experiment_seed: int | None = None,
+        observed: str | Path | Sequence[str | Path] | None = None,
         observed_window: tuple[float, float] | None = None, band: tuple[float, float] = BAND,
         n_omega: int = N_OMEGA, workers: int | None = None, scheduler: str | None = None,
         progress: Callable[[str, int, int], None] | None = None,
@@ -236,13 +261,18 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     experiments are Monte Carlo stores of that model; a full 250 s realisation costs ~40-90 s
     on one core, see docs/identification.md).  ``observe``: the observed quantities
     (:mod:`drillstring.identification.observation`; default the bit speed alone, the thesis'
-    choice)."""
+    choice).  ``observed``: one record or several (independent realisations of the random
+    bit-rock law: their joint estimate, ``options["joint"]`` implied)."""
     observe = tuple(observe)
+    paths = [] if observed is None else [observed] if isinstance(observed, str | Path) \
+        else list(observed)
+    if len(paths) > 1:
+        options["joint"] = True
     grid = sorted({round(float(d), 12) for d in deltas})
     if len(grid) < 2 or grid[0] <= 0.0:
         raise ConfigError(f"deltas = {list(deltas)} holds fewer than two positive candidates",
                           parameter="deltas")
-    if (synthetic_delta is None) == (observed is None):
+    if (synthetic_delta is None) == (not paths):
         raise ConfigError("identify: give exactly one of synthetic_delta (synthetic "
                           "experiments) and observed (a measured record)")
     from drillstring.identification.records import read_observed
@@ -257,7 +287,7 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
             raise ConfigError(f"{what} outside [0, {dispersion_bound(2):.4f}) (the SE+ germ of "
                               "the bit-rock law, dimension 2: delta < sqrt(3/7))",
                               parameter=name)
-    record = None if observed is None else read_observed(observed, observe)
+    records = [read_observed(p, observe) for p in paths]
     need = required_samples(int(options.get("folds", 5)))
     if samples < need:
         raise ConfigError(f"samples = {samples} realisations per δ; at least {need} per δ are "
@@ -281,7 +311,8 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     if synthetic_delta is not None:
         exps = synthetic_experiments(jobs[-1][3], synthetic_delta, f, observe)
     else:
-        exps = [observed_experiment(record, cfg, ens[0].time, f, observed_window, observe)]
+        exps = [observed_experiment(r, cfg, ens[0].time, f, observed_window, observe)
+                for r in records]
     scales = block_scales([e.observations for e in ens], len(observe))
     inverse = np.repeat(1.0 / scales, f.size)
     for e in ens:
