@@ -59,6 +59,7 @@ nav:
       - Axial-torsional dynamics: dynamics.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
+      - Measured records: measured-records.md
       - Robust optimisation: robust-optimization.md
   - Python API: python-api.md
   - Reports and run folders: report.md
