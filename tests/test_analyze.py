@@ -143,6 +143,16 @@ def test_chunks_and_windows_read_the_same_samples(sine):
     assert whole.units["bit_speed"] == "rpm" and whole.units["rop"] == "m/h"
 
 
+def test_the_checks_hold_across_blocks(tmp_path):
+    path = tmp_path / "b.csv"
+    path.write_text("time [s],bit_speed [rpm]\n0,1\n1,2\n# pause\n1,3\n2,4\n")
+    with pytest.raises(ConfigError, match="strictly increasing"):
+        read_record(path, chunk_rows=2)       # the repeated time is the next block's first
+    path.write_text("time [s],bit_speed [rpm]\n0,1\n1,2\n2,x\n")
+    with pytest.raises(ConfigError, match="unreadable data row 3"):
+        read_record(path, chunk_rows=2)       # row numbers count across blocks
+
+
 def test_an_unevenly_sampled_record_is_resampled(tmp_path):
     rng = np.random.default_rng(3)
     t = np.cumsum(rng.uniform(0.005, 0.015, 8000))

@@ -119,8 +119,9 @@ def analyze_record(record: MeasuredRecord, window: tuple[float, float] | None = 
     inside = (t_all >= t0) & (t_all <= t1)     # the samples of summary.json's means
     t, series = t_all[inside], {q: x[inside] for q, x in all_series.items()}
     if t.size < 3:
-        raise ConfigError(f"window: [{t0:g}, {t1:g}] s holds {t.size} sample(s) of "
-                          f"{record.source}; at least 3 are needed", parameter="window")
+        where = "the record" if window is None else f"window: [{t0:g}, {t1:g}] s of"
+        raise ConfigError(f"{where} {record.source} holds {t.size} sample(s); at least 3 are "
+                          "needed", parameter=None if window is None else "window")
     omega = series["bit_speed"]
     notes = []
     out: dict = {"source": record.source, "window_s": [t0, t1], "n_samples": int(t.size),
