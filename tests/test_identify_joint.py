@@ -6,13 +6,12 @@ tempering calibrated on groups of K held-out realisations; the command with seve
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from drillstring.cli import main
 from drillstring.identification import joint as jt
 from drillstring.identification import likelihood as lk
 from drillstring.identification.ensembles import Ensemble, Experiment
@@ -90,20 +89,22 @@ def test_grouped_pseudo_experiments_sum_rows_of_one_delta():
         jt.grouped_pseudo_experiments(L, truth, 5, rng)
 
 
-def _identify(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "drillstring", "identify", *args],
-                          capture_output=True, text=True, timeout=600)
+def _identify(capsys, *args: str) -> tuple[int, str, str]:
+    """``drillstring identify ARGS`` in this process (the kernels loaded once)."""
+    rc = main(["identify", *args])
+    out = capsys.readouterr()
+    return rc, out.out, out.err
 
 
-def test_the_command_takes_several_records_and_joint_experiments(tmp_path):
+def test_the_command_takes_several_records_and_joint_experiments(tmp_path, capsys):
     # tiny runs: 2 candidates x 13 realisations of 12 s (window [4, 12] s), 2 experiments
     common = ["--deltas", "0.02,0.1", "--samples", "13", "--t-end", "12", "--window", "4:12",
               "--ensembles", str(tmp_path / "ens"), "--workers", "1", "--bootstrap", "0",
               "--n-omega", "40"]
-    r = _identify("--synthetic-delta", "0.06", "--experiments", "2", "--joint", "--json",
-                  "--out", str(tmp_path / "syn"), *common)
-    assert r.returncode == 0, r.stderr
-    syn = json.loads(r.stdout)
+    rc, out, err = _identify(capsys, "--synthetic-delta", "0.06", "--experiments", "2",
+                             "--joint", "--json", "--out", str(tmp_path / "syn"), *common)
+    assert rc == 0, err
+    syn = json.loads(out)
     per = np.array([e["log_likelihood"] for e in syn["experiments"]])
     np.testing.assert_allclose(syn["joint"]["log_likelihood"], per.sum(axis=0), atol=1e-12)
     assert syn["log_likelihood"] == syn["joint"]["log_likelihood"]
@@ -118,9 +119,9 @@ def test_the_command_takes_several_records_and_joint_experiments(tmp_path):
         csv.write_text("time_s,bit_speed_rpm\n" + "".join(
             f"{a:.3f},{b:.10f}\n" for a, b in zip(ds["time"].values, w, strict=True)))
         files += ["--observed", str(csv)]
-    r = _identify(*files, "--out", str(tmp_path / "obs"), *common)
-    assert r.returncode == 0, r.stderr
-    assert "joint (2 records" in r.stdout
+    rc, out, err = _identify(capsys, *files, "--out", str(tmp_path / "obs"), *common)
+    assert rc == 0, err
+    assert "joint (2 records" in out
     obs = json.loads((tmp_path / "obs" / "identification.json").read_text())
     np.testing.assert_allclose(obs["joint"]["log_likelihood"], syn["joint"]["log_likelihood"],
                                atol=1e-6)

@@ -109,6 +109,11 @@ def plot_identification(result, out_dir: str | Path, level: float = 0.95) -> lis
             if e.germ_oracle is not None:
                 glo, ghi = e.germ_oracle.offdiagonal_credible_interval
                 ax.plot([k + 0.25, k + 0.25], [glo, ghi], color="k", lw=1.5)
+        if getattr(s, "joint", None) is not None:   # several records: their one estimate
+            k, (lo, hi) = len(s.experiments) + 0.5, s.joint.credible_interval
+            ax.plot([k, k], [lo, hi], color="C3", lw=4, alpha=0.7)
+            ax.plot(k, s.joint.delta_opt, "s", color="C3",
+                    label=f"joint, {s.joint.records} records (τ_K = {s.joint.temperature:g})")
         if e0.delta_true is not None:
             ax.axhline(e0.delta_true, color="k", ls="--", lw=0.9, label="δ_true")
         ax.plot([], [], color="C0", lw=3, alpha=0.5, label=f"{s.level:.0%} HPD and δ_opt")
