@@ -58,9 +58,7 @@ def _uniform(t: NDArray, series: dict[str, NDArray]) -> tuple[NDArray, dict, boo
 
 
 def _statistics(t: NDArray, x: NDArray, unit: str) -> dict:
-    w = np.zeros_like(t)
-    w[:-1] += np.diff(t) / 2
-    w[1:] += np.diff(t) / 2
+    w = spectra._trapezoid_weights(t)
     mean = float(np.sum(w * x) / (t[-1] - t[0]))
     return {f"mean_{unit}": float(np.mean(x)), f"time_mean_{unit}": mean,
             f"std_{unit}": float(np.std(x)), f"min_{unit}": float(x.min()),
@@ -143,9 +141,7 @@ def analyze_record(record: MeasuredRecord, window: tuple[float, float] | None = 
             out[key] = None
             notes.append(f"{key}: {err}")
     out["stick_slip_factor_definition"] = "(4-57): (w_max - w_min) / (w_max + w_min)"
-    w = np.zeros_like(t)
-    w[:-1] += np.diff(t) / 2
-    w[1:] += np.diff(t) / 2
+    w = spectra._trapezoid_weights(t)    # each sample's share of the window's time
     out["stick_threshold_rad_s"] = float(stick_threshold)
     out["stick_fraction"] = float(np.sum(w[np.abs(omega) < stick_threshold]) / w.sum())
     try:
