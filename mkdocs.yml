@@ -61,6 +61,7 @@ nav:
       - Identification of the uncertainty: identification.md
       - Measured records: measured-records.md
       - Robust optimisation: robust-optimization.md
+      - Torque and drag (deviated wells): torque-drag.md
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md

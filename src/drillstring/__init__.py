@@ -7,9 +7,9 @@ The public API (``import drillstring as dst``): configurations (:func:`thesis_co
 :func:`axial_torsional_config`, :func:`load_config`, :func:`with_overrides`), one function per
 analysis returning a typed result (:func:`modes`, :func:`simulate`, :func:`monte_carlo`,
 :func:`statistics`, :func:`identify`, :func:`analyze`, :func:`optimize`,
-:func:`convergence`, :func:`sweep`), and the linear string model (:class:`DrillString`).
-Names are imported on first use, so ``import drillstring`` (and the command line's start-up)
-stays cheap.
+:func:`convergence`, :func:`sweep`, :func:`torque_drag`), the linear string model
+(:class:`DrillString`) and the well path (:class:`WellPath`).  Names are imported on first
+use, so ``import drillstring`` (and the command line's start-up) stays cheap.
 """
 
 from __future__ import annotations
@@ -57,6 +57,9 @@ _EXPORTS = {
     "optimize": "drillstring.api.optimization",
     "convergence": "drillstring.api.studies",
     "sweep": "drillstring.api.studies",
+    "TorqueDragResult": "drillstring.api.torque_drag",
+    "torque_drag": "drillstring.api.torque_drag",
+    "WellPath": "drillstring.fem.trajectory",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]
