@@ -60,6 +60,7 @@ nav:
       - The top drive and its controller: top-drive.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
+      - Measured records: measured-records.md
       - Robust optimisation: robust-optimization.md
       - Torque and drag (deviated wells): torque-drag.md
   - Python API: python-api.md
