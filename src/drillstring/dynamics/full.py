@@ -41,7 +41,7 @@ from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.timoshenko import shape_functions
-from drillstring.interactions.bit.thesis import law_parameters
+from drillstring.interactions.bit.laws import law_parameters
 
 __all__ = ["FullReduced", "FullString"]
 

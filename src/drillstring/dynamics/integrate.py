@@ -20,7 +20,7 @@ from tqdm.auto import tqdm
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
-from drillstring.interactions.bit.thesis import law_parameters
+from drillstring.interactions.bit.laws import law_parameters
 
 __all__ = ["IntegrationError", "Response", "diverged", "integrate", "load_compiled",
            "not_converged", "progress_bar", "run_chunks", "step_chunks"]

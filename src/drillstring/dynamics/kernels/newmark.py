@@ -32,7 +32,7 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
-from drillstring.interactions.bit.thesis import random_bit_force_torque
+from drillstring.interactions.bit.laws import bit_law
 
 __all__ = ["Model", "Output", "Plan", "Start", "State", "accept", "advance", "bundle",
            "initial_state", "prepare", "record", "step"]
@@ -50,7 +50,7 @@ class Model(NamedTuple):
     U: np.ndarray          # [bu bt] (n, 2), C-contiguous
     omega_top: float       # imposed top speed Omega, rad/s
     f_c: float             # static bit reaction, N
-    p: np.ndarray          # law constants (a1, a2, a3, a4, a5, e) and germ (G11, G12, G22)
+    p: np.ndarray          # law constants (a1..a5, e), germ (G11, G12, G22), law (laws.py)
 
 
 class State(NamedTuple):
@@ -99,12 +99,13 @@ def bundle(M, C, K, g, bu, bt, omega_top: float, f_c: float, p) -> Model:
 @njit(cache=True)
 def _law(u_dot, omega, contact, p):
     """Bit force and torque at bit speeds (u_dot_bit, omega_bit), zero off-bottom, and
-    their Jacobian d(f, t)/d(u_dot, omega).  p = (a1, a2, a3, a4, a5, e, G11, G12, G22): the
-    law (3-31) with the germ [G_b] of the random law (4-15); G = I is the deterministic law."""
+    their Jacobian d(f, t)/d(u_dot, omega).  p = (a1, a2, a3, a4, a5, e, G11, G12, G22, law
+    code, law constants): the law of :func:`drillstring.interactions.bit.laws.bit_law` (by
+    default (3-31) with the germ [G_b] of the random law (4-15); G = I is the deterministic
+    law)."""
     if not contact:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    return random_bit_force_torque(u_dot, omega, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
-                                   p[8])
+    return bit_law(u_dot, omega, p)
 
 
 @njit(cache=True)
