@@ -23,7 +23,8 @@ from drillstring.config import BIT_LAWS, BitRock
 from drillstring.interactions.bit import detournay, friction_3_33, stribeck
 from drillstring.interactions.bit.thesis import random_bit_force_torque
 
-__all__ = ["CODES", "N_PARAMETERS", "bit_law", "evaluate", "force_torque", "law_parameters"]
+__all__ = ["CODES", "N_PARAMETERS", "bit_law", "evaluate", "figure_3_9_torques", "force_torque",
+           "law_parameters"]
 
 #: the law's code in p[9]
 CODES = {name: float(i) for i, name in enumerate(BIT_LAWS)}
@@ -116,3 +117,18 @@ def force_torque(rop, omega, p: BitRock, germ: np.ndarray | None = None):
     out = evaluate(np.ascontiguousarray(r.ravel()), np.ascontiguousarray(w.ravel()),
                    law_parameters(p, germ))
     return out[0].reshape(r.shape), out[1].reshape(r.shape)
+
+
+def figure_3_9_torques(omega, f_bit: float = -100e3, mu_bit: float = 0.04, alpha1: float = 1.0,
+                       alpha2: float = 1.0, bitrock: BitRock | None = None):
+    """The two torques of Fig. 3.9 against the bit speed omega (rad/s): t_bit of (3-31) at
+    the rate of penetration that (3-31) gives for the weight ``f_bit`` (N), and t_bit of
+    (3-33) with mu_bit, alpha1, alpha2 (Fig. 3.9: -100 kN, 0.04, 1, 1).  Returns
+    (t_3_31, t_3_33), N m (negative: the rock resists the rotation)."""
+    from drillstring.interactions.bit.thesis import bit_torque, rate_of_penetration
+    p = BitRock() if bitrock is None else bitrock
+    w = np.asarray(omega, dtype=float)
+    t31 = bit_torque(rate_of_penetration(f_bit, w, p), w, p)
+    g = np.vectorize(lambda x: friction_3_33.speed_function(x, alpha1, alpha2)[0],
+                     otypes=[float])(w)
+    return t31, mu_bit * f_bit * g
