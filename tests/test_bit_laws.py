@@ -8,11 +8,20 @@ import math
 import numpy as np
 import pytest
 
-from drillstring.config import BIT_LAWS, BitRock, ConfigError, axial_torsional_config, \
-    with_overrides
+from drillstring.config import (
+    BIT_LAWS,
+    BitRock,
+    ConfigError,
+    axial_torsional_config,
+    with_overrides,
+)
 from drillstring.interactions.bit import detournay
-from drillstring.interactions.bit.laws import bit_law, figure_3_9_torques, force_torque, \
-    law_parameters
+from drillstring.interactions.bit.laws import (
+    bit_law,
+    figure_3_9_torques,
+    force_torque,
+    law_parameters,
+)
 
 OMEGA_100_RPM = 2 * math.pi * 100 / 60
 
