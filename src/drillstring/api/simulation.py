@@ -35,6 +35,7 @@ from drillstring.api.result import (
     write_run_folder,
 )
 from drillstring.config import (
+    BIT_LAWS,
     Config,
     ConfigError,
     ImplausibleWarning,
@@ -87,7 +88,8 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
                       fc: float | None = None, dt: float | None = None,
                       scheme: str | None = None, lift_off: str | None = None,
                       fluid: bool | None = None,
-                      geometric_nonlinearity: bool | None = None) -> Config:
+                      geometric_nonlinearity: bool | None = None,
+                      bit_law: str | None = None) -> Config:
     """The configuration ``simulate()`` runs: ``config`` (default: the case of ``model``)
     with the options applied (see ``simulate()`` for their meaning).
 
@@ -104,14 +106,14 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
     """
     cfg, notes = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                scheme=scheme, lift_off=lift_off, fluid=fluid,
-                               geometric_nonlinearity=geometric_nonlinearity)
+                               geometric_nonlinearity=geometric_nonlinearity, bit_law=bit_law)
     for note in notes:
         log.info(note)
     return cfg
 
 
 def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, scheme, lift_off,
-                  fluid, geometric_nonlinearity) -> tuple[Config, list[str]]:
+                  fluid, geometric_nonlinearity, bit_law=None) -> tuple[Config, list[str]]:
     """``simulation_config()`` and its notes (not logged yet)."""
     _check_model(model)
     full = model == "full"
@@ -145,6 +147,11 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
         over.append(f'simulation.scheme="{scheme}"')
     if lift_off is not None:
         over.append(f'simulation.lift_off="{lift_off}"')
+    if bit_law is not None:
+        if bit_law not in BIT_LAWS:
+            raise ConfigError(f"bit_law: unknown law {bit_law!r}; expected one of "
+                              f"{', '.join(BIT_LAWS)}", parameter="bit_law")
+        over.append(f'bitrock.law="{bit_law}"')
     return with_overrides(cfg, over), notes
 
 
@@ -153,7 +160,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
              dt: float | None = None, scheme: Literal["newton", "fixed-point"] | None = None,
              lift_off: Literal["bounce", "stop"] | None = None, fluid: bool | None = None,
              geometric_nonlinearity: bool | None = None,
-             compare: str | Sequence[str] | None = None,
+             compare: str | Sequence[str] | None = None, bit_law: str | None = None,
              progress: bool = False, allow_implausible: bool = False) -> SimulationResult:
     """Simulate the drill string at one operating point and measure the steady response.
 
@@ -191,6 +198,10 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         Full model: also run these variants (``"no-fluid"``, ``"linear-structure"``;
         Figs 3.22-3.24); their responses are ``SimulationResult.comparisons`` and their
         measures ``summary["compare_<name>"]``.
+    bit_law : str, optional
+        The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
+        ``"detournay"`` or ``"stribeck"``, with the constants of its configuration section
+        (docs/bit-rock-laws.md).
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool
@@ -232,7 +243,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         raise ConfigError("compare: variants of model='full' only")
     cfg, options = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                  scheme=scheme, lift_off=lift_off, fluid=fluid,
-                                 geometric_nonlinearity=geometric_nonlinearity)
+                                 geometric_nonlinearity=geometric_nonlinearity, bit_law=bit_law)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=2)
@@ -244,7 +255,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
                        model=None if model == "axial-torsional" else model, t_end=t_end,
                        rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
                        geometric_nonlinearity=geometric_nonlinearity, compare=variants,
-                       allow_implausible=allow_implausible or None)
+                       bit_law=bit_law, allow_implausible=allow_implausible or None)
     result._provenance = Provenance.of_call("simulate", call, started, result.warnings)
     return result
 

@@ -208,6 +208,13 @@ def add_operating_args(p: argparse.ArgumentParser) -> None:
                    help="static reaction at the bit f_c, N (default 100e3)")
 
 
+def add_bit_law_arg(p: argparse.ArgumentParser) -> None:
+    from drillstring.config import BIT_LAWS
+    p.add_argument("--bit-law", choices=BIT_LAWS, metavar="LAW",
+                   help="bit-rock law: " + ", ".join(BIT_LAWS) + " (default: the "
+                        "configuration's bitrock.law, thesis (3-31); docs/bit-rock-laws.md)")
+
+
 def add_workers_args(p: argparse.ArgumentParser,
                      workers_help: str = "local worker processes (default: one per core; 1: "
                                          "in-process)",

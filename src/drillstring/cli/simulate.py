@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_bit_law_arg,
     add_config_args,
     add_operating_args,
     add_report_arg,
@@ -29,6 +30,7 @@ def add_parser(sub) -> None:
                     help="model (default axial-torsional, Table 4.1 case; full: the 3D model "
                          "of Chapter 3, Appendix F case, 250 s)")
     add_operating_args(pd)
+    add_bit_law_arg(pd)
     pd.add_argument("--t-end", type=positive_float, metavar="S",
                     help="simulated time, s (default 100; full model 250)")
     pd.add_argument("--dt", type=positive_float, metavar="S", help="time step, s (default 1e-3)")
@@ -67,7 +69,8 @@ def run(args) -> int:
                           dt=args.dt, scheme=args.scheme, lift_off=args.lift_off,
                           fluid=False if args.no_fluid else None,
                           geometric_nonlinearity=False if args.linear_structure else None,
-                          compare=compare, progress=not args.quiet and sys.stderr.isatty(),
+                          compare=compare, bit_law=args.bit_law,
+                          progress=not args.quiet and sys.stderr.isatty(),
                           allow_implausible=args.allow_implausible)
     written = result.save(args.out, report=args.report, provenance=provenance(args))
     if not args.quiet:
