@@ -52,6 +52,8 @@ _EXPORTS = {
     "optimize": "drillstring.api.optimization",
     "convergence": "drillstring.api.studies",
     "sweep": "drillstring.api.studies",
+    "CalibrationResult": "drillstring.api.calibration",
+    "calibrate": "drillstring.api.calibration",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]

@@ -28,6 +28,7 @@ from typing import Any
 
 from drillstring import __version__
 from drillstring.cli import (
+    calibrate,
     config,
     convergence,
     identify,
@@ -48,7 +49,7 @@ IntegrationError: Any = None
 
 # In the order of ``drillstring --help``.
 COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,
-                   report]
+                   calibrate, report]
 
 EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
           "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "
