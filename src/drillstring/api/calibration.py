@@ -170,7 +170,8 @@ def calibrate(record: str | Path, law: str, *, window: tuple[float, float] | Non
     out.record = rec.source
     out.config = cfg.model_copy(update={"bitrock": cal.bitrock})
     out._data = {"omega": samples.omega, "torque": samples.torque,
-                 "predicted": cal.predicted_torque, "excluded_omega": w[~use], "excluded_torque": torque[~use]}
+                 "predicted": cal.predicted_torque, "excluded_omega": w[~use],
+                 "excluded_torque": torque[~use]}
     call = python_call("calibrate", config is not None, record=str(record), law=law,
                        window=None if window is None else (t0, t1),
                        stick_speed=None if stick_speed == STICK_SPEED else stick_speed)
