@@ -165,3 +165,34 @@ def test_unknown_law_is_refused_in_one_line():
         with_overrides(axial_torsional_config(), ['bitrock.law="coulomb"'])
     with pytest.raises(ConfigError, match=r"^config: bitrock\.detournay\.radius"):
         with_overrides(axial_torsional_config(), ["bitrock.detournay.radius=-1.0"])
+
+
+def test_random_factors_of_the_other_laws_are_the_germ_diagonal():
+    # the stochastic layer for laws other than thesis: F = G11 f, T = G22 t (G12 unused)
+    for name in BIT_LAWS[1:]:
+        br = _law(name)
+        det = bit_law(3e-3, 9.0, law_parameters(br))
+        rnd = bit_law(3e-3, 9.0, law_parameters(br, GERM))
+        assert rnd[0] == pytest.approx(GERM[0, 0] * det[0], rel=1e-15)
+        assert rnd[1] == pytest.approx(GERM[1, 1] * det[1], rel=1e-15)
+
+
+def test_germ_diagonal_is_gamma_with_mean_one_and_stated_dispersion():
+    # docs/bit-rock-laws.md: G11, G22 of the 2x2 SE+ germ are independent Gamma variables,
+    # mean 1, coefficient of variation delta sqrt(2/3)
+    from drillstring.stochastic.random_matrices import se_plus
+    delta = 0.3
+    g = se_plus(2, delta, 40000, np.random.default_rng(0))
+    for x in (g[:, 0, 0], g[:, 1, 1]):
+        assert x.mean() == pytest.approx(1.0, abs=0.005)   # 4 standard errors of the mean
+        assert x.std() / x.mean() == pytest.approx(delta * math.sqrt(2 / 3), rel=0.02)
+    assert abs(np.corrcoef(g[:, 0, 0], g[:, 1, 1])[0, 1]) < 0.02
+
+
+def test_monte_carlo_runs_with_another_law(tmp_path):
+    import drillstring
+    cfg = with_overrides(axial_torsional_config(), ["simulation.t_end=4.0",
+                                                    "simulation.window=[2.0, 4.0]"])
+    mc = drillstring.monte_carlo(cfg, samples=2, delta_bitrock=0.1, out=tmp_path / "s.zarr",
+                                 workers=1, bit_law="stribeck")
+    assert mc.done == 2 and mc.config.bitrock.law == "stribeck"

@@ -6,6 +6,7 @@ import dataclasses
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_bit_law_arg,
     add_config_args,
     add_operating_args,
     add_report_arg,
@@ -28,6 +29,7 @@ def add_parser(sub) -> None:
                          "of Section 3.7.2, thesis case, 250 s, ~40-90 s per realisation on "
                          "one core)")
     add_operating_args(pm)
+    add_bit_law_arg(pm)
     pm.add_argument("--samples", type=positive_int, required=True, metavar="N",
                     help="number of realisations")
     for name, what, eq in (("bitrock", "the bit-rock law", "4-16"),
@@ -82,6 +84,7 @@ def run_montecarlo(args) -> int:
         samples=args.samples, out=args.out, model=args.model,
         delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
         delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness, seed=args.seed,
+        bit_law=args.bit_law,
         flush_interval=args.flush_interval, workers=args.workers, scheduler=args.scheduler,
         progress=progress, provenance=provenance(args))
     if bar is not None:
