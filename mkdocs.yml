@@ -57,6 +57,7 @@ nav:
       - Full 3D dynamics: full-dynamics.md
       - Convergence and parameter studies: convergence-and-studies.md
       - Axial-torsional dynamics: dynamics.md
+      - Bit-rock laws and calibration: bit-rock-laws.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
       - Robust optimisation: robust-optimization.md

@@ -196,3 +196,9 @@ def test_monte_carlo_runs_with_another_law(tmp_path):
     mc = drillstring.monte_carlo(cfg, samples=2, delta_bitrock=0.1, out=tmp_path / "s.zarr",
                                  workers=1, bit_law="stribeck")
     assert mc.done == 2 and mc.config.bitrock.law == "stribeck"
+
+
+def test_figure_3_9_is_written(tmp_path):
+    from drillstring.output.plots.bitlaws import plot_figure_3_9
+    path = plot_figure_3_9(tmp_path / "fig_3_9.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

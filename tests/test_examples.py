@@ -19,6 +19,7 @@ CASES = [
      ["rig.csv", "identification.json", "log_likelihood.png"]),
     ("robust_optimization", ["--samples", "2", "--t-end", "4", "--workers", "1"],
      ["grid.json", "feasibility.png"]),
+    ("bit_rock_laws", ["--t-end", "5"], ["fig_3_9.png", "bit_speed_by_law.png"]),
 ]
 
 

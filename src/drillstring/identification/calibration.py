@@ -36,7 +36,7 @@ from drillstring.interactions.bit import friction_3_33
 from drillstring.interactions.bit.laws import evaluate, law_parameters
 from drillstring.interactions.bit.thesis import rate_of_penetration
 
-__all__ = ["FITTED", "Calibration", "RecordSamples", "fit_law", "fitted_names", "get_value"]
+__all__ = ["FITTED", "LawFit", "RecordSamples", "fit_law", "fitted_names", "get_value"]
 
 #: the parameters fitted, by law: (with a measured ROP, without); keys within ``bitrock``
 FITTED = {
@@ -65,7 +65,7 @@ class RecordSamples:
 
 
 @dataclass(frozen=True)
-class Calibration:
+class LawFit:
     """The fitted law: ``bitrock`` (the configuration section with the fitted values),
     parameters and standard errors by key, torque R^2 and RMS residual (N m), samples used,
     residual statistics and the predicted torque at the samples."""
@@ -158,7 +158,7 @@ def _predict(law: str, br: BitRock, s: RecordSamples) -> dict[str, NDArray]:
     return {"torque": -out[1], "wob": -out[0]}
 
 
-def fit_law(law: str, samples: RecordSamples, bitrock: BitRock | None = None) -> Calibration:
+def fit_law(law: str, samples: RecordSamples, bitrock: BitRock | None = None) -> LawFit:
     """Fit the parameters of ``law`` to ``samples`` (already windowed, stick excluded),
     starting from ``bitrock`` (default: the defaults of the law).
 
@@ -205,7 +205,7 @@ def fit_law(law: str, samples: RecordSamples, bitrock: BitRock | None = None) ->
     t_pred = _predict(law, fitted, samples)["torque"]
     res = samples.torque - t_pred
     ss_tot = float(np.sum((samples.torque - samples.torque.mean()) ** 2))
-    return Calibration(
+    return LawFit(
         law=law, bitrock=fitted,
         parameters={k: float(v) for k, v in zip(names, sol.x, strict=True)},
         standard_errors={k: float(v) for k, v in zip(names, se, strict=True)},

@@ -13,7 +13,7 @@ def plot_figure_3_9(path: str | Path, omega_max: float = 30.0) -> Path:
     """Fig. 3.9: the bit torques of (3-31) and (3-33) against the bit speed at
     f_bit = -100 kN, alpha1 = alpha2 = 1, mu_bit = 0.04, written to ``path`` (PNG)."""
     from drillstring.interactions.bit.laws import figure_3_9_torques
-    w = np.linspace(0.0, omega_max, 601)
+    w = np.linspace(0.05, omega_max, 600)   # (3-31) is singular at omega = 0 (1/Z^2)
     t31, t33 = figure_3_9_torques(w)
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(w, t31 / 1e3, label="(3-31), u̇_bit from (3-30) at f_bit = −100 kN")
