@@ -24,6 +24,7 @@ from drillstring.interactions.bit.laws import (
 )
 
 OMEGA_100_RPM = 2 * math.pi * 100 / 60
+STATELESS = tuple(n for n in BIT_LAWS if n != "rgd")   # rgd: tests/test_rgd.py
 
 
 def _law(name: str, **over) -> BitRock:
@@ -42,7 +43,7 @@ POINTS = [(3.6e-3, 10.5), (1e-3, 0.7), (2e-3, -1.5), (4e-3, 0.0), (-2e-3, 5.0), 
 GERM = np.array([[1.1, 0.05], [0.05, 0.9]])
 
 
-@pytest.mark.parametrize("name", BIT_LAWS)
+@pytest.mark.parametrize("name", STATELESS)
 @pytest.mark.parametrize("germ", [None, GERM])
 def test_jacobian_matches_finite_differences(name, germ):
     extra = {"detournay__weakening": 2.0} if name == "detournay" else {}
@@ -113,7 +114,7 @@ def test_detournay_pure_cutting_steady_state():
     assert t / f == pytest.approx(d.radius / (2 * d.force_ratio), rel=1e-12)  # E = S/zeta
 
 
-@pytest.mark.parametrize("name", BIT_LAWS)
+@pytest.mark.parametrize("name", STATELESS)
 def test_default_laws_give_the_thesis_steady_point(name):
     # docs/bit-rock-laws.md: the defaults of detournay and stribeck are chosen so that at the
     # thesis' rate of penetration for 100 kN at 100 RPM the force is -100 kN and the torque
@@ -125,14 +126,14 @@ def test_default_laws_give_the_thesis_steady_point(name):
     assert t == pytest.approx(-4592.1, rel=0.05 if name == "friction-3-33" else 2e-3)
 
 
-@pytest.mark.parametrize("name", BIT_LAWS)
+@pytest.mark.parametrize("name", STATELESS)
 def test_law_pulls_when_the_bit_goes_up(name):
     # the driver lifts the bit off the rock when f_bit > 0 (unilateral contact)
     f, _ = force_torque(-5e-3, OMEGA_100_RPM, _law(name))
     assert f > 0.0
 
 
-@pytest.mark.parametrize("name", BIT_LAWS)
+@pytest.mark.parametrize("name", STATELESS)
 def test_bit_bounces_off_and_returns(name):
     # thrown upwards at 5 cm/s the bit leaves the rock for a few ms, flies with zero load and
     # lands again (stored every ms to see the flight)
@@ -169,7 +170,7 @@ def test_unknown_law_is_refused_in_one_line():
 
 def test_random_factors_of_the_other_laws_are_the_germ_diagonal():
     # the stochastic layer for laws other than thesis: F = G11 f, T = G22 t (G12 unused)
-    for name in BIT_LAWS[1:]:
+    for name in STATELESS[1:]:
         br = _law(name)
         det = bit_law(3e-3, 9.0, law_parameters(br))
         rnd = bit_law(3e-3, 9.0, law_parameters(br, GERM))

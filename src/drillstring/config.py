@@ -178,7 +178,7 @@ class Contact(_Model):
 
 
 #: the bit-rock laws (drillstring.interactions.bit; docs/bit-rock-laws.md)
-BIT_LAWS = ("thesis", "friction-3-33", "detournay", "stribeck")
+BIT_LAWS = ("thesis", "friction-3-33", "detournay", "stribeck", "rgd")
 
 
 class Friction333(_Model):
@@ -252,14 +252,47 @@ class Stribeck(_Model):
                                  json_schema_extra=_plausible(0.0, 1e4))
 
 
+class Rgd(_Model):
+    """The regenerative law of Richard, Germay and Detournay: the cutting and contact of
+    ``detournay`` with the depth of cut set by the hole bottom cut one blade earlier.  The
+    defaults (those of ``detournay``) give the thesis' steady point of Table 4.1."""
+
+    blades: Annotated[int, Field(ge=1)] = Field(4, description="number of blades N",
+                                                json_schema_extra=_plausible(1, 12))
+    specific_energy: Positive = Field(2.46e8, description="intrinsic specific energy eps, Pa",
+                                      json_schema_extra=_plausible(1e6, 2e9))
+    force_ratio: Positive = Field(0.6, description="ratio zeta of the cutting forces, -",
+                                  json_schema_extra=_plausible(0.1, 2.0))
+    contact_strength: NonNegative = Field(6.95e7, description="contact strength sigma, Pa",
+                                          json_schema_extra=_plausible(0.0, 2e9))
+    wear_flat_length: NonNegative = Field(0.01, description="total wear-flat length l, m",
+                                          json_schema_extra=_plausible(0.0, 0.1))
+    friction: NonNegative = Field(0.6, description="friction coefficient mu, -",
+                                  json_schema_extra=_plausible(0.0, 2.0))
+    gamma: Positive = Field(1.0, description="bit constant gamma of the contact torque, -",
+                            json_schema_extra=_plausible(0.3, 3.0))
+    radius: Positive = Field(0.1, description="bit radius a, m",
+                             json_schema_extra=_plausible(0.02, 0.5))
+    contact_regularization: Positive = Field(
+        1e-4, description="speed v_e regularising the contact force at u_dot = 0, m/s",
+        json_schema_extra=_plausible(1e-7, 1e-2))
+    depth_regularization: Positive = Field(
+        1e-5, description="depth d_e switching the wear-flat contact on with the cut, m",
+        json_schema_extra=_plausible(1e-8, 1e-3))
+    bins_per_blade: Annotated[int, Field(ge=8)] = Field(
+        512, description="angular bins of the stored hole-bottom profile per blade sector",
+        json_schema_extra=_plausible(32, 100000))
+
+
 class BitRock(_Model):
     """The bit-rock law: the thesis' (3-30) with the constants of Appendix F by default, or
     another law of ``drillstring.interactions.bit`` (``law``) with its section."""
 
-    law: Literal["thesis", "friction-3-33", "detournay", "stribeck"] = Field(
+    law: Literal["thesis", "friction-3-33", "detournay", "stribeck", "rgd"] = Field(
         "thesis", description="'thesis' (3-31), 'friction-3-33' ((3-33) with the axial law "
                               "(3-31)), 'detournay' (cutting and contact), 'stribeck' "
-                              "(friction with Stribeck decay); docs/bit-rock-laws.md")
+                              "(friction with Stribeck decay), 'rgd' (regenerative cutting, "
+                              "axial-torsional model); docs/bit-rock-laws.md")
     a1: Positive = Field(3.429e-3, description="a1, m/s",
                          json_schema_extra=_plausible(1e-5, 0.05, "0.04 to 180 m/h"))
     a2: Positive = Field(5.672e-8, description="a2, m/(N s)",
@@ -279,6 +312,7 @@ class BitRock(_Model):
     friction_3_33: Friction333 = Field(default_factory=Friction333)
     detournay: Detournay = Field(default_factory=Detournay)
     stribeck: Stribeck = Field(default_factory=Stribeck)
+    rgd: Rgd = Field(default_factory=Rgd)
 
 
 class Damping(_Model):

@@ -3,7 +3,7 @@
 >>> import drillstring as dst
 >>> cal = dst.calibrate("record.csv", law="stribeck", window=(10.0, 60.0))  # doctest: +SKIP
 >>> cal.parameters, cal.standard_errors, cal.r_squared                     # doctest: +SKIP
->>> cal.save("out/calibrate")   # calibration.json, figure, bit_law.toml, fitted_config.toml
+>>> cal.save("out/calibrate")  # doctest: +SKIP
 """
 
 from __future__ import annotations

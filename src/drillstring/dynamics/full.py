@@ -194,6 +194,9 @@ class FullString:
         if n_steps < 1:
             raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
         out_every = max(1, round(sim.output_interval / dt))
+        if br.law == "rgd":   # its hole-bottom history is kept by the axial-torsional step
+            raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional "
+                              "model only", parameter="bitrock.law")
         p = law_parameters(br, bitrock_germ)
         mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
             else (np.ascontiguousarray(m, dtype=float) for m in matrices)

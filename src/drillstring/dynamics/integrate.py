@@ -20,7 +20,7 @@ from tqdm.auto import tqdm
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
-from drillstring.interactions.bit.laws import law_parameters
+from drillstring.interactions.bit.laws import law_parameters, with_history
 
 __all__ = ["IntegrationError", "Response", "diverged", "integrate", "load_compiled",
            "not_converged", "progress_bar", "run_chunks", "step_chunks"]
@@ -129,7 +129,9 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     out_every = max(1, round(sim.output_interval / dt))
     if n_steps < 1:
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
-    p = law_parameters(bitrock, bitrock_germ)
+    p = with_history(law_parameters(bitrock, bitrock_germ), bitrock, 0.0,
+                     float(model.bit_axial @ model.initial_velocity),
+                     float(model.top_speed + model.bit_rotation @ model.initial_velocity))
     kernel = newmark.bundle(model.mass, model.damping, model.stiffness, model.source,
                             model.bit_axial, model.bit_rotation, model.top_speed,
                             model.static_bit_force, p)

@@ -90,6 +90,9 @@ def fitted_names(law: str, bitrock: BitRock, has_rop: bool) -> tuple[str, ...]:
     if law not in BIT_LAWS:
         raise ConfigError(f"law: unknown bit-rock law {law!r}; expected one of "
                           f"{', '.join(BIT_LAWS)}", parameter="law")
+    if law not in FITTED:
+        raise ConfigError(f"law = {law!r}: calibrate fits the stateless laws "
+                          f"({', '.join(FITTED)}), not the regenerative one", parameter="law")
     if law == "stribeck" and not bitrock.stribeck.proportional_to_wob:
         return _STRIBECK_CONSTANT
     return FITTED[law][0 if has_rop else 1]

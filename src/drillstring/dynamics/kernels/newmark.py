@@ -32,6 +32,7 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
+from drillstring.interactions.bit import rgd
 from drillstring.interactions.bit.laws import bit_law
 
 __all__ = ["Model", "Output", "Plan", "Start", "State", "accept", "advance", "bundle",
@@ -94,6 +95,9 @@ def bundle(M, C, K, g, bu, bt, omega_top: float, f_c: float, p) -> Model:
     """The :class:`Model` of these arrays (see its fields)."""
     return Model(M, C, K, g, bu, bt, np.ascontiguousarray(np.column_stack([bu, bt])),
                  float(omega_top), float(f_c), p)
+
+
+RGD = 4.0   # the law code of the regenerative law (laws.CODES["rgd"]): it has a state
 
 
 @njit(cache=True)
@@ -220,6 +224,8 @@ def prepare(model, h):
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`); counts its
     iterations in st.  Returns :class:`~drillstring.dynamics.kernels.driver.StepResult`."""
+    if model.p[9] == RGD:        # the regenerative law integrates the bit's position itself
+        model.p[rgd.H] = h
     ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
                                 model.omega_top, model.p, state.q, state.v, state.a, h,
                                 stepping.tolerance, stepping.max_iterations, stepping.newton,
@@ -229,10 +235,17 @@ def step(model, plan, stepping, state, trial, h, contact, st):
 
 
 def accept(model, state, trial, h, st):
-    """state <- trial."""
+    """state <- trial (and the hole-bottom profile of the regenerative law)."""
     q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
     for i in range(q.size):
         q[i], v[i], a[i] = q1[i], v1[i], a1[i]
+    if model.p[9] == RGD:
+        u = v_u = w = 0.0
+        for i in range(q.size):
+            u += model.U[i, 0] * q[i]
+            v_u += model.U[i, 0] * v[i]
+            w += model.U[i, 1] * v[i]
+        rgd.advance_history(model.p, u, v_u, model.omega_top + w, h)
 
 
 def record(model, out, row, src, f_bit, t_bit, contact):

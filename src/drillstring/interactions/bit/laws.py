@@ -19,12 +19,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drillstring.config import BIT_LAWS, BitRock
-from drillstring.interactions.bit import detournay, friction_3_33, stribeck
+from drillstring.config import BIT_LAWS, BitRock, ConfigError
+from drillstring.interactions.bit import detournay, friction_3_33, rgd, stribeck
 from drillstring.interactions.bit.thesis import random_bit_force_torque
 
 __all__ = ["CODES", "N_PARAMETERS", "bit_law", "evaluate", "figure_3_9_torques", "force_torque",
-           "law_parameters"]
+           "law_parameters", "with_history"]
 
 #: the law's code in p[9]
 CODES = {name: float(i) for i, name in enumerate(BIT_LAWS)}
@@ -51,6 +51,11 @@ def _constants(p: BitRock) -> list[float]:
             static, kinetic = s.static_torque, s.kinetic_torque
         return [m, static, kinetic, s.stribeck_speed, s.viscous,
                 1.0 if s.proportional_to_wob else 0.0]
+    if p.law == "rgd":
+        g = p.rgd
+        return [m, g.specific_energy, g.force_ratio, g.contact_strength, g.wear_flat_length,
+                g.friction, g.gamma, g.radius, g.contact_regularization, float(g.blades),
+                g.depth_regularization]
     return []
 
 
@@ -72,6 +77,19 @@ def law_parameters(p: BitRock, germ: np.ndarray | None = None) -> np.ndarray:
     return out
 
 
+def with_history(p: np.ndarray, bitrock: BitRock, u0: float, v0: float,
+                 omega0: float) -> np.ndarray:
+    """The law vector ``p`` with the state of a law that has one (``rgd``: the hole-bottom
+    profile of steady drilling at the initial speeds, :func:`.rgd.initial_history`); ``p``
+    itself for the others.  The kernels update that state in place at each accepted step."""
+    if bitrock.law != "rgd":
+        return p
+    if not omega0 > 0:
+        raise ConfigError(f"bitrock.law = 'rgd' needs a forward initial bit speed (got "
+                          f"{omega0:g} rad/s)", parameter="bitrock.law")
+    return rgd.initial_history(p, bitrock.rgd.bins_per_blade, u0, v0, omega0)
+
+
 @njit(cache=True)
 def _other(u_dot, omega, p):
     """f, t and their derivatives of the law of code p[9] > 0, before the germ."""
@@ -82,8 +100,10 @@ def _other(u_dot, omega, p):
     if code == 2.0:
         return detournay.torque_force(u_dot, omega, p[5], p[11], p[12], p[13], p[14], p[15],
                                       p[16], p[17], p[18], p[19], p[20])
-    return stribeck.torque_force(u_dot, omega, p[0], p[1], p[2], p[5], p[11], p[12], p[13],
-                                 p[14], p[15])
+    if code == 3.0:
+        return stribeck.torque_force(u_dot, omega, p[0], p[1], p[2], p[5], p[11], p[12],
+                                     p[13], p[14], p[15])
+    return rgd.torque_force(u_dot, omega, p)
 
 
 @njit(cache=True)
@@ -112,7 +132,11 @@ def evaluate(rop, omega, p):
 
 def force_torque(rop, omega, p: BitRock, germ: np.ndarray | None = None):
     """(f_bit N, t_bit N m) of the law ``p.law`` at the speeds rop (m/s) and omega (rad/s)
-    (arrays or scalars, broadcast)."""
+    (arrays or scalars, broadcast).  Not for ``rgd``, whose forces depend on its history
+    (:func:`with_history`, :mod:`.rgd`)."""
+    if p.law == "rgd":
+        raise ConfigError("bitrock.law = 'rgd': its force and torque depend on the stored "
+                          "hole-bottom profile, not on the speeds alone", parameter="bitrock.law")
     r, w = np.broadcast_arrays(np.asarray(rop, float), np.asarray(omega, float))
     out = evaluate(np.ascontiguousarray(r.ravel()), np.ascontiguousarray(w.ravel()),
                    law_parameters(p, germ))
