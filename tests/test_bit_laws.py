@@ -203,3 +203,9 @@ def test_figure_3_9_is_written(tmp_path):
     from drillstring.output.plots.bitlaws import plot_figure_3_9
     path = plot_figure_3_9(tmp_path / "fig_3_9.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_command_line_lists_every_law():
+    from drillstring.cli import calibrate, common
+    assert common.BIT_LAWS == BIT_LAWS
+    assert calibrate.LAWS == STATELESS

@@ -152,7 +152,11 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
             raise ConfigError(f"bit_law: unknown law {bit_law!r}; expected one of "
                               f"{', '.join(BIT_LAWS)}", parameter="bit_law")
         over.append(f'bitrock.law="{bit_law}"')
-    return with_overrides(cfg, over), notes
+    cfg = with_overrides(cfg, over)
+    if full and cfg.bitrock.law == "rgd":
+        raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional model "
+                          "only", parameter="bit_law" if bit_law else "bitrock.law")
+    return cfg, notes
 
 
 def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
@@ -200,8 +204,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         measures ``summary["compare_<name>"]``.
     bit_law : str, optional
         The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
-        ``"detournay"`` or ``"stribeck"``, with the constants of its configuration section
-        (docs/bit-rock-laws.md).
+        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative; axial-torsional model
+        only), with the constants of its configuration section (docs/bit-rock-laws.md).
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool

@@ -15,7 +15,7 @@ from drillstring.cli.common import (
     saved,
 )
 
-LAWS = ("thesis", "friction-3-33", "detournay", "stribeck")  # config.BIT_LAWS (cheap --help)
+LAWS = ("thesis", "friction-3-33", "detournay", "stribeck")  # the stateless BIT_LAWS
 
 
 def add_parser(sub) -> None:

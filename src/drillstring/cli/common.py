@@ -208,8 +208,11 @@ def add_operating_args(p: argparse.ArgumentParser) -> None:
                    help="static reaction at the bit f_c, N (default 100e3)")
 
 
+#: drillstring.config.BIT_LAWS, not imported: --help stays cheap (tests/test_bit_laws.py)
+BIT_LAWS = ("thesis", "friction-3-33", "detournay", "stribeck", "rgd")
+
+
 def add_bit_law_arg(p: argparse.ArgumentParser) -> None:
-    from drillstring.config import BIT_LAWS
     p.add_argument("--bit-law", choices=BIT_LAWS, metavar="LAW",
                    help="bit-rock law: " + ", ".join(BIT_LAWS) + " (default: the "
                         "configuration's bitrock.law, thesis (3-31); docs/bit-rock-laws.md)")
