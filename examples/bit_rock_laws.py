@@ -5,9 +5,10 @@ Run:  python examples/bit_rock_laws.py [--t-end 100] [--out out/examples/bit_roc
 Each law has parameters that give the same bit torque as the thesis' (3-31) at the steady
 point (100 kN on the bit at 100 RPM, the rate of penetration that (3-30) gives there):
 detournay, stribeck and rgd (4 blades) by their defaults, friction-3-33 with
-mu_bit = 0.04195 (its Fig. 3.9 value 0.04 gives 4.6 % less).  Prints, over the steady window, the mean rate of penetration,
-the mean torque on bit, the stick-slip factor, the fraction of time in stick (|omega_bit| <
-0.5 rad/s) and whether the bit left the rock; writes Fig. 3.9 and the bit speed of each law.
+mu_bit = 0.04195 (its Fig. 3.9 value 0.04 gives 4.6 % less).  Prints, over the steady
+window, the mean rate of penetration, the mean torque on bit, the stick-slip factor, the
+fraction of time in stick (|omega_bit| < 0.5 rad/s) and whether the bit left the rock; writes
+Fig. 3.9 and the bit speed of each law.
 The command-line equivalent of one run: ``drillstring simulate --bit-law detournay``.
 """
 
