@@ -135,6 +135,8 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     kernel = newmark.bundle(model.mass, model.damping, model.stiffness, model.source,
                             model.bit_axial, model.bit_rotation, model.top_speed,
                             model.static_bit_force, p)
+    if bitrock.law == "rgd":     # a law with a state: the step that keeps it
+        kernel = newmark.Regenerative(*kernel)
     stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
                                max_iterations=sim.max_iterations,
                                newton=sim.scheme == "newton", bit_rock=True,

@@ -34,9 +34,11 @@ from drillstring.dynamics.kernels.driver import (
 )
 from drillstring.interactions.bit import rgd
 from drillstring.interactions.bit.laws import bit_law
+from drillstring.interactions.bit.thesis import random_bit_force_torque
 
-__all__ = ["Model", "Output", "Plan", "Start", "State", "accept", "advance", "bundle",
-           "initial_state", "prepare", "record", "step"]
+__all__ = ["Model", "Output", "Plan", "Regenerative", "Start", "State", "accept",
+           "accept_regenerative", "advance", "bundle", "initial_state", "prepare", "record",
+           "step", "step_regenerative"]
 
 
 class Model(NamedTuple):
@@ -97,9 +99,6 @@ def bundle(M, C, K, g, bu, bt, omega_top: float, f_c: float, p) -> Model:
                  float(omega_top), float(f_c), p)
 
 
-RGD = 4.0   # the law code of the regenerative law (laws.CODES["rgd"]): it has a state
-
-
 @njit(cache=True)
 def _law(u_dot, omega, contact, p):
     """Bit force and torque at bit speeds (u_dot_bit, omega_bit), zero off-bottom, and
@@ -109,6 +108,9 @@ def _law(u_dot, omega, contact, p):
     law)."""
     if not contact:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if p[9] == 0.0:     # the thesis' law, called directly: the hot path as compiled before
+        return random_bit_force_torque(u_dot, omega, p[0], p[1], p[2], p[3], p[4], p[5], p[6],
+                                       p[7], p[8])
     return bit_law(u_dot, omega, p)
 
 
@@ -224,8 +226,6 @@ def prepare(model, h):
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`); counts its
     iterations in st.  Returns :class:`~drillstring.dynamics.kernels.driver.StepResult`."""
-    if model.p[9] == RGD:        # the regenerative law integrates the bit's position itself
-        model.p[rgd.H] = h
     ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
                                 model.omega_top, model.p, state.q, state.v, state.a, h,
                                 stepping.tolerance, stepping.max_iterations, stepping.newton,
@@ -235,17 +235,10 @@ def step(model, plan, stepping, state, trial, h, contact, st):
 
 
 def accept(model, state, trial, h, st):
-    """state <- trial (and the hole-bottom profile of the regenerative law)."""
+    """state <- trial."""
     q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
     for i in range(q.size):
         q[i], v[i], a[i] = q1[i], v1[i], a1[i]
-    if model.p[9] == RGD:
-        u = v_u = w = 0.0
-        for i in range(q.size):
-            u += model.U[i, 0] * q[i]
-            v_u += model.U[i, 0] * v[i]
-            w += model.U[i, 1] * v[i]
-        rgd.advance_history(model.p, u, v_u, model.omega_top + w, h)
 
 
 def record(model, out, row, src, f_bit, t_bit, contact):
@@ -274,3 +267,37 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
 
 
 driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))
+
+
+class Regenerative(Model):
+    """The :class:`Model` of a law with a state, the regenerative law ``rgd``
+    (:mod:`drillstring.interactions.bit.rgd`): its own type, so that the step of every other
+    law is compiled without the state's updates."""
+
+
+def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
+    """:func:`step` (the same call of :func:`_step`), with h stored for the law: it integrates
+    the bit's position and angle over the step from its end speeds."""
+    model.p[rgd.H] = h
+    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
+                                model.omega_top, model.p, state.q, state.v, state.a, h,
+                                stepping.tolerance, stepping.max_iterations, stepping.newton,
+                                contact, trial.q, trial.v, trial.a)
+    st[ITERATIONS] += it
+    return StepResult(ok, f, t, u_bit)
+
+
+def accept_regenerative(model, state, trial, h, st):
+    """:func:`accept`, and the hole-bottom profile advanced to the accepted state."""
+    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
+    u = v_u = w = 0.0
+    for i in range(q.size):
+        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
+        u += model.U[i, 0] * q[i]
+        v_u += model.U[i, 0] * v[i]
+        w += model.U[i, 1] * v[i]
+    rgd.advance_history(model.p, u, v_u, model.omega_top + w, h)
+
+
+driver.register(Regenerative, driver.ModelFunctions(prepare, step_regenerative,
+                                                    accept_regenerative, record))
