@@ -139,3 +139,20 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, expected):
 def test_unknown_law_in_the_api_names_it():
     with pytest.raises(ConfigError, match=r"^law = 'coulomb' is not a bit-rock law"):
         calibrate("missing.csv", "coulomb")
+
+
+def test_record_written_by_simulate_gives_back_the_thesis_constants(tmp_path):
+    # the response of the thesis law is a noise-free record of (3-30)-(3-31): the fit of a
+    # NetCDF record (response.nc) returns the Appendix F constants it was simulated with
+    import drillstring
+    r = drillstring.simulate(t_end=10.0)
+    r.dataset.to_netcdf(tmp_path / "response.nc")
+    cal = calibrate(tmp_path / "response.nc", "thesis",
+                    config=drillstring.axial_torsional_config().model_copy(
+                        update={"bitrock": BitRock(a1=3e-3, a2=5e-8, a3=1.2e-4, a4=8e6,
+                                                   a5=1300.0)}))
+    truth = BitRock()
+    for key in ("a1", "a2", "a3", "a4", "a5"):
+        assert cal.parameters[f"bitrock.{key}"] == pytest.approx(getattr(truth, key),
+                                                                 rel=1e-6), key
+    assert cal.rms_residual_n_m < 1e-3 and cal.fitted_quantities == ["torque", "rop"]
