@@ -192,10 +192,9 @@ class Friction333(_Model):
                                 json_schema_extra=_plausible(0.0, 100.0))
 
 
-class Detournay(_Model):
-    """Cutting and frictional contact (Detournay and Defourny 1992).  The defaults give the
-    thesis' steady point of Table 4.1 (100 RPM, 100 kN): the same rate of penetration and
-    bit torque as (3-31), with a = 0.1 m, zeta = 0.6, mu = 0.6, gamma = 1, l = 1 cm."""
+class _Cutting(_Model):
+    """The cutting and contact constants of Detournay and Defourny (1992), shared by the
+    ``detournay`` and ``rgd`` laws."""
 
     specific_energy: Positive = Field(
         2.46e8, description="intrinsic specific energy eps, Pa",
@@ -217,6 +216,13 @@ class Detournay(_Model):
     contact_regularization: Positive = Field(
         1e-4, description="speed v_e regularising the contact force at u_dot = 0, m/s",
         json_schema_extra=_plausible(1e-7, 1e-2))
+
+
+class Detournay(_Cutting):
+    """Cutting and frictional contact (Detournay and Defourny 1992).  The defaults give the
+    thesis' steady point of Table 4.1 (100 RPM, 100 kN): the same rate of penetration and
+    bit torque as (3-31), with a = 0.1 m, zeta = 0.6, mu = 0.6, gamma = 1, l = 1 cm."""
+
     weakening: NonNegative = Field(
         0.0, description="velocity weakening kappa of the friction, -: mu (1 + kappa "
                          "exp(-(omega/omega_w)^2)); 0: none",
@@ -252,30 +258,13 @@ class Stribeck(_Model):
                                  json_schema_extra=_plausible(0.0, 1e4))
 
 
-class Rgd(_Model):
+class Rgd(_Cutting):
     """The regenerative law of Richard, Germay and Detournay: the cutting and contact of
     ``detournay`` with the depth of cut set by the hole bottom cut one blade earlier.  The
     defaults (those of ``detournay``) give the thesis' steady point of Table 4.1."""
 
     blades: Annotated[int, Field(ge=1)] = Field(4, description="number of blades N",
                                                 json_schema_extra=_plausible(1, 12))
-    specific_energy: Positive = Field(2.46e8, description="intrinsic specific energy eps, Pa",
-                                      json_schema_extra=_plausible(1e6, 2e9))
-    force_ratio: Positive = Field(0.6, description="ratio zeta of the cutting forces, -",
-                                  json_schema_extra=_plausible(0.1, 2.0))
-    contact_strength: NonNegative = Field(6.95e7, description="contact strength sigma, Pa",
-                                          json_schema_extra=_plausible(0.0, 2e9))
-    wear_flat_length: NonNegative = Field(0.01, description="total wear-flat length l, m",
-                                          json_schema_extra=_plausible(0.0, 0.1))
-    friction: NonNegative = Field(0.6, description="friction coefficient mu, -",
-                                  json_schema_extra=_plausible(0.0, 2.0))
-    gamma: Positive = Field(1.0, description="bit constant gamma of the contact torque, -",
-                            json_schema_extra=_plausible(0.3, 3.0))
-    radius: Positive = Field(0.1, description="bit radius a, m",
-                             json_schema_extra=_plausible(0.02, 0.5))
-    contact_regularization: Positive = Field(
-        1e-4, description="speed v_e regularising the contact force at u_dot = 0, m/s",
-        json_schema_extra=_plausible(1e-7, 1e-2))
     depth_regularization: Positive = Field(
         1e-5, description="depth d_e switching the wear-flat contact on with the cut, m",
         json_schema_extra=_plausible(1e-8, 1e-3))
@@ -306,8 +295,9 @@ class BitRock(_Model):
     regularization: Positive = Field(2.0, description="regularisation parameter e, rad/s (3-32)",
                                      json_schema_extra=_plausible(0.01, 100.0))
     torque_multiplier: Positive = Field(
-        1.0, description="factor on the bit torque t_bit of (3-31) (a4 and a5 scaled), -: "
-                         "the parameter study of Section 3.7.3 (Fig. 3.27) uses 4 and 8",
+        1.0, description="factor on the bit torque t_bit of (3-31) (a4 and a5 scaled) or of "
+                         "the selected law, -: the parameter study of Section 3.7.3 "
+                         "(Fig. 3.27) uses 4 and 8",
         json_schema_extra=_plausible(0.1, 10.0))
     friction_3_33: Friction333 = Field(default_factory=Friction333)
     detournay: Detournay = Field(default_factory=Detournay)
