@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from drillstring.interactions.bit.laws import bit_law
+from drillstring.interactions.bit.thesis import random_bit_force_torque
 from drillstring.interactions.wall.contact import wall_contact
 
 __all__ = ["law", "radial", "solve"]
@@ -25,6 +26,9 @@ __all__ = ["law", "radial", "solve"]
 def law(u_dot, omega, p):
     """Bit force, torque and Jacobian of the law in p (:func:`.laws.bit_law`; by default
     3-31, 4-13 with the germ (G11, G12, G22) in p[6:9])."""
+    if p[9] == 0.0:     # the thesis' law, called directly: the hot path as compiled before
+        return random_bit_force_torque(u_dot, omega, p[0], p[1], p[2], p[3], p[4], p[5], p[6],
+                                       p[7], p[8])
     return bit_law(u_dot, omega, p)
 
 
