@@ -58,6 +58,7 @@ nav:
       - Convergence and parameter studies: convergence-and-studies.md
       - Axial-torsional dynamics: dynamics.md
       - The top drive and its controller: top-drive.md
+      - Bit-rock laws and calibration: bit-rock-laws.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
       - Measured records: measured-records.md

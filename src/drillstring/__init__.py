@@ -62,6 +62,8 @@ _EXPORTS = {
     "TorqueDragResult": "drillstring.api.torque_drag",
     "torque_drag": "drillstring.api.torque_drag",
     "WellPath": "drillstring.fem.trajectory",
+    "CalibrationResult": "drillstring.api.calibration",
+    "calibrate": "drillstring.api.calibration",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]

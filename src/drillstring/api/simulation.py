@@ -35,6 +35,7 @@ from drillstring.api.result import (
     write_run_folder,
 )
 from drillstring.config import (
+    BIT_LAWS,
     Config,
     ConfigError,
     ImplausibleWarning,
@@ -90,7 +91,8 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
                       scheme: str | None = None, lift_off: str | None = None,
                       fluid: bool | None = None,
                       geometric_nonlinearity: bool | None = None,
-                      top_drive: str | None = None) -> Config:
+                      top_drive: str | None = None,
+                      bit_law: str | None = None) -> Config:
     """The configuration ``simulate()`` runs: ``config`` (default: the case of ``model``)
     with the options applied (see ``simulate()`` for their meaning).
 
@@ -108,14 +110,15 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
     cfg, notes = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                scheme=scheme, lift_off=lift_off, fluid=fluid,
                                geometric_nonlinearity=geometric_nonlinearity,
-                               top_drive=top_drive)
+                               top_drive=top_drive, bit_law=bit_law)
     for note in notes:
         log.info(note)
     return cfg
 
 
 def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, scheme, lift_off,
-                  fluid, geometric_nonlinearity, top_drive=None) -> tuple[Config, list[str]]:
+                  fluid, geometric_nonlinearity, top_drive=None,
+                  bit_law=None) -> tuple[Config, list[str]]:
     """``simulation_config()`` and its notes (not logged yet)."""
     _check_model(model)
     full = model == "full"
@@ -151,11 +154,19 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
         over.append(f'simulation.lift_off="{lift_off}"')
     if top_drive is not None:
         over.append(f'top_drive.controller="{top_drive}"')
+    if bit_law is not None:
+        if bit_law not in BIT_LAWS:
+            raise ConfigError(f"bit_law: unknown law {bit_law!r}; expected one of "
+                              f"{', '.join(BIT_LAWS)}", parameter="bit_law")
+        over.append(f'bitrock.law="{bit_law}"')
     cfg = with_overrides(cfg, over)
     if full and cfg.top_drive.controller != "imposed":
         raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
                           "implemented for the full model yet (only 'imposed')",
                           parameter="top_drive.controller")
+    if full and cfg.bitrock.law == "rgd":
+        raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional model "
+                          "only", parameter="bit_law" if bit_law else "bitrock.law")
     return cfg, notes
 
 
@@ -166,6 +177,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
              geometric_nonlinearity: bool | None = None,
              compare: str | Sequence[str] | None = None,
              top_drive: Literal["imposed", "stiff-pi", "soft-torque", "z-torque"] | None = None,
+             bit_law: str | None = None,
              progress: bool = False, allow_implausible: bool = False) -> SimulationResult:
     """Simulate the drill string at one operating point and measure the steady response.
 
@@ -208,6 +220,10 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         ``"imposed"`` (the thesis' imposed top speed), or a top drive turned by a speed
         controller, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"``, with the set point
         the top speed.  The full model runs ``"imposed"`` only.
+    bit_law : str, optional
+        The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
+        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative; axial-torsional model
+        only), with the constants of its configuration section (docs/bit-rock-laws.md).
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool
@@ -250,7 +266,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
     cfg, options = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                  scheme=scheme, lift_off=lift_off, fluid=fluid,
                                  geometric_nonlinearity=geometric_nonlinearity,
-                                 top_drive=top_drive)
+                                 top_drive=top_drive, bit_law=bit_law)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=2)
@@ -262,7 +278,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
                        model=None if model == "axial-torsional" else model, t_end=t_end,
                        rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
                        geometric_nonlinearity=geometric_nonlinearity, compare=variants,
-                       top_drive=top_drive, allow_implausible=allow_implausible or None)
+                       top_drive=top_drive, bit_law=bit_law,
+                       allow_implausible=allow_implausible or None)
     result._provenance = Provenance.of_call("simulate", call, started, result.warnings)
     return result
 

@@ -20,7 +20,7 @@ from tqdm.auto import tqdm
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
-from drillstring.interactions.bit.thesis import law_parameters
+from drillstring.interactions.bit.laws import law_parameters, with_history
 
 __all__ = ["IntegrationError", "Response", "diverged", "finished", "integrate", "load_compiled",
            "not_converged", "progress_bar", "response_dataset", "run_chunks",
@@ -126,10 +126,14 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     """
     t_end, n_steps, stepping = stepping_of(sim, t_end)
     dt, out_every = stepping.dt, stepping.out_every
-    p = law_parameters(bitrock, bitrock_germ)
+    p = with_history(law_parameters(bitrock, bitrock_germ), bitrock, 0.0,
+                     float(model.bit_axial @ model.initial_velocity),
+                     float(model.top_speed + model.bit_rotation @ model.initial_velocity))
     kernel = newmark.bundle(model.mass, model.damping, model.stiffness, model.source,
                             model.bit_axial, model.bit_rotation, model.top_speed,
                             model.static_bit_force, p)
+    if bitrock.law == "rgd":     # a law with a state: the step that keeps it
+        kernel = newmark.Regenerative(*kernel)
     n = model.size
     q = np.zeros(n)
     v = model.initial_velocity.copy()

@@ -45,7 +45,7 @@ from drillstring.dynamics.integrate import (
 from drillstring.dynamics.kernels import driver, topdrive
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.fem.modes import Modes
-from drillstring.interactions.bit.thesis import law_parameters
+from drillstring.interactions.bit.laws import law_parameters
 from drillstring.interactions.top.tuning import Gains
 
 __all__ = ["TopDriveModel", "integrate_top_drive", "with_top_drive"]

@@ -32,10 +32,13 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
+from drillstring.interactions.bit import rgd
+from drillstring.interactions.bit.laws import bit_law
 from drillstring.interactions.bit.thesis import random_bit_force_torque
 
-__all__ = ["Model", "Output", "Plan", "Start", "State", "accept", "advance", "bundle",
-           "initial_state", "prepare", "record", "step"]
+__all__ = ["Model", "Output", "Plan", "Regenerative", "Start", "State", "accept",
+           "accept_regenerative", "advance", "bundle", "initial_state", "prepare", "record",
+           "step", "step_regenerative"]
 
 
 class Model(NamedTuple):
@@ -50,7 +53,7 @@ class Model(NamedTuple):
     U: np.ndarray          # [bu bt] (n, 2), C-contiguous
     omega_top: float       # imposed top speed Omega, rad/s
     f_c: float             # static bit reaction, N
-    p: np.ndarray          # law constants (a1, a2, a3, a4, a5, e) and germ (G11, G12, G22)
+    p: np.ndarray          # law constants (a1..a5, e), germ (G11, G12, G22), law (laws.py)
 
 
 class State(NamedTuple):
@@ -99,12 +102,16 @@ def bundle(M, C, K, g, bu, bt, omega_top: float, f_c: float, p) -> Model:
 @njit(cache=True)
 def _law(u_dot, omega, contact, p):
     """Bit force and torque at bit speeds (u_dot_bit, omega_bit), zero off-bottom, and
-    their Jacobian d(f, t)/d(u_dot, omega).  p = (a1, a2, a3, a4, a5, e, G11, G12, G22): the
-    law (3-31) with the germ [G_b] of the random law (4-15); G = I is the deterministic law."""
+    their Jacobian d(f, t)/d(u_dot, omega).  p = (a1, a2, a3, a4, a5, e, G11, G12, G22, law
+    code, law constants): the law of :func:`drillstring.interactions.bit.laws.bit_law` (by
+    default (3-31) with the germ [G_b] of the random law (4-15); G = I is the deterministic
+    law)."""
     if not contact:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    return random_bit_force_torque(u_dot, omega, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7],
-                                   p[8])
+    if p[9] == 0.0:     # the thesis' law, called directly: the hot path as compiled before
+        return random_bit_force_torque(u_dot, omega, p[0], p[1], p[2], p[3], p[4], p[5], p[6],
+                                       p[7], p[8])
+    return bit_law(u_dot, omega, p)
 
 
 @njit(cache=True)
@@ -260,3 +267,37 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
 
 
 driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))
+
+
+class Regenerative(Model):
+    """The :class:`Model` of a law with a state, the regenerative law ``rgd``
+    (:mod:`drillstring.interactions.bit.rgd`): its own type, so that the step of every other
+    law is compiled without the state's updates."""
+
+
+def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
+    """:func:`step` (the same call of :func:`_step`), with h stored for the law: it integrates
+    the bit's position and angle over the step from its end speeds."""
+    model.p[rgd.H] = h
+    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
+                                model.omega_top, model.p, state.q, state.v, state.a, h,
+                                stepping.tolerance, stepping.max_iterations, stepping.newton,
+                                contact, trial.q, trial.v, trial.a)
+    st[ITERATIONS] += it
+    return StepResult(ok, f, t, u_bit)
+
+
+def accept_regenerative(model, state, trial, h, st):
+    """:func:`accept`, and the hole-bottom profile advanced to the accepted state."""
+    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
+    u = v_u = w = 0.0
+    for i in range(q.size):
+        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
+        u += model.U[i, 0] * q[i]
+        v_u += model.U[i, 0] * v[i]
+        w += model.U[i, 1] * v[i]
+    rgd.advance_history(model.p, u, v_u, model.omega_top + w, h)
+
+
+driver.register(Regenerative, driver.ModelFunctions(prepare, step_regenerative,
+                                                    accept_regenerative, record))
