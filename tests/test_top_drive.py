@@ -18,6 +18,8 @@ from drillstring.config import ConfigError, TopDrive, axial_torsional_config, wi
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.interactions.top.reflection import reflection_coefficient, top_impedance
 from drillstring.interactions.top.tuning import controller_gains, torsional_impedance
+from drillstring.post.measures import fundamental_frequency
+from drillstring.post.top_drive import top_drive_status
 
 ZETA = 312.0       # about the impedance of the Table 4.1 drill pipe, N m s
 F_C = 0.4          # Hz
@@ -120,6 +122,7 @@ def test_a_torque_limit_below_the_bit_torque_stalls_the_top_drive_cleanly():
     assert ds["motor_torque"].values.max() <= 1000.0
     s = r.summary
     assert s["top_drive_stalled"] is True
+    assert r.status == "top-drive-stalled" and "below 10 % of the set point" in s["status_reason"]
     assert s["motor_saturated_fraction"] == pytest.approx(1.0)
     assert s["top_speed_max_rad_s"] < 0.1 * 2 * math.pi * 100 / 60
 
@@ -138,6 +141,46 @@ def test_a_four_quadrant_z_torque_drive_removes_the_stick_slip():
     r = drillstring.simulate(_config("z-torque", "top_drive.min_torque=-60e3"), t_end=60.0)
     assert r.summary["stick_slip_factor"] < 0.05
     assert r.summary["top_speed_min_rad_s"] > 0.8 * 2 * math.pi * 100 / 60
+    # a steady rotation is a good result: status ok, no fundamental frequency, and why
+    assert r.status == "ok" and r.summary["fundamental_frequency_hz"] is None
+    assert r.summary["fundamental_frequency_reason"].startswith("steady rotation")
+
+
+def test_the_fundamental_of_a_steady_rotation_is_none_with_its_reason():
+    t = np.arange(0.0, 40.0, 1e-3)
+    # a decaying ripple of 0.1 % on a constant speed (the transient of a settled string)
+    ripple = 10.0 + 0.01 * np.exp(-0.05 * t) * np.sin(2 * np.pi * 0.9 * t)
+    f, why = fundamental_frequency(t, ripple, 20.0, 40.0)
+    assert f is None and "steady rotation" in why and "no fundamental" in why
+    f, why = fundamental_frequency(t, np.full(t.size, 10.0), 20.0, 40.0)
+    assert f is None and why is not None
+    # an oscillation of 5 %: its frequency (analytic), no reason
+    f, why = fundamental_frequency(t, 10.0 + 0.5 * np.sin(2 * np.pi * 0.25 * t), 20.0, 40.0)
+    assert why is None and f == pytest.approx(0.25, rel=1e-3)
+    # an oscillating speed without a clear peak stays undefined (measures-undefined)
+    with pytest.raises(ValueError, match="edge of the band"):
+        fundamental_frequency(t, 5.0 + 0.5 * t, 20.0, 40.0)
+
+
+def test_the_top_drive_status_names_a_runaway_and_a_stall():
+    t = np.linspace(0.0, 10.0, 101)
+    w, sp = (5.0, 10.0), 10.0
+    assert top_drive_status(t, None, w, sp) == ("ok", None)
+    assert top_drive_status(t, np.full(t.size, 1.45 * sp), w, sp) == ("ok", None)
+    for factor in (1.55, 0.45):
+        status, why = top_drive_status(t, np.full(t.size, factor * sp), w, sp)
+        assert status == "top-drive-runaway" and "outside the band" in why
+    early = np.where(t < 4.0, 10 * sp, sp)       # before the window: not counted
+    assert top_drive_status(t, early, w, sp) == ("ok", None)
+    assert top_drive_status(t, np.full(t.size, 0.05 * sp), w, sp)[0] == "top-drive-stalled"
+
+
+def test_a_z_torque_drive_that_cannot_brake_runs_away_in_the_status():
+    # tau_min = 0: the Table 4.1 case at 100 RPM runs away to ~5 times the set point
+    r = drillstring.simulate(_config("z-torque"), t_end=20.0)
+    assert r.status == "top-drive-runaway"
+    assert "outside the band +-50 % of the set point 100 RPM" in r.summary["status_reason"]
+    assert r.summary["top_speed_max_rad_s"] > 3 * 2 * math.pi * 100 / 60
 
 
 # ------------------------------------------------------------------ inputs
@@ -212,3 +255,58 @@ def test_the_map_compares_the_controllers(tmp_path):
     assert {"top_drive_map.json", "stick_slip_map.png", "reflection.png"} <= names
     with pytest.raises(ConfigError, match="controllers"):
         drillstring.top_drive_map(controllers=["pid"])
+
+
+# ------------------------------------------------------------------ --top-drive on the analyses
+
+SHORT_SET = ["--set", "simulation.t_end=12.0", "--set", "simulation.window=[6.0, 12.0]"]
+
+
+@pytest.mark.parametrize("command", [["montecarlo", "--samples", "2"],
+                                     ["optimize", "--deterministic"],
+                                     ["sweep", "--set", "operation.static_bit_force=1e5"]])
+def test_an_unknown_top_drive_is_one_line_exit_2(command, capsys, tmp_path):
+    assert main(["-q", *command, "--top-drive", "pid", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--top-drive" in err and "'pid'" in err
+
+
+def test_montecarlo_takes_the_top_drive(tmp_path, capsys):
+    import xarray as xr
+
+    from drillstring.config import Config
+    from drillstring.stochastic.store import FAILURES, TOP_DRIVE_OFF
+    store = tmp_path / "mc.zarr"
+    assert main(["-q", "montecarlo", "--samples", "2", "--top-drive", "soft-torque",
+                 "--delta-bitrock", "0.02", "--workers", "1", *SHORT_SET,
+                 "--out", str(store)]) == 0
+    with xr.open_zarr(store) as ds:
+        assert Config.from_toml(ds.attrs["config"]).top_drive.controller == "soft-torque"
+        assert np.isfinite(ds["mean_rop_m_s"].values).all()
+    # a realisation whose top drive runs away is no drilling: failed, with its reason
+    cfg = _config("z-torque", "simulation.t_end=20.0", "simulation.window=[12.0, 20.0]")
+    mc = drillstring.monte_carlo(cfg, samples=1, out=tmp_path / "runaway.zarr", workers=1)
+    assert (mc.done, mc.failed) == (0, 1)
+    assert mc.statistics().excluded == {FAILURES[TOP_DRIVE_OFF]: 1}
+
+
+def test_optimize_takes_the_top_drive_and_rejects_a_runaway(tmp_path, capsys):
+    import json
+    assert main(["-q", "optimize", "--deterministic", "--top-drive", "z-torque", "--rpm", "100",
+                 "--fc", "100e3", "--workers", "1", "--set", "simulation.t_end=20.0",
+                 "--set", "simulation.window=[12.0, 20.0]", "--json",
+                 "--out", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    point = out["grid"][0]
+    assert point["error"].startswith("top-drive-runaway") and not point["feasible"]
+    assert out["optimum"] is None
+
+
+def test_sweep_takes_the_top_drive(tmp_path, capsys):
+    import json
+    assert main(["-q", "sweep", "--model", "axial-torsional", "--top-drive", "stiff-pi",
+                 "--set", "operation.static_bit_force=1e5", "--t-end", "12", "--workers", "1",
+                 "--json", "--out", str(tmp_path)]) == 0
+    rec = json.loads(capsys.readouterr().out)["records"][0]
+    assert rec["status"] == "ok" and rec["mean_rop_m_s"] > 0
+    assert 'controller = "stiff-pi"' in (tmp_path / "config.toml").read_text()

@@ -208,7 +208,8 @@ def optimize(config: Config | None = None, *, robust: bool = False,
              fc: str | Sequence[float] = "90e3:110e3:5e3", refine: bool = False,
              samples: int = 150, p_risk: float = 0.1, delta_bitrock: float = 0.005,
              delta_mass: float = 0.001, delta_damping: float = 0.001,
-             delta_stiffness: float = 0.001, seed: int = 0, store: str | Path | None = None,
+             delta_stiffness: float = 0.001, seed: int = 0, top_drive: str | None = None,
+             store: str | Path | None = None,
              workers: int | None = None, scheduler: str | None = None,
              progress: Callable[[str, int, int], None] | None = None) -> OptimizationResult:
     """The best operating point (top speed, f_c) of the axial-torsional model on a grid, by
@@ -231,6 +232,10 @@ def optimize(config: Config | None = None, *, robust: bool = False,
     delta_bitrock, delta_mass, delta_damping, delta_stiffness : robust: the dispersions
         (Section 4.8: 0.005 and 0.001).
     seed : robust: the root seed.
+    top_drive : the top boundary (``top_drive.controller``, default the configuration's):
+        ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"`` turn the string with a top drive
+        (docs/top-drive.md); a point whose top drive stalls or runs away from its set point
+        fails (infeasible, with the reason).
     store : robust: folder of the per-point Monte Carlo stores (reused and resumed; required).
     workers : parallel processes (default one per core); ``scheduler``: robust, an existing
         Dask scheduler.
@@ -241,6 +246,9 @@ def optimize(config: Config | None = None, *, robust: bool = False,
 
     values, started = dict(locals()), time.time()
     cfg = axial_torsional_config() if config is None else config
+    if top_drive is not None:
+        from drillstring.api.simulation import simulation_config
+        cfg = simulation_config(cfg, top_drive=top_drive)
     rpms, fcs = _values(rpm, "rpm"), _values(fc, "fc")
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)

@@ -113,7 +113,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
                 model: str = "axial-torsional", rpm: float | None = None,
                 fc: float | None = None, delta_bitrock: float = 0.0, delta_mass: float = 0.0,
                 delta_damping: float = 0.0, delta_stiffness: float = 0.0, seed: int = 0,
-                bit_law: str | None = None, flush_interval: float | None = None,
+                bit_law: str | None = None, top_drive: str | None = None,
+                flush_interval: float | None = None,
                 workers: int | None = None,
                 scheduler: str | None = None, client=None,
                 progress: Callable[[int, int, float], None] | None = None,
@@ -136,6 +137,10 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
         ``"thesis"`` the germ [G_b] is that of the random law (4-15); with another law its
         diagonal gives random factors on the law's force and torque, F = G11 f, T = G22 t
         (docs/bit-rock-laws.md).
+    top_drive : the top boundary (``top_drive.controller``, default the configuration's):
+        axial-torsional model, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"`` add a top
+        drive to every realisation (docs/top-drive.md); a realisation whose top drive stalls
+        or runs away from its set point fails (``TOP_DRIVE_OFF``, with the reason).
     flush_interval : seconds (>= 0) a finished realisation may wait to be written with the
         others finished meanwhile (a kill loses at most these); default the runner's
         ``FLUSH_INTERVAL`` (2 s).
@@ -155,9 +160,9 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
 
     values, started = dict(locals()), time.time()
     cfg = operating_point(default_config(model) if config is None else config, rpm, fc)
-    if bit_law is not None:
+    if bit_law is not None or top_drive is not None:
         from drillstring.api.simulation import simulation_config
-        cfg = simulation_config(cfg, model=model, bit_law=bit_law)
+        cfg = simulation_config(cfg, model=model, bit_law=bit_law, top_drive=top_drive)
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
     counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,

@@ -338,6 +338,7 @@ def _sets(sets: Sequence[str] | Mapping[str, Sequence]) -> list[tuple[str, list[
 def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Sequence],
           combine: str = "product", model: str = "full", t_end: float | None = None,
           window: tuple[float, float] | None = None, workers: int = 2,
+          top_drive: str | None = None,
           progress: Callable[[int, int], None] | None = None) -> SweepResult:
     """A parameter study (Section 3.7.3, Figs 3.25-3.28): one simulation per variant, with
     the dimensionless mean ROP (3-53), the mean bit torque over the reference variant's and
@@ -355,12 +356,19 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
     t_end : simulated time, s (default 60 for full, 100 for axial-torsional).
     window : steady window (t0, t1) of the measures, s (default the second half of the run).
     workers : parallel worker processes (1: in this process).
+    top_drive : the top boundary of every variant (``top_drive.controller``, default the
+        configuration's; axial-torsional model: ``"stiff-pi"``, ``"soft-torque"``,
+        ``"z-torque"``; docs/top-drive.md).  A variant whose top drive stalls or runs away
+        from its set point fails, with the reason.
     progress : called as ``progress(done, total)`` runs.
     """
     from drillstring.studies import sweep as sw
 
     values, started = dict(locals()), time.time()
     base = default_config(model) if config is None else config
+    if top_drive is not None:
+        from drillstring.api.simulation import simulation_config
+        base = simulation_config(base, model=model, top_drive=top_drive)
     t_end = (60.0 if model == "full" else 100.0) if t_end is None else float(t_end)
     parsed = _sets(sets)
     variants = sw.build_variants(parsed, combine)

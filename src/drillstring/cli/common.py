@@ -218,6 +218,18 @@ def add_bit_law_arg(p: argparse.ArgumentParser) -> None:
                         "configuration's bitrock.law, thesis (3-31); docs/bit-rock-laws.md)")
 
 
+#: drillstring.config.TOP_DRIVE_CONTROLLERS, not imported: --help stays cheap
+#: (tests/test_top_drive.py)
+TOP_DRIVES = ("imposed", "stiff-pi", "soft-torque", "z-torque")
+
+
+def add_top_drive_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--top-drive", choices=TOP_DRIVES,
+                   help="top boundary (axial-torsional model): the imposed top speed of the "
+                        "thesis (default) or a top drive with that speed controller "
+                        "(top_drive.controller; docs/top-drive.md)")
+
+
 def add_workers_args(p: argparse.ArgumentParser,
                      workers_help: str = "local worker processes (default: one per core; 1: "
                                          "in-process)",

@@ -10,6 +10,7 @@ from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
     add_report_arg,
+    add_top_drive_arg,
     add_workers_args,
     info,
     load,
@@ -30,6 +31,7 @@ def add_parser(sub) -> None:
                          "one core)")
     add_operating_args(pm)
     add_bit_law_arg(pm)
+    add_top_drive_arg(pm)
     pm.add_argument("--samples", type=positive_int, required=True, metavar="N",
                     help="number of realisations")
     for name, what, eq in (("bitrock", "the bit-rock law", "4-16"),
@@ -84,7 +86,7 @@ def run_montecarlo(args) -> int:
         samples=args.samples, out=args.out, model=args.model,
         delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
         delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness, seed=args.seed,
-        bit_law=args.bit_law,
+        bit_law=args.bit_law, top_drive=args.top_drive,
         flush_interval=args.flush_interval, workers=args.workers, scheduler=args.scheduler,
         progress=progress, provenance=provenance(args))
     if bar is not None:

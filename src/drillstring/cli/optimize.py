@@ -7,6 +7,7 @@ from pathlib import Path
 from drillstring.cli.common import (
     add_config_args,
     add_report_arg,
+    add_top_drive_arg,
     add_workers_args,
     load,
     positive_int,
@@ -29,6 +30,7 @@ def add_parser(sub) -> None:
                     help="top speeds, RPM: START:STOP:STEP or a list (default 80:120:10)")
     po.add_argument("--fc", default="90e3:110e3:5e3", metavar="GRID",
                     help="static bit forces f_c, N (default 90e3:110e3:5e3)")
+    add_top_drive_arg(po)
     po.add_argument("--refine", action="store_true",
                     help="deterministic: evaluate a 3 x 3 grid of half spacing around the best "
                          "point")
@@ -68,7 +70,8 @@ def run(args) -> int:
                    fc=args.fc, refine=args.refine, samples=args.samples, p_risk=args.p_risk,
                    delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
                    delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness,
-                   seed=args.seed, store=args.store or args.out / "stores",
+                   seed=args.seed, top_drive=args.top_drive,
+                   store=args.store or args.out / "stores",
                    workers=args.workers, scheduler=args.scheduler, progress=report)
     saved(args, out.save(args.out, report=args.report, provenance=provenance(args)))
     if args.json:

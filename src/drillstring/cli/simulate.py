@@ -12,6 +12,7 @@ from drillstring.cli.common import (
     add_config_args,
     add_operating_args,
     add_report_arg,
+    add_top_drive_arg,
     implausible_warnings,
     load,
     log_to_stderr,
@@ -38,10 +39,7 @@ def add_parser(sub) -> None:
                     help="iterations of the implicit Newmark step (default newton)")
     pd.add_argument("--lift-off", choices=["bounce", "stop"],
                     help="when the bit leaves the rock: bounce (default) or stop the run")
-    pd.add_argument("--top-drive", choices=["imposed", "stiff-pi", "soft-torque", "z-torque"],
-                    help="top boundary (axial-torsional model): the imposed top speed of the "
-                         "thesis (default) or a top drive with that speed controller "
-                         "(top_drive.controller; docs/top-drive.md)")
+    add_top_drive_arg(pd)
     pd.add_argument("--out", metavar="DIR", type=Path, default=Path("out/simulate"),
                     help="folder for response.nc, summary.json and figures (default "
                          "out/simulate)")

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from drillstring.cli.common import (
     add_report_arg,
+    add_top_drive_arg,
     info,
     pair,
     positive_float,
@@ -43,6 +44,7 @@ def add_parser(sub) -> None:
                         "(Table 4.1)")
     p.add_argument("--t-end", type=positive_float, metavar="S",
                    help="simulated time, s (default 60 for full, 100 for axial-torsional)")
+    add_top_drive_arg(p)
     p.add_argument("--window", metavar="T0:T1",
                    help="steady window of the measures, s (default the second half of the "
                         "run)")
@@ -93,6 +95,7 @@ def run(args) -> int:
 
     result = sweep(load_config(args.config) if args.config else default_config(args.model),
                    sets=args.sets, combine=args.combine, model=args.model, t_end=t_end,
+                   top_drive=args.top_drive,
                    window=pair(args.window, "window") if args.window else None,
                    workers=args.workers, progress=report)
     written = result.save(args.out, report=args.report, provenance=provenance(args))

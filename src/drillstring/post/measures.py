@@ -3,6 +3,10 @@
 Combines the response with the model: the internal forces at the critical section, the von
 Mises stress there (Appendix I), the fatigue damage (Appendix J, 4-54), the stick-slip factor
 (4-57), the mean rate of penetration (4-50) and the fundamental frequency of the bit speed.
+
+A bit that turns steadily (no oscillation in the window: a controller that removed the
+stick-slip) is a valid result: its stick-slip factor is ~0 and its fundamental frequency is
+None, with the reason in ``fundamental_frequency_reason`` (:func:`fundamental_frequency`).
 """
 
 from __future__ import annotations
@@ -14,9 +18,39 @@ from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import Response
 from drillstring.post import integrity, spectra
 
-__all__ = ["CYCLE_CHOICES", "critical_element", "critical_stress", "summarize"]
+__all__ = ["CYCLE_CHOICES", "F_MIN_HZ", "STEADY_AMPLITUDE", "critical_element",
+           "critical_stress", "fundamental_frequency", "summarize"]
 
 CYCLE_CHOICES = ("rainflow", "revolutions", "oscillations")
+
+#: lowest frequency searched for the fundamental, Hz (below it: the drift of the window)
+F_MIN_HZ = 0.02
+#: the bit turns steadily when the amplitude of its speed in the window, (w_max - w_min) / 2,
+#: is below this fraction of its mean speed (the field stick-slip factor below 0.01): what
+#: oscillates then is a decaying transient of the string, not a self-excited cycle
+STEADY_AMPLITUDE = 0.01
+
+
+def fundamental_frequency(t: np.ndarray, bit_speed: np.ndarray, t0: float, t1: float, *,
+                          f_max: float | None = None) -> tuple[float | None, str | None]:
+    """(f, None): the fundamental frequency (Hz) of the bit speed (rad/s) over the window
+    (t0, t1), s (:func:`drillstring.post.spectra.dominant_frequency`, from ``F_MIN_HZ`` to
+    ``f_max``, Hz; default Nyquist);
+    ``(None, reason)`` for a steady rotation (amplitude below ``STEADY_AMPLITUDE`` of the mean
+    speed).
+
+    Raises
+    ------
+    ValueError
+        when an oscillating bit speed has no clear spectral peak (measures undefined).
+    """
+    _, w = spectra.time_window(t, bit_speed, t0, t1, interpolate_ends=False)
+    mean, amplitude = float(w.mean()), float(w.max() - w.min()) / 2.0
+    if mean > 0.0 and amplitude <= STEADY_AMPLITUDE * mean:
+        return None, (f"steady rotation: the bit speed varies by +-{amplitude / mean:.2g} of "
+                      f"its mean {mean:.4g} rad/s in the window (below {STEADY_AMPLITUDE:g}): "
+                      "no oscillation, no fundamental frequency")
+    return spectra.dominant_frequency(t, bit_speed, t0, t1, f_min=F_MIN_HZ, f_max=f_max), None
 
 
 def critical_element(model: AxialTorsionalString, x: float, side: str) -> int:
@@ -88,6 +122,7 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
         damage[c] = integrity.damage_for_penetration(d_window, limits.penetration_for_damage,
                                                      rop, t1 - t0)
     w = (t >= t0) & (t <= t1)
+    fundamental, why = fundamental_frequency(t, omega, t0, t1)
     return {
         "mean_rop_m_s": rop,
         "stick_slip_factor": ss[limits.stick_slip_definition],
@@ -98,7 +133,8 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
         "fatigue_cycles": limits.cycles,
         "fatigue_damage_by_cycles": damage,
         "critical_element": e,
-        "fundamental_frequency_hz": spectra.dominant_frequency(t, omega, t0, t1, f_min=0.02),
+        "fundamental_frequency_hz": fundamental,
+        "fundamental_frequency_reason": why,
         "mean_weight_on_bit_n": float(ds["weight_on_bit"].values[w].mean()),
         "mean_bit_speed_rad_s": float(omega[w].mean()),
         "bit_lift_off": response.lift_off_time is not None,

@@ -3,8 +3,10 @@ what they say.
 
 A run can reach its end and still not describe drilling: the bit may have left the rock for
 good (``lift_off = "bounce"`` goes on without it), left it at the very first step (the
-initial state does not hold the bit on the rock), never turned (stuck), or the response may
-hold NaN or infinite values.  :func:`run_status` names the first of these that applies,
+initial state does not hold the bit on the rock), never turned (stuck), the top drive may
+have stalled or run away from its set point
+(:func:`drillstring.post.top_drive.top_drive_status`), or the response may hold NaN or
+infinite values.  :func:`run_status` names the first of these that applies,
 :func:`measures_status` the measures that are NaN or infinite (but a fatigue damage of
 +inf, which :mod:`drillstring.post.integrity` defines as a static failure: the mean stress
 at or above the ultimate stress).  ``drillstring.simulate`` puts the
@@ -19,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from drillstring.post.top_drive import top_drive_status
+
 __all__ = ["INFINITE_ALLOWED", "STATUSES", "STUCK_FRACTION", "measures_status", "run_status"]
 
 #: status -> what it means
@@ -29,6 +33,11 @@ STATUSES = {
                   "the steady window)",
     "lifted-off-at-start": "the bit left the rock at the first time step: the initial state "
                            "does not hold it on the rock",
+    "top-drive-stalled": "the top drive (top_drive.controller) turns at the end of the run "
+                         "below 10 % of its set point (post.top_drive.STALL_FRACTION)",
+    "top-drive-runaway": "the top drive's speed leaves the band +-50 % of its set point in "
+                         "the steady window (post.top_drive.SPEED_BAND): the controller "
+                         "does not hold it",
     "stuck": "the bit never left stick in the steady window",
     "non-finite": "the response or its measures hold NaN or infinite values",
     "measures-undefined": "the measures of the steady window cannot be computed",
@@ -45,11 +54,12 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
                lift_off_time: float | None, lift_off_count: int, time_step: float,
                top_speed: float) -> tuple[str, str | None]:
     """(status, reason) of a response ``ds`` (with ``time``, ``bit_speed``, ``rop`` and
-    ``in_contact``): the first of non-finite, lifted-off (``stopped``), off-bottom,
-    lifted-off-at-start and stuck that applies, else ``("ok", None)``.
+    ``in_contact``; with a top drive ``top_drive_speed``): the first of non-finite,
+    lifted-off (``stopped``), off-bottom, lifted-off-at-start, top-drive-stalled,
+    top-drive-runaway and stuck that applies, else ``("ok", None)``.
 
     ``window`` is the steady window (s), ``time_step`` the step (s) and ``top_speed`` the
-    imposed speed Omega (rad/s).
+    imposed speed Omega (rad/s), the top drive's set point.
     """
     bad = [name for name, v in ds.data_vars.items()
            if np.issubdtype(v.dtype, np.number) and not np.isfinite(v.values).all()]
@@ -71,6 +81,10 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
                                        f"{lift_off_time:.6g} s): the initial state "
                                        "(operation.initial_axial_speed, the top speed, the bit "
                                        "force) does not hold it on the rock")
+    if "top_drive_speed" in ds:     # the cause of a stuck or racing bit: named first
+        status = top_drive_status(t, ds["top_drive_speed"].values, window, top_speed)
+        if status[0] != "ok":
+            return status
     if steady.any():
         fastest = float(ds["bit_speed"].values[steady].max())
         if fastest < STUCK_FRACTION * abs(top_speed) + 1e-9:

@@ -13,11 +13,48 @@ import math
 
 import numpy as np
 
-__all__ = ["STALL_FRACTION", "top_measures", "top_of_string"]
+__all__ = ["SPEED_BAND", "STALL_FRACTION", "top_drive_status", "top_measures",
+           "top_of_string"]
 
 #: the top drive has stalled when its speed at the end of the run is below this fraction of
 #: the set point
 STALL_FRACTION = 0.1
+#: the top drive holds its set point omega_sp while its speed stays in (1 +- SPEED_BAND)
+#: omega_sp over the steady window; outside it has run away (the controllers that hold the
+#: set point swing by 25 % at most in the Table 4.1 map, a Z-Torque runaway by 180-410 %)
+SPEED_BAND = 0.5
+
+
+def _rpm(speed: float) -> str:
+    return f"{speed * 30 / math.pi:.4g} RPM"
+
+
+def top_drive_status(t: np.ndarray, top_speed, window: tuple[float, float],
+                     set_point: float) -> tuple[str, str | None]:
+    """(status, reason) of the top drive: ``"top-drive-stalled"`` when its speed at the end
+    of the run is below ``STALL_FRACTION`` of the set point (rad/s), else
+    ``"top-drive-runaway"`` when its speed (rad/s, ``top_speed`` at the times ``t``, s)
+    leaves the band (1 +- ``SPEED_BAND``) of the set point in the window (t0, t1), s; else
+    ``("ok", None)``, and so for an imposed top speed (``top_speed`` None)."""
+    if top_speed is None:
+        return "ok", None
+    speed, t0, t1 = np.asarray(top_speed, dtype=float), *window
+    if speed[-1] < STALL_FRACTION * set_point:
+        return "top-drive-stalled", (f"the top drive turns at {_rpm(speed[-1])} at the end: "
+                                     f"below {100 * STALL_FRACTION:g} % of the set point "
+                                     f"{_rpm(set_point)} (a motor torque limit below the "
+                                     "string's torque)")
+    w = (t >= t0) & (t <= t1)
+    if not w.any():
+        return "ok", None
+    lo, hi = float(speed[w].min()), float(speed[w].max())
+    if lo < (1 - SPEED_BAND) * set_point or hi > (1 + SPEED_BAND) * set_point:
+        return "top-drive-runaway", (f"the top drive turns at {lo * 30 / math.pi:.4g}-"
+                                     f"{_rpm(hi)} in the steady window [{t0:g}, {t1:g}] "
+                                     f"s: outside the band +-{100 * SPEED_BAND:g} % of the "
+                                     "set point "
+                                     f"{_rpm(set_point)} (the controller does not hold it)")
+    return "ok", None
 
 
 def top_measures(t: np.ndarray, surface_torque: np.ndarray, top_speed: np.ndarray,
@@ -40,7 +77,8 @@ def top_measures(t: np.ndarray, surface_torque: np.ndarray, top_speed: np.ndarra
         m = motor_torque[w]
         out["motor_torque_mean_n_m"] = float(m.mean())
         out["motor_saturated_fraction"] = float(((m >= hi) | (m <= lo)).mean())
-        out["top_drive_stalled"] = bool(top_speed[-1] < STALL_FRACTION * set_point)
+        out["top_drive_stalled"] = (top_drive_status(t, top_speed, window, set_point)[0]
+                                    == "top-drive-stalled")
     return out
 
 

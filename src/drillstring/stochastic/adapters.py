@@ -124,7 +124,8 @@ class AxialTorsionalAdapter:
         s = summarize(self.model, response, cfg.integrity, tuple(cfg.simulation.window))
         s |= {f"stick_slip_{d}": v for d, v in s["stick_slip_by_definition"].items()}
         s |= {f"fatigue_damage_{c}": v for c, v in s["fatigue_damage_by_cycles"].items()}
-        return {key: float(s[key]) for key in self.spec.summary}
+        # a steady rotation has no fundamental frequency (None): NaN, "undefined" in the stats
+        return {key: _number(s[key]) for key in self.spec.summary}
 
 
 def _number(x) -> float:

@@ -23,7 +23,8 @@ from drillstring.config import Config, ConfigError
 from drillstring.stochastic.adapters import AXIAL_TORSIONAL, StoreSpec
 
 __all__ = ["DONE", "FAILED", "FAILURES", "INTEGRATION_FAILED", "LIFTED_OFF",
-           "MEASURES_UNDEFINED", "NO_FAILURE", "PENDING", "QUANTITIES", "SUMMARY", "open_store"]
+           "MEASURES_UNDEFINED", "NO_FAILURE", "PENDING", "QUANTITIES", "SUMMARY", "TOP_DRIVE_OFF",
+           "open_store"]
 
 QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
 SUMMARY = AXIAL_TORSIONAL.summary
@@ -31,10 +32,12 @@ SUMMARY = AXIAL_TORSIONAL.summary
 PENDING, DONE, FAILED = 0, 1, 2
 #: ``failure`` code of a FAILED realisation, and its meaning; NO_FAILURE (0, Zarr's fill value)
 #: for the others.
-NO_FAILURE, LIFTED_OFF, INTEGRATION_FAILED, MEASURES_UNDEFINED = 0, 1, 2, 3
+NO_FAILURE, LIFTED_OFF, INTEGRATION_FAILED, MEASURES_UNDEFINED, TOP_DRIVE_OFF = 0, 1, 2, 3, 4
 FAILURES = {LIFTED_OFF: "bit lifted off (simulation.lift_off = 'stop')",
             INTEGRATION_FAILED: "integration failed",
-            MEASURES_UNDEFINED: "measures undefined in the window (e.g. the bit does not advance)"}
+            MEASURES_UNDEFINED: "measures undefined in the window (e.g. the bit does not advance)",
+            TOP_DRIVE_OFF: "the top drive stalled or ran away from its set point "
+                           "(post.top_drive.top_drive_status)"}
 SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
 ROW_CHUNK_BYTES = 2**20   # about this many bytes of whole rows per chunk of a series
 

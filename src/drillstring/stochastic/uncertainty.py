@@ -8,6 +8,7 @@ order in which realisations finish.
 
 from __future__ import annotations
 
+import math
 import time
 from contextlib import nullcontext
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ from threadpoolctl import threadpool_limits
 
 from drillstring.config import ConfigError
 from drillstring.dynamics.integrate import IntegrationError
+from drillstring.post.top_drive import top_drive_status
 from drillstring.stochastic.adapters import adapter_for
 from drillstring.stochastic.random_matrices import (
     dispersion_bound,
@@ -31,6 +33,7 @@ from drillstring.stochastic.store import (
     LIFTED_OFF,
     MEASURES_UNDEFINED,
     NO_FAILURE,
+    TOP_DRIVE_OFF,
 )
 
 __all__ = ["Uncertainty", "realisation"]
@@ -93,6 +96,12 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     if response.status != "ok":
         return {**out, "status": FAILED, "failure": LIFTED_OFF,
                 "reason": f"bit lifted off at t = {response.lift_off_time:.4g} s"}
+    cfg = adapter.config        # with a top drive: is it holding its set point?
+    _, reason = top_drive_status(ds["time"].values, ds.get("top_drive_speed"),
+                                 tuple(cfg.simulation.window),
+                                 2 * math.pi * cfg.operation.top_speed_hz)
+    if reason is not None:
+        return {**out, "status": FAILED, "failure": TOP_DRIVE_OFF, "reason": reason}
     try:
         out["summary"] = adapter.summarize(response)
     except ValueError as err:

@@ -12,6 +12,7 @@ optional refined grid around it follows.
 from __future__ import annotations
 
 import itertools
+import math
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -23,6 +24,7 @@ from drillstring.config import Config, ConfigError, Integrity, with_overrides
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import IntegrationError
 from drillstring.post.measures import CYCLE_CHOICES, summarize
+from drillstring.post.top_drive import top_drive_status
 from drillstring.stochastic.store import DONE, FAILED
 
 __all__ = [
@@ -73,6 +75,11 @@ def evaluate_point(config_toml: str, rpm: float, fc: float) -> dict:
         s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
     except (IntegrationError, ValueError) as err:
         return {**rec, "error": str(err)}
+    ds = response.dataset       # a top drive off its set point is no operating point
+    status, reason = top_drive_status(ds["time"].values, ds.get("top_drive_speed"),
+                                      tuple(cfg.simulation.window), 2 * math.pi * rpm / 60.0)
+    if reason is not None:
+        return {**rec, "error": f"{status}: {reason}"}
     return {**rec, "J_m_s": s["mean_rop_m_s"], "stick_slip": s["stick_slip_factor"],
             "damage": s["fatigue_damage"], "max_stress_pa": s["max_von_mises_pa"],
             "damage_by_cycles": s["fatigue_damage_by_cycles"],

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import itertools
+import math
 import time
 from dataclasses import dataclass
 
@@ -136,7 +137,9 @@ def _simulate(cfg: Config, model: str, t_end: float, window: tuple[float, float]
     from threadpoolctl import threadpool_limits
 
     from drillstring.dynamics.integrate import IntegrationError
-    from drillstring.post.spectra import dominant_frequency, fourier_modulus, time_window
+    from drillstring.post.measures import fundamental_frequency
+    from drillstring.post.spectra import fourier_modulus, time_window
+    from drillstring.post.top_drive import top_drive_status
 
     try:
         with threadpool_limits(limits=1):
@@ -158,16 +161,20 @@ def _simulate(cfg: Config, model: str, t_end: float, window: tuple[float, float]
         out["status"] = "failed"
         return out
     t0, t1 = window
+    status, reason = top_drive_status(t, ds.get("top_drive_speed"), window,
+                                      2 * math.pi * cfg.operation.top_speed_hz)
+    if reason is not None:          # no operating point: the controller does not hold it
+        return {**out, "status": "failed", "error": f"{status}: {reason}"}
     mean = {k: float(np.mean(time_window(t, ds[k].values, t0, t1, interpolate_ends=False)[1]))
             for k in ("rop", "bit_speed", "torque_on_bit", "weight_on_bit")}
     w = ds.bit_speed.values / mean["bit_speed"]
     f, mod = fourier_modulus(t, w, t0, t1, np.linspace(0.0, SPECTRUM_MAX_HZ, SPECTRUM_POINTS),
                              remove_mean=True)
-    try:
-        f0 = dominant_frequency(t, ds.bit_speed.values, t0, t1, f_min=0.02,
-                                f_max=SPECTRUM_MAX_HZ)
+    try:        # the rule of simulate's summary: a steady rotation has none
+        f0, _ = fundamental_frequency(t, ds.bit_speed.values, t0, t1, f_max=SPECTRUM_MAX_HZ)
     except ValueError:
-        f0 = float("nan")
+        f0 = None
+    f0 = float("nan") if f0 is None else f0
     sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
     out.update({"mean_rop_m_s": mean["rop"], "dimensionless_rop": mean["rop"] / ROP_REF,
                 "mean_bit_speed_rad_s": mean["bit_speed"],

@@ -10,6 +10,7 @@ in this process (a 100 s run takes about 0.3 s).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -19,8 +20,8 @@ from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import IntegrationError
 from drillstring.interactions.top.reflection import reflection_coefficient
 from drillstring.post.integrity import mean_rate_of_penetration, stick_slip_factor
-from drillstring.post.spectra import dominant_frequency
-from drillstring.post.top_drive import top_of_string
+from drillstring.post.measures import fundamental_frequency
+from drillstring.post.top_drive import top_drive_status, top_of_string
 
 __all__ = ["MAP_KEYS", "check_controllers", "map_point", "reflection_curves", "run_map"]
 
@@ -44,9 +45,11 @@ def check_controllers(controllers: Sequence[str]) -> list[str]:
 
 def map_point(base: Config, controller: str, rpm: float, t_end: float,
               window: tuple[float, float]) -> dict:
-    """The measures of one run (``MAP_KEYS``, ``status``; ``error`` when the run failed;
-    ``fundamental_frequency_hz`` None for a steady response) and, with a top drive, the
-    share of the window at a torque limit (``motor_saturated_fraction``)."""
+    """The measures of one run (``MAP_KEYS``, ``status``; ``error`` when the run failed or
+    its status is not ``"ok"``: ``"top-drive-runaway"``, ``"top-drive-stalled"``...;
+    ``fundamental_frequency_hz`` None for a steady rotation, as in ``simulate``'s summary)
+    and, with a top drive, the share of the window at a torque limit
+    (``motor_saturated_fraction``)."""
     cfg = with_overrides(base, [f'top_drive.controller="{controller}"',
                                 f"operation.top_speed_hz={rpm / 60.0!r}",
                                 f"simulation.t_end={t_end!r}",
@@ -64,15 +67,19 @@ def map_point(base: Config, controller: str, rpm: float, t_end: float,
         return {**record, "status": response.status, **top,
                 "error": f"the run ended at t = {t[-1]:.3f} s, before the end of the window"}
     speed = ds["bit_speed"].values
-    try:        # a steady response (no stick-slip) has no spectral peak
-        fundamental = dominant_frequency(t, speed, t0, t1, f_min=0.02)
-    except ValueError:
-        fundamental = None
-    return {**record, "status": "ok",
-            "stick_slip_factor": stick_slip_factor(
-                t, speed, t0, t1, definition=cfg.integrity.stick_slip_definition),
-            "mean_rop_m_s": mean_rate_of_penetration(t, ds["rop"].values, t0, t1),
-            "fundamental_frequency_hz": fundamental, **top}
+    measures = {"stick_slip_factor": stick_slip_factor(
+                    t, speed, t0, t1, definition=cfg.integrity.stick_slip_definition),
+                "mean_rop_m_s": mean_rate_of_penetration(t, ds["rop"].values, t0, t1)}
+    status = top_drive_status(t, ds.get("top_drive_speed"), window,
+                              2 * math.pi * cfg.operation.top_speed_hz)
+    try:        # the same rule as simulate's summary: a steady rotation has None
+        fundamental, why = fundamental_frequency(t, speed, t0, t1)
+    except ValueError as err:
+        return {**record, "status": "measures-undefined", **measures, **top,
+                "error": str(err)}
+    return {**record, "status": status[0], **measures, "fundamental_frequency_hz": fundamental,
+            "fundamental_frequency_reason": why, **top,
+            **({} if status[1] is None else {"error": status[1]})}
 
 
 def run_map(base: Config, controllers: Sequence[str], rpms: Sequence[float], t_end: float,
