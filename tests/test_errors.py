@@ -304,6 +304,10 @@ CLI_CASES = [
     (["sweep", "--set", "operation.static_bit_force=1e5,2e5", "--window", "10:100"],
      "--window: (10.0, 100.0) s does not satisfy"),
     (["simulate", "--set", "simulation.time_step=-1.0"], "config: simulation.time_step: "),
+    (["montecarlo", "--samples", "2", "--model", "full", "--top-drive", "z-torque"],
+     "config: top_drive.controller: 'z-torque' is not implemented for the full model"),
+    (["sweep", "--set", "operation.static_bit_force=1e5", "--top-drive", "soft-torque"],
+     "config: top_drive.controller: 'soft-torque' is not implemented for the full model"),
 ]
 
 

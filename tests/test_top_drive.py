@@ -147,7 +147,7 @@ def test_a_four_quadrant_z_torque_drive_removes_the_stick_slip():
 
 
 def test_the_fundamental_of_a_steady_rotation_is_none_with_its_reason():
-    t = np.arange(0.0, 40.0, 1e-3)
+    t = np.arange(40001) * 1e-3
     # a decaying ripple of 0.1 % on a constant speed (the transient of a settled string)
     ripple = 10.0 + 0.01 * np.exp(-0.05 * t) * np.sin(2 * np.pi * 0.9 * t)
     f, why = fundamental_frequency(t, ripple, 20.0, 40.0)
@@ -157,9 +157,10 @@ def test_the_fundamental_of_a_steady_rotation_is_none_with_its_reason():
     # an oscillation of 5 %: its frequency (analytic), no reason
     f, why = fundamental_frequency(t, 10.0 + 0.5 * np.sin(2 * np.pi * 0.25 * t), 20.0, 40.0)
     assert why is None and f == pytest.approx(0.25, rel=1e-3)
-    # an oscillating speed without a clear peak stays undefined (measures-undefined)
+    # an oscillating speed without a clear peak (here at Nyquist, the band's edge) stays
+    # undefined (measures-undefined)
     with pytest.raises(ValueError, match="edge of the band"):
-        fundamental_frequency(t, 5.0 + 0.5 * t, 20.0, 40.0)
+        fundamental_frequency(t, 10.0 + (-1.0) ** np.arange(t.size), 20.0, 40.0)
 
 
 def test_the_top_drive_status_names_a_runaway_and_a_stall():
@@ -266,21 +267,21 @@ SHORT_SET = ["--set", "simulation.t_end=12.0", "--set", "simulation.window=[6.0,
                                      ["optimize", "--deterministic"],
                                      ["sweep", "--set", "operation.static_bit_force=1e5"]])
 def test_an_unknown_top_drive_is_one_line_exit_2(command, capsys, tmp_path):
-    assert main(["-q", *command, "--top-drive", "pid", "--out", str(tmp_path / "o")]) == 2
+    with pytest.raises(SystemExit) as exit_:        # argparse's choices
+        main(["-q", *command, "--top-drive", "pid", "--out", str(tmp_path / "o")])
+    assert exit_.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--top-drive" in err and "'pid'" in err
 
 
 def test_montecarlo_takes_the_top_drive(tmp_path, capsys):
-    import xarray as xr
-
     from drillstring.config import Config
-    from drillstring.stochastic.store import FAILURES, TOP_DRIVE_OFF
+    from drillstring.stochastic.store import FAILURES, TOP_DRIVE_OFF, open_store
     store = tmp_path / "mc.zarr"
     assert main(["-q", "montecarlo", "--samples", "2", "--top-drive", "soft-torque",
                  "--delta-bitrock", "0.02", "--workers", "1", *SHORT_SET,
                  "--out", str(store)]) == 0
-    with xr.open_zarr(store) as ds:
+    with open_store(store) as ds:
         assert Config.from_toml(ds.attrs["config"]).top_drive.controller == "soft-torque"
         assert np.isfinite(ds["mean_rop_m_s"].values).all()
     # a realisation whose top drive runs away is no drilling: failed, with its reason
