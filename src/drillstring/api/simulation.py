@@ -62,7 +62,8 @@ _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop
                               "stick_slip_factor", "surface_torque_mean_n_m",
                               "motor_saturated_fraction", "top_drive_stalled",
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
-                              "bit_lift_off", "lift_off_time_s", "n_steps", "wall_time_s"),
+                              "fundamental_frequency_reason", "bit_lift_off", "lift_off_time_s",
+                              "n_steps", "wall_time_s"),
           "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",
                    "first_torsional_frequency_hz", "stick_slip_field_index",
                    "max_nodes_on_wall", "bit_lift_off", "n_steps", "wall_time_s")}
@@ -437,9 +438,12 @@ class SimulationResult(Result):
     status : str
         ``"ok"`` when the measures of the steady window mean what they say; otherwise why
         not (``summary["status_reason"]`` says more): ``"lifted-off"`` (the run stopped at a
-        lift-off of the bit), ``"off-bottom"``, ``"lifted-off-at-start"``, ``"stuck"``,
-        ``"non-finite"``, ``"measures-undefined"`` or ``"under-resolved"``
-        (:data:`drillstring.post.status.STATUSES`).
+        lift-off of the bit), ``"off-bottom"``, ``"lifted-off-at-start"``,
+        ``"top-drive-stalled"``, ``"top-drive-runaway"`` (a top drive that does not hold its
+        set point), ``"stuck"``, ``"non-finite"``, ``"measures-undefined"`` or
+        ``"under-resolved"`` (:data:`drillstring.post.status.STATUSES`).  A steady rotation
+        is ``"ok"``, with ``summary["fundamental_frequency_hz"]`` None and its reason in
+        ``summary["fundamental_frequency_reason"]``.
     window : tuple of float
         The steady window (t0, t1) of the measures and figures, s.
     lift_off_time : float or None
@@ -482,7 +486,7 @@ class SimulationResult(Result):
         s = self.summary
         width = 26 if self.model == "axial-torsional" else 30
         lines = [f"{k:>{width}}: {s[k]}" for k in _SHOWN[self.model]
-                 if k in s and not (k == "status_reason" and s[k] is None)]
+                 if k in s and not (k.endswith("_reason") and s[k] is None)]
         if self.model == "full":
             p0 = s["positions"][0]
             at = f" @{p0['x_m']:g} m"
