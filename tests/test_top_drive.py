@@ -182,6 +182,15 @@ def test_a_z_torque_drive_that_cannot_brake_runs_away_in_the_status():
     assert r.status == "top-drive-runaway"
     assert "outside the band +-50 % of the set point 100 RPM" in r.summary["status_reason"]
     assert r.summary["top_speed_max_rad_s"] > 3 * 2 * math.pi * 100 / 60
+    # the map names it alike, and a steady rotation there is ok without a fundamental
+    from drillstring.studies.top_drive_map import map_point
+    base = axial_torsional_config()
+    runaway = map_point(base, "z-torque", 100.0, 20.0, (12.0, 20.0))
+    assert runaway["status"] == "top-drive-runaway" and "outside the band" in runaway["error"]
+    steady = map_point(with_overrides(base, ["top_drive.min_torque=-60e3"]), "z-torque", 120.0,
+                       60.0, (40.0, 60.0))
+    assert steady["status"] == "ok" and steady["fundamental_frequency_hz"] is None
+    assert steady["fundamental_frequency_reason"].startswith("steady rotation")
 
 
 # ------------------------------------------------------------------ inputs
