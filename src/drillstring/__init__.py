@@ -44,6 +44,8 @@ _EXPORTS = {
     "StatisticsResult": "drillstring.api.stochastic",
     "monte_carlo": "drillstring.api.stochastic",
     "statistics": "drillstring.api.stochastic",
+    "VerifyResult": "drillstring.api.stores",
+    "verify_store": "drillstring.api.stores",
     "IdentificationResult": "drillstring.api.identification",
     "identify": "drillstring.api.identification",
     "OptimizationResult": "drillstring.api.optimization",

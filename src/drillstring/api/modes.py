@@ -36,6 +36,7 @@ from drillstring.config import (
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.modes import MODE_TYPES, Modes
+from drillstring.output.runfolder import locked
 
 __all__ = ["VARIANTS", "ModalComparison", "ModalResult", "modes"]
 
@@ -317,6 +318,7 @@ class ModalResult(Result):
             written.append(self.comparison.plot(out))
         return written
 
+    @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write a run folder as ``drillstring modes --out DIR`` does: ``modes.json``

@@ -19,6 +19,7 @@ from typing import Any, ClassVar, Self
 import numpy as np
 
 from drillstring.api.result import Provenance, Result, python_call, write_run_folder
+from drillstring.output.runfolder import locked
 
 __all__ = ["Record", "call_text", "write_folder"]
 
@@ -121,6 +122,7 @@ def call_text(function: Callable, config_given: bool, values: Mapping[str, Any])
     return python_call(function.__name__, config_given, **options)
 
 
+@locked
 def write_folder(result: Result, out_dir: str | Path, json_name: str, *, plot: bool,
                  report: bool, provenance: Provenance | None, model: str, defaults: str,
                  seed: int | None = None, extra: dict[str, Any] | None = None,

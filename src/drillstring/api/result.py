@@ -89,19 +89,21 @@ def write_run_folder(out_dir: str | Path, provenance: Provenance, *, model: str 
     """Write ``run.json`` and ``config.toml`` (``drillstring.output.runfolder``) and, with
     ``report``, ``report.html`` (``drillstring.output.report.build_report()``) into
     ``out_dir``; returns the paths written."""
-    from drillstring.output.runfolder import CONFIG_FILE, write_run
+    from drillstring.output.runfolder import CONFIG_FILE, run_folder_lock, write_run
 
     out = Path(out_dir)
-    written = [write_run(out, command=provenance.command, argv=provenance.argv, model=model,
-                         defaults=defaults, config=config, started=provenance.started,
-                         wall_time_s=provenance.wall_time_s, seed=seed, results=results,
-                         extra=extra, warnings=provenance.warnings)]
-    if config is not None:
-        written.append(out / CONFIG_FILE)
-    if report:
-        from drillstring.output.report import build_report
+    with run_folder_lock(out):   # one writer at a time (re-entrant: a save holds it already)
+        written = [write_run(out, command=provenance.command, argv=provenance.argv,
+                             model=model, defaults=defaults, config=config,
+                             started=provenance.started, wall_time_s=provenance.wall_time_s,
+                             seed=seed, results=results, extra=extra,
+                             warnings=provenance.warnings)]
+        if config is not None:
+            written.append(out / CONFIG_FILE)
+        if report:
+            from drillstring.output.report import build_report
 
-        written.append(Path(build_report(out)))
+            written.append(Path(build_report(out)))
     return written
 
 

@@ -44,6 +44,7 @@ from drillstring.config import (
     thesis_config,
     with_overrides,
 )
+from drillstring.output.runfolder import locked
 
 __all__ = ["FULL_VARIANTS", "MODELS", "SimulationResult", "simulate", "simulation_config"]
 
@@ -473,6 +474,7 @@ class SimulationResult(Result):
                                self.window if self.status == "ok" else None, out,
                                {"stress_limit": self.config.integrity.stress_limit})
 
+    @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write the run folder of ``drillstring simulate --out DIR``: ``response.nc``

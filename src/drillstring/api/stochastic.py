@@ -152,14 +152,18 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     cfg = operating_point(default_config(model) if config is None else config, rpm, fc)
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
-    counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
-                            client=client, model=model,
-                            flush_interval=FLUSH_INTERVAL if flush_interval is None
-                            else flush_interval)
-    if provenance is None:
-        provenance = Provenance.of_call(
-            "montecarlo", call_text(monte_carlo, config is not None, values), started)
-    _record_run(Path(out), provenance, model, seed, samples, unc)
+    from drillstring.stochastic.lock import Lock, store_lock_path
+
+    # the store's lock (re-entrant: the runner takes the same one) until its record is in it
+    with Lock(store_lock_path(out), f"store {Path(out)}"):
+        counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
+                                client=client, model=model,
+                                flush_interval=FLUSH_INTERVAL if flush_interval is None
+                                else flush_interval)
+        if provenance is None:
+            provenance = Provenance.of_call(
+                "montecarlo", call_text(monte_carlo, config is not None, values), started)
+        _record_run(Path(out), provenance, model, seed, samples, unc)
     return MonteCarloResult.from_dict(counts, store=Path(out), model=model, config=cfg,
                                       uncertainty=unc, seed=seed)
 

@@ -21,9 +21,11 @@ ending with a hint; never a traceback, unless ``--verbose``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 import traceback
+import warnings
 from typing import Any
 
 from drillstring import __version__
@@ -37,6 +39,7 @@ from drillstring.cli import (
     report,
     simulate,
     sweep,
+    verify,
 )
 from drillstring.cli.common import Parser, add_output_args
 
@@ -47,8 +50,8 @@ ConfigError: Any = None
 IntegrationError: Any = None
 
 # In the order of ``drillstring --help``.
-COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, identify,
-                   report]
+COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, verify,
+                   identify, report]
 
 EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
           "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "
@@ -81,6 +84,8 @@ def _import_error_types() -> None:
 
 def _hint(err: Exception, command: str | None) -> str:
     text = str(err)
+    if getattr(err, "hint", None):   # a store's or run folder's error says what to do
+        return err.hint
     if isinstance(err, ConfigError):
         if text.startswith("config:"):
             return "`drillstring config` prints every setting; see the configuration reference"
@@ -92,6 +97,28 @@ def _hint(err: Exception, command: str | None) -> str:
     return "rerun with --verbose for the traceback"
 
 
+@contextlib.contextmanager
+def _store_warnings(args):
+    """A :class:`~drillstring.stochastic.lock.StoreWarning` (a stale lock taken over, damaged
+    realisations recomputed) is one line on stderr and goes into the run's ``run.json``; other
+    warnings are shown as before."""
+    from drillstring.cli.common import warn
+    from drillstring.stochastic.lock import StoreWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", StoreWarning)
+        previous = warnings.showwarning
+
+        def show(message, category, *rest, **kw):
+            if issubclass(category, StoreWarning):
+                warn(args, str(message))
+            else:
+                previous(message, category, *rest, **kw)
+
+        warnings.showwarning = show
+        yield
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
@@ -99,7 +126,8 @@ def main(argv: list[str] | None = None) -> int:
     args.argv, args.started = ["drillstring", *argv], time.time()
     _import_error_types()
     try:
-        return args.func(args)
+        with _store_warnings(args):
+            return args.func(args)
     except (ConfigError, IntegrationError, OSError, ValueError, np.linalg.LinAlgError) as err:
         from drillstring.cli.errors import message
 
@@ -112,6 +140,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"drillstring: error: {name}{text} (hint: {_hint(err, args.command)})",
               file=sys.stderr)
         return 2 if isinstance(err, ConfigError) else 1
+    except KeyboardInterrupt:   # Ctrl-C: the locks are released, the store keeps its rows
+        print("drillstring: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -103,12 +103,13 @@ def implausible_warnings(args):
     matrix...) is one line too, ``drillstring: warning: RuntimeWarning: ... (file:line)``, not
     recorded."""
     from drillstring.config import ImplausibleWarning
+    from drillstring.stochastic.lock import StoreWarning
 
     with warnings.catch_warnings():
         warnings.simplefilter("always", ImplausibleWarning)
 
         def show(message, category, filename, lineno, file=None, line=None):
-            if issubclass(category, ImplausibleWarning):
+            if issubclass(category, ImplausibleWarning | StoreWarning):
                 warn(args, str(message))
             else:
                 text = " ".join(str(message).split())

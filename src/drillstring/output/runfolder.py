@@ -19,12 +19,19 @@ its own files (``summary.json``, ``grid.json``, figures ...) every command write
 ``config.toml``
     the complete configuration the command used (``Config.to_toml()``).
 
+A run folder has one writer at a time: every ``save`` holds its lock
+(:func:`run_folder_lock`, the file ``.drillstring.lock`` in the folder) while it writes, so
+two commands given the same ``--out`` never mix their files; the second waits up to
+:data:`RUN_FOLDER_WAIT_S` for the first to finish writing, then is refused with one line
+naming it.
+
 :mod:`drillstring.output.report` reads only these two files plus the JSON results and PNG figures
 it finds, so that a new command that follows this convention gets a report for free.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import platform
 import time
@@ -36,8 +43,9 @@ from typing import Any
 from drillstring import __version__
 from drillstring.config import Config, axial_torsional_config
 
-__all__ = ["CONFIG_FILE", "DEFAULTS", "RUN_FILE", "RUN_KEYS", "SCHEMA", "default_config_for",
-           "read_run", "run_record", "write_run"]
+__all__ = ["CONFIG_FILE", "DEFAULTS", "LOCK_FILE", "RUN_FILE", "RUN_FOLDER_WAIT_S", "RUN_KEYS",
+           "SCHEMA", "default_config_for", "locked", "read_run", "run_folder_lock", "run_record",
+           "write_run"]
 
 RUN_FILE = "run.json"
 CONFIG_FILE = "config.toml"
@@ -45,6 +53,29 @@ SCHEMA = "drillstring-run/1"
 RUN_KEYS = ("schema", "command", "argv", "model", "defaults", "drillstring_version",
             "python_version", "date_utc", "wall_time_s", "seed", "results", "extra",
             "warnings")
+
+LOCK_FILE = ".drillstring.lock"
+#: Seconds a command waits for another one to finish writing the same run folder.
+RUN_FOLDER_WAIT_S = 60.0
+
+
+def run_folder_lock(directory: str | Path):
+    """The lock of a run folder (a context manager; re-entrant within a process), see
+    :mod:`drillstring.stochastic.lock`."""
+    from drillstring.stochastic.lock import Lock
+
+    d = Path(directory)
+    return Lock(d / LOCK_FILE, f"run folder {d}", wait=RUN_FOLDER_WAIT_S)
+
+
+def locked(save: Callable) -> Callable:
+    """Decorate ``save(result, out_dir, ...)`` to hold the lock of ``out_dir`` meanwhile."""
+    @functools.wraps(save)
+    def wrapper(result, out_dir, *args, **kwargs):
+        with run_folder_lock(out_dir):
+            return save(result, out_dir, *args, **kwargs)
+    return wrapper
+
 
 # name in run.json "defaults" -> the configuration whose values count as the default ones
 DEFAULTS: dict[str, Callable[[], Config]] = {"thesis": Config,

@@ -12,12 +12,19 @@ as they finish: rows are written in small batches (those finished within ``flush
 2 s by default), then their status flags, so an interrupted run loses at most the last
 interval's rows and a rerun of the same command computes only the missing ones.  A failed
 realisation is recorded with its reason.
+
+A store has one writer at a time: :func:`run_montecarlo` holds its lock
+(:mod:`drillstring.stochastic.lock`, ``STORE.lock`` beside it) from before it looks at the
+store until the last row is written, creates a new store by one atomic rename, and on a
+resume first reads every chunk (:mod:`drillstring.stochastic.integrity`): damaged
+realisations are recomputed, after a warning that says which.
 """
 
 from __future__ import annotations
 
 import os
 import time
+import warnings
 from collections.abc import Callable
 from contextlib import contextmanager, suppress
 from pathlib import Path
@@ -27,6 +34,7 @@ import xarray as xr
 
 from drillstring.config import Config, ConfigError
 from drillstring.stochastic.adapters import MODELS, make_adapter, spec_of
+from drillstring.stochastic.lock import Lock, StoreWarning, store_lock_path
 from drillstring.stochastic.store import (
     DONE,
     FAILED,
@@ -34,6 +42,8 @@ from drillstring.stochastic.store import (
     _create_store,
     _identity,
     _remove_partial_files,
+    format_version,
+    is_store,
     open_store,
 )
 from drillstring.stochastic.uncertainty import Uncertainty, realisation
@@ -93,25 +103,56 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     if model not in MODELS:
         raise ConfigError(f"model = {model!r} is not a model (expected one of "
                           f"{', '.join(MODELS)})", parameter="model")
-    if path.exists():   # refuse another model's store before building this one
-        got = spec_of(open_store(path)).name
+    # one writer per store: held from before the store is looked at until its last row
+    with Lock(store_lock_path(path), f"store {path}") as lock:
+        return _fill(cfg, unc, samples, seed, path, lock, workers, scheduler, progress,
+                     client, model, flush_interval, deterministic)
+
+
+def _fill(cfg, unc, samples, seed, path: Path, lock: Lock, workers, scheduler, progress,
+          client, model, flush_interval, deterministic) -> dict:
+    """:func:`run_montecarlo` once the store's lock is held."""
+    from drillstring.stochastic.integrity import open_group, repair, scan_store
+
+    exists = is_store(path)
+    if exists:   # refuse another model's or another ensemble's store before building this one
+        group = open_group(path)[0]
+        attrs = dict(group.attrs)
+        version = format_version(attrs, path)
+        got = spec_of(group).name
         if got != model:
             raise ConfigError(f"store {path} holds the {got} model, not {model}; refusing to "
                               "mix realisations (use a new store, or the same model)")
-    adapter = make_adapter(model, cfg)
-    unc.check(adapter.n_modes)
-    if path.exists():
-        _remove_partial_files(path)
-        ds = open_store(path)
-        want = _identity(cfg, unc, seed, samples)
-        for key, value in want.items():
-            if ds.attrs.get(key) != value:
+        for key, value in _identity(cfg, unc, seed, samples).items():
+            if attrs.get(key) != value:
                 raise ConfigError(f"store {path} was created with another {key}; refusing to "
                                   "mix realisations (use a new store, or the same settings)")
+    elif path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise ConfigError(f"{path} exists and is not a Monte Carlo store; refusing to "
+                          "overwrite it (use a new store)")
+    adapter = make_adapter(model, cfg)
+    unc.check(adapter.n_modes)
+
+    def det():
+        return adapter.simulate().dataset if deterministic is None else deterministic
+
+    if exists:
+        _remove_partial_files(path)
+        if version < 2:
+            warnings.warn(f"store {path} is of format {version}, written without chunk "
+                          "checksums: a damaged chunk is found only where it cannot be "
+                          "decoded", StoreWarning, stacklevel=3)
+        scan = scan_store(path)
+        if not scan.clean:
+            what = [f"{scan.damaged_samples.size} damaged realisations are recomputed (their "
+                    "own seeds: the same numbers)"] if scan.damaged_samples.size else []
+            what += [f"{', '.join(scan.damaged_arrays)} rewritten from the deterministic "
+                     "response"] if scan.damaged_arrays else []
+            warnings.warn(f"{scan.summary()}: {'; '.join(what)}", StoreWarning, stacklevel=3)
+            repair(path, scan, det)
     else:
-        det = adapter.simulate().dataset if deterministic is None else deterministic
-        _create_store(path, cfg, unc, seed, samples, det, adapter.spec)
-        ds = open_store(path)
+        _create_atomically(path, cfg, unc, seed, samples, det(), adapter.spec)
+    ds = open_store(path)
     nt = ds.sizes["time"]
     status = ds["status"].values
     missing = [int(i) for i in np.flatnonzero(status == PENDING)]
@@ -119,7 +160,7 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
     if missing:
         args = (path, adapter, unc, seed, missing, nt)
         kw = {"progress": progress, "done_before": done_before, "samples": samples,
-              "flush_interval": flush_interval}
+              "flush_interval": flush_interval, "lock": lock}
         if client is None:
             with dask_client(workers, scheduler) as own:
                 _compute(*args, own, **kw)
@@ -130,12 +171,29 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
             "failed": int((status == FAILED).sum()), "computed_now": len(missing)}
 
 
+def _create_atomically(path: Path, cfg, unc, seed, samples, deterministic, spec) -> None:
+    """Create the store under a private name beside it, then rename it into place (one
+    atomic step: no run ever sees a half-created store; a kill leaves only the private
+    folder, removed by the next run)."""
+    import secrets
+    import shutil
+
+    for old in path.parent.glob(f".{path.name}.creating-*"):   # left by a killed creation
+        shutil.rmtree(old, ignore_errors=True)
+    tmp = path.with_name(f".{path.name}.creating-{secrets.token_hex(4)}")
+    try:
+        _create_store(tmp, cfg, unc, seed, samples, deterministic, spec)
+        os.replace(tmp, path)   # onto nothing, or an empty folder
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def _nbytes(res: dict) -> int:
     return sum(np.asarray(v).nbytes for v in res.get("series", {}).values())
 
 
 def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_before, samples,
-             flush_interval):
+             flush_interval, lock):
     """Stream the realisations into the store.  A writer thread takes the rows as they
     arrive and writes them in batches: it waits ``flush_interval`` after the first row of a
     batch, collecting the rows that arrive meanwhile, then writes them all (the integration
@@ -170,6 +228,7 @@ def _compute(path, model, unc, seed, missing, nt, client, *, progress, done_befo
                 batch.append(item)
                 size += _nbytes(item)
             try:
+                lock.check()   # never write a store another run has taken over
                 _write(writer, batch)
             except BaseException as err:   # re-raised by the main thread
                 failure.append(err)

@@ -7,6 +7,12 @@ flags: ``status`` (:data:`PENDING`, :data:`DONE`, :data:`FAILED`) and, for a fai
 ``failure`` (a key of :data:`FAILURES`; :data:`NO_FAILURE` otherwise).  These constants are
 the one definition of both flags: compare with them, never with bare numbers.  The layout of
 each model is its :class:`~drillstring.stochastic.adapters.StoreSpec`.
+
+Every chunk of every array of a store of format :data:`FORMAT_VERSION` (the ``format_version``
+attribute; stores without it are format 1) ends with a CRC-32C checksum (Zarr's
+``Crc32cCodec``), checked on every read: :func:`open_store` gives a Dataset whose reads raise
+:class:`DamagedStoreError` naming the realisations of a damaged chunk, and
+:mod:`drillstring.stochastic.integrity` checks and repairs whole stores.
 """
 
 from __future__ import annotations
@@ -21,9 +27,11 @@ import xarray as xr
 from drillstring import __version__
 from drillstring.config import Config, ConfigError
 from drillstring.stochastic.adapters import AXIAL_TORSIONAL, StoreSpec
+from drillstring.stochastic.lock import StoreError
 
-__all__ = ["DONE", "FAILED", "FAILURES", "INTEGRATION_FAILED", "LIFTED_OFF",
-           "MEASURES_UNDEFINED", "NO_FAILURE", "PENDING", "QUANTITIES", "SUMMARY", "open_store"]
+__all__ = ["DONE", "FAILED", "FAILURES", "FORMATS", "FORMAT_VERSION", "INTEGRATION_FAILED",
+           "LIFTED_OFF", "MEASURES_UNDEFINED", "NO_FAILURE", "PENDING", "QUANTITIES", "SUMMARY",
+           "DamagedStoreError", "StoreFormatError", "format_version", "is_store", "open_store"]
 
 QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
 SUMMARY = AXIAL_TORSIONAL.summary
@@ -37,6 +45,118 @@ FAILURES = {LIFTED_OFF: "bit lifted off (simulation.lift_off = 'stop')",
             MEASURES_UNDEFINED: "measures undefined in the window (e.g. the bit does not advance)"}
 SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
 ROW_CHUNK_BYTES = 2**20   # about this many bytes of whole rows per chunk of a series
+#: The format of the stores this version writes (attribute ``format_version``), and what each
+#: format holds.  A store of a newer format is refused (:class:`StoreFormatError`).
+FORMAT_VERSION = 2
+FORMATS = {1: "no chunk checksums (stores written before format_version existed)",
+           2: "a CRC-32C checksum on every chunk of every array; one writer at a time"}
+
+
+class DamagedStoreError(StoreError):
+    """A store with chunks that cannot be read (a checksum that does not match, a chunk that
+    cannot be decoded or is missing): the message names the realisations concerned."""
+
+
+class StoreFormatError(StoreError):
+    """A store of a format this version cannot read (newer, or not a format number)."""
+
+
+def is_store(path: str | Path) -> bool:
+    """Whether ``path`` holds a Zarr store (its root metadata)."""
+    return (Path(path) / "zarr.json").is_file()
+
+
+def format_version(attrs, path: str | Path) -> int:
+    """The format of a store from its attributes, checked: 1 for stores without the
+    attribute; :class:`StoreFormatError` for a newer or unknown one."""
+    v = attrs.get("format_version", 1)
+    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+        raise StoreFormatError(f"store {path} has an unknown format_version {v!r} (this "
+                               f"drillstring {__version__} reads formats 1 to {FORMAT_VERSION})")
+    if v > FORMAT_VERSION:
+        raise StoreFormatError(f"store {path} has format version {v}, newer than this "
+                               f"drillstring {__version__} reads (1 to {FORMAT_VERSION})",
+                               hint="upgrade drillstring to read it")
+    return v
+
+
+def _checksums() -> list:
+    from zarr.codecs import Crc32cCodec
+
+    return [Crc32cCodec()]
+
+
+def _cause(err: BaseException) -> str:
+    """Why a chunk could not be read, in words."""
+    text = str(err)
+    if "checksum" in text.lower():
+        return "its checksum does not match: damaged on disk"
+    text = " ".join(text.split())
+    return f"{type(err).__name__}: {text[:160]}"
+
+
+def ranges(indices) -> str:
+    """Sample indices as compact ranges: ``0-199, 405, 410-420``."""
+    idx = sorted({int(i) for i in indices})
+    out, start = [], None
+    for k, i in enumerate(idx):
+        if start is None:
+            start = i
+        if k + 1 == len(idx) or idx[k + 1] != i + 1:
+            out.append(f"{start}" if start == i else f"{start}-{i}")
+            start = None
+    return ", ".join(out)
+
+
+def damage_hint(path) -> str:
+    return (f"`drillstring verify {path}` lists every damaged realisation; rerunning the "
+            "command that filled the store recomputes them")
+
+
+class _Guarded:
+    """A Zarr array whose reads that fail raise :class:`DamagedStoreError` naming the
+    realisations (first dimension ``sample``) or the array concerned."""
+
+    def __init__(self, array, name: str, path: Path, per_sample: bool):
+        self.array, self.name, self.path, self.per_sample = array, name, path, per_sample
+        self.shape, self.dtype, self.ndim = array.shape, array.dtype, array.ndim
+
+    def __getitem__(self, key):
+        try:
+            return self.array[key]
+        except Exception as err:   # a checksum, a decoding error, an I/O error
+            if self.per_sample:
+                first = key[0] if isinstance(key, tuple) else key
+                a, b, _ = first.indices(self.shape[0])
+                what = f"realisations {ranges(range(a, b))} of {self.name}"
+            else:
+                what = f"{self.name} (not a per-realisation array)"
+            raise DamagedStoreError(f"store {self.path}: {what} cannot be read: "
+                                    f"{_cause(err)}", hint=damage_hint(self.path)) from None
+
+
+def _guarded(ds: xr.Dataset, path: Path) -> xr.Dataset:
+    """``ds`` (opened without dask) with every variable that is not an index read lazily
+    through :class:`_Guarded`, one dask chunk per Zarr chunk."""
+    import uuid
+
+    import dask.array
+    import zarr
+
+    group = zarr.open_group(str(path), mode="r")
+    out = {}
+    for name, var in ds.variables.items():
+        if name in ds.indexes or name not in group:
+            continue
+        arr = group[name]
+        if arr.dtype != var.dtype or arr.shape != var.shape:   # decoded by xarray: keep it
+            continue
+        guard = _Guarded(arr, str(name), path, bool(var.dims) and var.dims[0] == "sample")
+        data = dask.array.from_array(guard, chunks=arr.chunks, lock=False, asarray=True,
+                                     name=f"store-{name}-{uuid.uuid4().hex}")
+        out[name] = var.copy(data=data)
+    return ds.assign({k: v for k, v in out.items() if k in ds.data_vars}).assign_coords(
+        {k: v for k, v in out.items() if k not in ds.data_vars})
 
 
 def _remove_partial_files(path: Path) -> None:
@@ -62,7 +182,27 @@ def open_store(path: str | Path) -> xr.Dataset:
     p = Path(path)
     if not p.exists():
         raise ConfigError(f"store not found: {p}")
-    ds = xr.open_zarr(p, consolidated=False)
+    if not is_store(p):
+        raise ConfigError(f"{p} is not a Monte Carlo store (no zarr.json)")
+    try:
+        import zarr
+
+        format_version(zarr.open_group(str(p), mode="r").attrs, p)
+        ds = _guarded(xr.open_zarr(p, consolidated=False, chunks=None), p)
+    except StoreError:
+        raise
+    except Exception as err:   # damaged metadata or coordinates: name what is damaged
+        from drillstring.stochastic.integrity import scan_store
+
+        try:
+            scan = scan_store(p)
+        except StoreError:
+            raise
+        except Exception:
+            scan = None
+        if scan is not None and not scan.clean:
+            raise DamagedStoreError(scan.summary(), hint=damage_hint(p)) from None
+        raise DamagedStoreError(f"store {p} cannot be opened: {_cause(err)}") from None
     if "measures" not in ds:
         return ds
     units = json.loads(ds["measures"].attrs["units"])
@@ -116,6 +256,7 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
                       {"flag_values": f"{PENDING} pending, {DONE} done, {FAILED} failed"})
     data["failure"] = ("sample", zeros, {"codes": json.dumps(FAILURES)})
     attrs = {**_identity(cfg, unc, seed, samples), "drillstring_version": __version__,
+             "format_version": FORMAT_VERSION,
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
              "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))", "model": spec.name}
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
@@ -123,6 +264,7 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
     # the per-sample arrays in chunks of SAMPLE_CHUNK samples (a store of 10^4 samples would
     # otherwise hold 10^4 tiny files per measure).  Nothing is compressed: zstd saves 6-10 % of
     # the float64 records and costs a quarter of their writing (30 % of a small array's).
+    # Every chunk of every array, coordinates included, carries a CRC-32C checksum.
     def chunks(name: str) -> tuple[int, ...]:
         shape = data[name][1].shape
         if name in spec.series or name in spec.fields:
@@ -132,8 +274,10 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
 
     nan_filled = (*spec.series, *spec.fields, "measures", *spec.summary_fields,
                   "bitrock_germ")
-    encoding = {v: {"chunks": chunks(v), "_FillValue": np.nan, "compressors": None}
+    crc = _checksums()
+    encoding = {v: {"chunks": chunks(v), "_FillValue": np.nan, "compressors": crc}
                 for v in nan_filled}
-    encoding |= {v: {"chunks": chunks(v), "compressors": None} for v in ("status", "failure")}
+    encoding |= {v: {"chunks": chunks(v), "compressors": crc} for v in ("status", "failure")}
+    encoding |= {v: {"compressors": crc} for v in ds.variables if v not in encoding}
     # compute=False writes the metadata and the in-memory variables, never the lazy rows
     ds.to_zarr(path, mode="w-", encoding=encoding, consolidated=False, compute=False)
