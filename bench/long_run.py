@@ -88,14 +88,17 @@ def watch(store: Path, args, stop_at: int | None) -> dict:
             holder = None
         if proc.poll() is not None:
             break
-        if holder is not None:
+        # from the first look at which the lock is ours until every row is written, it must
+        # stay ours (before: the start-up, or a stale lock not yet taken over; after: the
+        # lock released at the end)
+        ours = holder is not None and holder.get("pid") == proc.pid
+        if ours:
             lock_seen += 1
             beat_max = max(beat_max, time.time() - holder["heartbeat"])
-            if holder["pid"] != proc.pid:
-                lock_bad.append(holder["pid"])
-        elif lock_seen:
-            lock_bad.append(None)
-        looks.append((time.time(), rows, rss / 2**20))
+        elif lock_seen and 0 <= rows < args.samples:
+            lock_bad.append(None if holder is None else holder.get("pid"))
+        if rss > 0:
+            looks.append((time.time(), rows, rss / 2**20))
         if stop_at is not None and rows >= stop_at:
             proc.send_signal(signal.SIGKILL)
             killed = True
@@ -112,11 +115,14 @@ def steady(looks: list) -> dict:
     if len(pts) < 3:
         return {}
     t, r, m = (np.array(x, dtype=float) for x in zip(*pts, strict=True))
-    rate = (r[-1] - r[0]) / (t[-1] - t[0]) if t[-1] > t[0] else float("nan")
+    moving = np.flatnonzero(r > r[0])   # from the first rows written (after the start-up)
+    a = max(int(moving[0]) - 1, 0) if moving.size else 0
+    rate = (r[-1] - r[a]) / (t[-1] - t[a]) if t[-1] > t[a] else float("nan")
     keep = r >= r[0] + 0.1 * (r[-1] - r[0])
     slope = np.polyfit(r[keep], m[keep], 1)[0] * 1000 if keep.sum() >= 3 else float("nan")
-    return {"rows_per_s": round(float(rate), 2), "rss_mib_first": round(float(m[keep][0]), 1),
-            "rss_mib_last": round(float(m[-1]), 1), "rss_mib_max": round(float(m.max()), 1),
+    at = {f"rss_mib_at_{q}pct": round(float(np.interp(r[0] + q / 100 * (r[-1] - r[0]), r, m)),
+                                      1) for q in (10, 50, 100)}
+    return {"rows_per_s": round(float(rate), 2), **at, "rss_mib_max": round(float(m.max()), 1),
             "rss_slope_mib_per_1000_rows": round(float(slope), 3), "looks": len(pts)}
 
 

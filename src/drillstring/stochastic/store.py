@@ -162,7 +162,7 @@ def _guarded(ds: xr.Dataset, path: Path) -> xr.Dataset:
 def _remove_partial_files(path: Path) -> None:
     """Delete the temporary files of Zarr's atomic writes (``<name>.<32 hex>.partial``) that a
     killed run left behind: never part of the store, but listed (with a warning) by every
-    later open.  The driver is the store's only writer, so none is in use."""
+    later open.  The run holding the store's lock is its only writer, so none is in use."""
     import re
 
     for f in path.rglob("*.partial"):
