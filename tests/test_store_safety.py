@@ -301,3 +301,21 @@ def test_run_folder_written_by_one_command_at_a_time(tmp_path, monkeypatch):
     written = write_run_folder(out, prov, model=None, defaults="thesis", config=None,
                                results=[])   # the holder was killed: taken over
     assert (out / "run.json") in written and not (out / runfolder.LOCK_FILE).exists()
+
+
+def test_the_stores_of_identify_and_robust_optimisation_are_locked(cfg, tmp_path):
+    """``identify``'s candidate stores and ``optimize --robust``'s point stores go through the
+    same lock: one held by another live process is refused before anything is computed."""
+    from drillstring.identification.ensembles import compute_stores, ensemble_store
+    from drillstring.studies.optimize import point_store, run_robust_grid
+
+    candidate = ensemble_store(tmp_path, 0.01, 2, 0)
+    point = point_store(tmp_path, 100.0, 100e3)
+    for store in (candidate, point):
+        _write_lock(lk.store_lock_path(store), pid=os.getppid())   # alive, not this process
+    with pytest.raises(lk.LockedError, match=f"store {candidate} is in use"):
+        compute_stores(cfg, [(0.01, 2, 0, candidate)], workers=1)
+    with pytest.raises(lk.LockedError, match=f"store {point} is in use"):
+        run_robust_grid(cfg, Uncertainty(bitrock=0.01), [100.0], [100e3], 2, 0, tmp_path, 0.1,
+                        workers=1)
+    assert not candidate.exists() and not point.exists()
