@@ -144,8 +144,8 @@ def _fill(cfg, unc, samples, seed, path: Path, lock: Lock, workers, scheduler, p
                           "decoded", StoreWarning, stacklevel=3)
         scan = scan_store(path)
         if not scan.clean:
-            what = [f"{scan.damaged_samples.size} damaged realisations are recomputed (their "
-                    "own seeds: the same numbers)"] if scan.damaged_samples.size else []
+            what = ["they are recomputed with their own seeds (the same numbers)"] \
+                if scan.damaged_samples.size else []
             what += [f"{', '.join(scan.damaged_arrays)} rewritten from the deterministic "
                      "response"] if scan.damaged_arrays else []
             warnings.warn(f"{scan.summary()}: {'; '.join(what)}", StoreWarning, stacklevel=3)
