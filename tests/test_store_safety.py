@@ -298,8 +298,9 @@ def test_run_folder_written_by_one_command_at_a_time(tmp_path, monkeypatch):
     finally:
         p.kill()
         p.wait()
-    written = write_run_folder(out, prov, model=None, defaults="thesis", config=None,
-                               results=[])   # the holder was killed: taken over
+    with pytest.warns(lk.StoreWarning, match=f"took over the stale lock of pid {p.pid}"):
+        written = write_run_folder(out, prov, model=None, defaults="thesis", config=None,
+                                   results=[])   # the holder was killed: taken over
     assert (out / "run.json") in written and not (out / runfolder.LOCK_FILE).exists()
 
 
