@@ -74,7 +74,7 @@ def test_every_number_has_a_plausible_range_inside_its_valid_range():
     numeric = [f for f in fields() if f.type in ("number", "integer", "list of number")]
     assert all(f.plausible for f in numeric)
     ranged = list(_ranged_fields(Config))
-    assert len(ranged) == len(numeric) == 54
+    assert len(ranged) == len(numeric) == 61
     for name, info, (lo, hi, _) in ranged:
         assert lo < hi, name
         valid = TypeAdapter(Annotated[info.annotation, *info.metadata] if info.metadata
@@ -109,7 +109,7 @@ def test_the_issue_example_is_refused_in_one_line(capsys):
 
 COMMANDS = [("config",), ("modes",), ("simulate",), ("convergence", "--modes", "4,8"),
             ("optimize", "--deterministic"), ("montecarlo", "--samples", "2"),
-            ("identify", "--synthetic-delta", "0.06")]
+            ("identify", "--synthetic-delta", "0.06"), ("torque-drag",)]
 
 
 @pytest.mark.parametrize("command", COMMANDS, ids=[c[0] for c in COMMANDS])
