@@ -103,6 +103,29 @@ def test_second_process_refused_then_stale_lock_taken_over_after_sigkill(referen
     assert_same_store(reference, store)
 
 
+def test_sigterm_and_ctrl_c_end_a_run_cleanly_and_the_store_resumes(reference, tmp_path,
+                                                                    capsys):
+    """Ctrl-C (SIGINT) and SIGTERM (a batch system ending a job) in the middle of a run
+    release the store's lock, exit status 130 / 143, at most one line and no traceback (nor a
+    crash: an exception raised inside a compiled kernel's call could); the rerun needs no
+    takeover and completes exactly the reference."""
+    store = tmp_path / "t.zarr"
+    for k, (sig, rc) in enumerate(((signal.SIGINT, 130), (signal.SIGTERM, 143))):
+        p = cli(*ARGS, "--out", str(store))
+        end = time.time() + 120
+        while n_done(store) < 2 * (k + 1) and p.poll() is None and time.time() < end:
+            time.sleep(0.005)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=60)
+        assert p.returncode == rc and "Traceback" not in err, err
+        assert len(err.strip().splitlines()) <= 1
+        assert not lk.store_lock_path(store).exists()
+    capsys.readouterr()
+    assert main([*ARGS, "--out", str(store)]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert_same_store(reference, store)
+
+
 def _corrupt(path: Path) -> None:
     path.write_bytes(np.random.default_rng(1).bytes(64))
 

@@ -126,8 +126,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     args.argv, args.started = ["drillstring", *argv], time.time()
     _import_error_types()
+    from drillstring.stochastic.lock import interrupt_ends_process
+
     try:
-        with _store_warnings(args):
+        with _store_warnings(args), interrupt_ends_process():
             return args.func(args)
     except (ConfigError, IntegrationError, OSError, ValueError, np.linalg.LinAlgError) as err:
         from drillstring.cli.errors import message
@@ -141,9 +143,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"drillstring: error: {name}{text} (hint: {_hint(err, args.command)})",
               file=sys.stderr)
         return 2 if isinstance(err, ConfigError) else 1
-    except KeyboardInterrupt:   # Ctrl-C: the locks are released, the store keeps its rows
-        print("drillstring: interrupted", file=sys.stderr)
-        return 130
 
 
 if __name__ == "__main__":

@@ -15,15 +15,18 @@ holder (:class:`LockedError`), unless the lock is *stale*:
 A stale lock is taken over with a :class:`StoreWarning` saying whose it was.  The takeover
 itself is serialised by a second lock file (``<lock>.takeover``), so two runs finding the same
 stale lock cannot both take it.  The holder releases the lock on every way out of its block:
-a normal return, an exception, Ctrl-C (KeyboardInterrupt) and SIGTERM (turned into
-``SystemExit(143)`` while a lock is held, so that the ``finally`` blocks run).  A SIGKILL or a
-crash of the machine leaves the file behind; the next run takes it over.  A holder that finds
+a normal return, an exception, Ctrl-C (KeyboardInterrupt; on the command line, see
+:func:`interrupt_ends_process`) and SIGTERM (while a lock is held, SIGTERM removes this
+process's lock files and ends the process at once, status 143, as Python's default would but
+without leaving the locks).  A SIGKILL or a crash of the machine
+leaves the file behind; the next run takes it over.  A holder that finds
 its lock taken from it (it was suspended longer than the heartbeat allows) stops writing with
 :class:`LockLostError` at its next check.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import secrets
@@ -40,7 +43,7 @@ from pathlib import Path
 from drillstring.config import ConfigError
 
 __all__ = ["HEARTBEAT_S", "STALE_AFTER_S", "Lock", "LockLostError", "LockedError",
-           "StoreError", "StoreWarning", "store_lock_path"]
+           "StoreError", "StoreWarning", "interrupt_ends_process", "store_lock_path"]
 
 #: Seconds between two heartbeats of a lock's holder.
 HEARTBEAT_S = 10.0
@@ -130,7 +133,36 @@ _sigterm_previous = None
 
 
 def _on_sigterm(signum, frame):
-    raise SystemExit(128 + signum)
+    """Release this process's locks and end it at once (status 128 + signum).  Not an
+    exception: one raised here could surface inside a C extension's call (a compiled kernel's
+    dispatcher) that does not expect it and crash the process; what a kill leaves is safe
+    (Zarr writes each chunk atomically, the status flags last), only the lock needs removing."""
+    for held in list(_held.values()):
+        with contextlib.suppress(OSError):
+            if (held._read() or {}).get("token") == held.token:
+                held.path.unlink()
+    os._exit(128 + signum)
+
+
+def _on_interrupt(signum, frame):
+    os.write(2, b"drillstring: interrupted\n")
+    _on_sigterm(signum, frame)
+
+
+@contextlib.contextmanager
+def interrupt_ends_process():
+    """Within the block (the command line), Ctrl-C ends the process as SIGTERM does (locks
+    released, status 130) instead of raising KeyboardInterrupt, which can surface inside a
+    compiled kernel's dispatcher and crash the process, leaving the locks behind.  Python
+    callers keep their KeyboardInterrupt."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, _on_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 class Lock:
@@ -304,8 +336,8 @@ class Lock:
 
 
 def _sigterm_on() -> None:
-    """While this process holds a lock, SIGTERM raises SystemExit (the lock's ``finally``
-    runs) where it would otherwise end the process at once (Python's default)."""
+    """While this process holds a lock, SIGTERM releases it before ending the process (which
+    Python's default does at once, leaving the lock)."""
     global _sigterm_previous
     if threading.current_thread() is not threading.main_thread() or len(_held) != 1:
         return
