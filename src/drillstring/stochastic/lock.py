@@ -299,12 +299,14 @@ class Lock:
 
     def _beat(self) -> None:
         while not self._stop.wait(HEARTBEAT_S):
-            holder = self._read()
-            if holder is None or holder.get("token") != self.token:
-                self.lost = True
-                return
-            tmp = self._write_private(self._content())
-            os.replace(tmp, self.path)
+            try:
+                holder = self._read()
+                if holder is None or holder.get("token") != self.token:
+                    self.lost = True
+                    return
+                os.replace(self._write_private(self._content()), self.path)
+            except OSError:   # a full disk, a file server away: the next beat tries again
+                continue
 
     def check(self) -> None:
         """Raise :class:`LockLostError` if another run has taken this lock over."""
