@@ -194,7 +194,7 @@ class Lock:
         """The lock file's content; None when there is none; {"mtime": ...} when it cannot
         be parsed (being written without hard links, or damaged)."""
         try:
-            text = self.path.read_text()
+            text = self.path.read_bytes().decode("utf-8", "replace")
             mtime = self.path.stat().st_mtime
         except FileNotFoundError:
             return None
