@@ -57,8 +57,11 @@ nav:
       - Full 3D dynamics: full-dynamics.md
       - Convergence and parameter studies: convergence-and-studies.md
       - Axial-torsional dynamics: dynamics.md
+      - The top drive and its controller: top-drive.md
+      - Bit-rock laws and calibration: bit-rock-laws.md
       - Stochastic model and Monte Carlo: stochastic.md
       - Identification of the uncertainty: identification.md
+      - Measured records: measured-records.md
       - Robust optimisation: robust-optimization.md
       - Torque and drag (deviated wells): torque-drag.md
   - Python API: python-api.md

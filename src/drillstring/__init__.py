@@ -6,10 +6,10 @@ of the nonlinear dynamics of a drill-string with uncertainty modeling*, PUC-Rio.
 The public API (``import drillstring as dst``): configurations (:func:`thesis_config`,
 :func:`axial_torsional_config`, :func:`load_config`, :func:`with_overrides`), one function per
 analysis returning a typed result (:func:`modes`, :func:`simulate`, :func:`monte_carlo`,
-:func:`statistics`, :func:`identify`, :func:`optimize`, :func:`convergence`, :func:`sweep`,
-:func:`torque_drag`), the linear string model (:class:`DrillString`) and the well path
-(:class:`WellPath`).  Names are imported on first use, so
-``import drillstring`` (and the command line's start-up) stays cheap.
+:func:`statistics`, :func:`identify`, :func:`analyze`, :func:`optimize`,
+:func:`convergence`, :func:`sweep`, :func:`torque_drag`), the linear string model
+(:class:`DrillString`) and the well path (:class:`WellPath`).  Names are imported on first
+use, so ``import drillstring`` (and the command line's start-up) stays cheap.
 """
 
 from __future__ import annotations
@@ -49,15 +49,23 @@ _EXPORTS = {
     "verify_store": "drillstring.api.stores",
     "IdentificationResult": "drillstring.api.identification",
     "identify": "drillstring.api.identification",
+    "RecordAnalysisResult": "drillstring.api.analysis",
+    "analyze": "drillstring.api.analysis",
+    "MeasuredRecord": "drillstring.post.records",
+    "read_record": "drillstring.post.records",
     "OptimizationResult": "drillstring.api.optimization",
     "ConvergenceResult": "drillstring.api.studies",
     "SweepResult": "drillstring.api.studies",
     "optimize": "drillstring.api.optimization",
     "convergence": "drillstring.api.studies",
     "sweep": "drillstring.api.studies",
+    "TopDriveMapResult": "drillstring.api.top_drive",
+    "top_drive_map": "drillstring.api.top_drive",
     "TorqueDragResult": "drillstring.api.torque_drag",
     "torque_drag": "drillstring.api.torque_drag",
     "WellPath": "drillstring.fem.trajectory",
+    "CalibrationResult": "drillstring.api.calibration",
+    "calibrate": "drillstring.api.calibration",
 }
 
 __all__ = ["__version__", *sorted(_EXPORTS)]

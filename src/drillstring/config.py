@@ -185,9 +185,111 @@ class Contact(_Model):
         json_schema_extra=_plausible(0.0, 1.0))
 
 
-class BitRock(_Model):
-    """Constants of the bit-rock law (3-30), Appendix F."""
+#: the bit-rock laws (drillstring.interactions.bit; docs/bit-rock-laws.md)
+BIT_LAWS = ("thesis", "friction-3-33", "detournay", "stribeck", "rgd")
 
+
+class Friction333(_Model):
+    """Constants of the friction-type torque (3-33), paired with the axial law (3-31)."""
+
+    mu_bit: Positive = Field(0.04, description="bit factor mu_bit, - (3-33; Fig. 3.9: 0.04)",
+                             json_schema_extra=_plausible(1e-3, 1.0))
+    alpha1: NonNegative = Field(1.0, description="alpha1 of the velocity-weakening term, s/rad",
+                                json_schema_extra=_plausible(0.0, 100.0))
+    alpha2: NonNegative = Field(1.0, description="alpha2, s^2/rad^2",
+                                json_schema_extra=_plausible(0.0, 100.0))
+
+
+class _Cutting(_Model):
+    """The cutting and contact constants of Detournay and Defourny (1992), shared by the
+    ``detournay`` and ``rgd`` laws."""
+
+    specific_energy: Positive = Field(
+        2.46e8, description="intrinsic specific energy eps, Pa",
+        json_schema_extra=_plausible(1e6, 2e9, "soft shale to hard granite"))
+    force_ratio: Positive = Field(0.6, description="ratio zeta of the cutting forces, -",
+                                  json_schema_extra=_plausible(0.1, 2.0))
+    contact_strength: NonNegative = Field(
+        6.95e7, description="contact strength sigma, Pa",
+        json_schema_extra=_plausible(0.0, 2e9))
+    wear_flat_length: NonNegative = Field(
+        0.01, description="total wear-flat length l, m (0: a sharp bit, pure cutting)",
+        json_schema_extra=_plausible(0.0, 0.1))
+    friction: NonNegative = Field(0.6, description="friction coefficient mu, -",
+                                  json_schema_extra=_plausible(0.0, 2.0))
+    gamma: Positive = Field(1.0, description="bit constant gamma of the contact torque, -",
+                            json_schema_extra=_plausible(0.3, 3.0))
+    radius: Positive = Field(0.1, description="bit radius a, m",
+                             json_schema_extra=_plausible(0.02, 0.5, "1.6 to 39 in bits"))
+    contact_regularization: Positive = Field(
+        1e-4, description="speed v_e regularising the contact force at u_dot = 0, m/s",
+        json_schema_extra=_plausible(1e-7, 1e-2))
+
+
+class Detournay(_Cutting):
+    """Cutting and frictional contact (Detournay and Defourny 1992).  The defaults give the
+    thesis' steady point of Table 4.1 (100 RPM, 100 kN): the same rate of penetration and
+    bit torque as (3-31), with a = 0.1 m, zeta = 0.6, mu = 0.6, gamma = 1, l = 1 cm."""
+
+    weakening: NonNegative = Field(
+        0.0, description="velocity weakening kappa of the friction, -: mu (1 + kappa "
+                         "exp(-(omega/omega_w)^2)); 0: none",
+        json_schema_extra=_plausible(0.0, 10.0))
+    weakening_speed: Positive = Field(1.0, description="speed omega_w of the weakening, rad/s",
+                                      json_schema_extra=_plausible(0.01, 100.0))
+
+
+class Stribeck(_Model):
+    """Static/kinetic friction torque with an exponential Stribeck decay and a viscous term.
+    The defaults (proportional to the weight on bit) give the thesis' torque at the steady
+    point of Table 4.1 (100 RPM, 100 kN) with mu_s = 0.8, r = 0.1 m."""
+
+    proportional_to_wob: bool = Field(
+        True, description="torques mu r W (true) or the constant static_torque and "
+                          "kinetic_torque (false)")
+    static_friction: Positive = Field(0.8, description="static friction coefficient mu_s, -",
+                                      json_schema_extra=_plausible(0.01, 3.0))
+    kinetic_friction: Positive = Field(0.4675, description="kinetic friction coefficient "
+                                                           "mu_k, -",
+                                       json_schema_extra=_plausible(0.01, 3.0))
+    radius: Positive = Field(0.1, description="effective radius r of the friction torque, m",
+                             json_schema_extra=_plausible(0.01, 0.5))
+    static_torque: Positive = Field(8000.0, description="static torque T_s (constant "
+                                                        "torques), N m",
+                                    json_schema_extra=_plausible(1.0, 1e5))
+    kinetic_torque: Positive = Field(4600.0, description="kinetic torque T_k (constant "
+                                                         "torques), N m",
+                                     json_schema_extra=_plausible(1.0, 1e5))
+    stribeck_speed: Positive = Field(1.0, description="Stribeck speed omega_s, rad/s",
+                                     json_schema_extra=_plausible(0.01, 100.0))
+    viscous: NonNegative = Field(0.0, description="viscous coefficient c_v, N m s/rad",
+                                 json_schema_extra=_plausible(0.0, 1e4))
+
+
+class Rgd(_Cutting):
+    """The regenerative law of Richard, Germay and Detournay: the cutting and contact of
+    ``detournay`` with the depth of cut set by the hole bottom cut one blade earlier.  The
+    defaults (those of ``detournay``) give the thesis' steady point of Table 4.1."""
+
+    blades: Annotated[int, Field(ge=1)] = Field(4, description="number of blades N",
+                                                json_schema_extra=_plausible(1, 12))
+    depth_regularization: Positive = Field(
+        1e-5, description="depth d_e switching the wear-flat contact on with the cut, m",
+        json_schema_extra=_plausible(1e-8, 1e-3))
+    bins_per_blade: Annotated[int, Field(ge=8)] = Field(
+        512, description="angular bins of the stored hole-bottom profile per blade sector",
+        json_schema_extra=_plausible(32, 100000))
+
+
+class BitRock(_Model):
+    """The bit-rock law: the thesis' (3-30) with the constants of Appendix F by default, or
+    another law of ``drillstring.interactions.bit`` (``law``) with its section."""
+
+    law: Literal["thesis", "friction-3-33", "detournay", "stribeck", "rgd"] = Field(
+        "thesis", description="'thesis' (3-31), 'friction-3-33' ((3-33) with the axial law "
+                              "(3-31)), 'detournay' (cutting and contact), 'stribeck' "
+                              "(friction with Stribeck decay), 'rgd' (regenerative cutting, "
+                              "axial-torsional model); docs/bit-rock-laws.md")
     a1: Positive = Field(3.429e-3, description="a1, m/s",
                          json_schema_extra=_plausible(1e-5, 0.05, "0.04 to 180 m/h"))
     a2: Positive = Field(5.672e-8, description="a2, m/(N s)",
@@ -201,9 +303,14 @@ class BitRock(_Model):
     regularization: Positive = Field(2.0, description="regularisation parameter e, rad/s (3-32)",
                                      json_schema_extra=_plausible(0.01, 100.0))
     torque_multiplier: Positive = Field(
-        1.0, description="factor on the bit torque t_bit of (3-31) (a4 and a5 scaled), -: "
-                         "the parameter study of Section 3.7.3 (Fig. 3.27) uses 4 and 8",
+        1.0, description="factor on the bit torque t_bit of (3-31) (a4 and a5 scaled) or of "
+                         "the selected law, -: the parameter study of Section 3.7.3 "
+                         "(Fig. 3.27) uses 4 and 8",
         json_schema_extra=_plausible(0.1, 10.0))
+    friction_3_33: Friction333 = Field(default_factory=Friction333)
+    detournay: Detournay = Field(default_factory=Detournay)
+    stribeck: Stribeck = Field(default_factory=Stribeck)
+    rgd: Rgd = Field(default_factory=Rgd)
 
 
 class Damping(_Model):
@@ -320,6 +427,53 @@ class Operation(_Model):
     initial_axial_speed: float = Field(
         4.2e-3, description="initial axial speed of every point, m/s (3.7.2)",
         json_schema_extra=_plausible(-0.05, 0.05, "within 180 m/h"))
+
+
+# --- top drive (issue 15) ------------------------------------------------------------------
+TOP_DRIVE_CONTROLLERS = ("imposed", "stiff-pi", "soft-torque", "z-torque")
+
+
+class TopDrive(_Model):
+    """The top drive and its speed controller (docs/top-drive.md).  ``imposed`` is the
+    thesis' Dirichlet condition (Section 3.4); the others add the top drive's rotation as a
+    degree of freedom, I_td theta_td'' = tau_m - tau_top, turned by a PI speed loop.  A gain
+    or filter setting of 0 takes the controller's tuning rule (defaults documented there)."""
+
+    controller: Literal["imposed", "stiff-pi", "soft-torque", "z-torque"] = Field(
+        "imposed", description="'imposed': the top speed is imposed (thesis); 'stiff-pi': a "
+                               "stiff PI speed loop; 'soft-torque': a PI tuned to the string's "
+                               "torsional impedance (SoftTorque/SoftSpeed); 'z-torque': the "
+                               "stiff PI with torque feedback (Aarsnes et al. 2018)")
+    inertia: Positive = Field(2900.0, description="top-drive inertia I_td (motor, gear, "
+                                                  "quill), kg m^2",
+                              json_schema_extra=_plausible(100.0, 20e3, "small to large rigs"))
+    max_torque: Positive = Field(60e3, description="largest motor torque tau_max, N m",
+                                 json_schema_extra=_plausible(1e3, 200e3))
+    min_torque: Annotated[float, Field(le=0.0)] = Field(
+        0.0, description="lowest motor torque tau_min, N m: 0 for a drive that only drives, "
+                         "negative for one that brakes (four-quadrant drive)",
+        json_schema_extra=_plausible(-200e3, 0.0))
+    proportional_gain: NonNegative = Field(
+        0.0, description="K_p, N m s/rad: 0 takes the rule (100 zeta stiff and z-torque, "
+                         "zeta soft-torque)", json_schema_extra=_plausible(0.0, 1e8))
+    integral_gain: NonNegative = Field(
+        0.0, description="K_i, N m/rad: 0 takes the rule (5 I_td s^-2 stiff and z-torque, "
+                         "(2 pi f_c)^2 I_td soft-torque)", json_schema_extra=_plausible(0.0, 1e9))
+    tuning_frequency_hz: NonNegative = Field(
+        0.0, description="SoftTorque tuning frequency f_c, Hz: 0 takes the first torsional "
+                         "frequency of the model", json_schema_extra=_plausible(0.0, 10.0))
+    soft_proportional_factor: Positive = Field(
+        1.0, description="SoftTorque K_p / zeta, -", json_schema_extra=_plausible(0.1, 10.0))
+    torque_feedback_gain: NonNegative = Field(
+        0.0, description="Z-Torque feedback gain Z (0 takes 1/zeta), rad/(N m s)",
+        json_schema_extra=_plausible(0.0, 1.0))
+    highpass_time_constant: Positive = Field(
+        10.0, description="Z-Torque high-pass time constant t_hp, s",
+        json_schema_extra=_plausible(0.1, 1000.0))
+    lowpass_time_constant: Positive = Field(
+        1e-3, description="Z-Torque low-pass time constant of the torque signal t_lp, s",
+        json_schema_extra=_plausible(1e-5, 1.0))
+# --- end of top drive ----------------------------------------------------------------------
 
 
 class FullModelOptions(_Model):
@@ -500,6 +654,7 @@ class Config(_Model):
     bitrock: BitRock = Field(default_factory=BitRock)
     damping: Damping = Field(default_factory=Damping)
     operation: Operation = Field(default_factory=Operation)
+    top_drive: TopDrive = Field(default_factory=TopDrive)
     simulation: Simulation = Field(default_factory=_full_simulation)
     full_model: FullModelOptions = Field(default_factory=FullModelOptions)
     integrity: Integrity = Field(default_factory=Integrity)
@@ -524,6 +679,10 @@ class Config(_Model):
                 raise ValueError(f"stabilizers.{i}.position ({st.position} m) lies outside the "
                                  f"string (length {self.length} m)")
         _trajectory_fits_the_string(self)
+        if self.bitrock.law == "rgd" and self.top_drive.controller != "imposed":
+            # the top-drive step does not carry the regenerative law's hole-bottom history
+            raise ValueError("bitrock.law = 'rgd' (regenerative) runs with the imposed top "
+                             "speed only (top_drive.controller = 'imposed')")
         return self
 
     # --- TOML -------------------------------------------------------------------------

@@ -35,6 +35,7 @@ from drillstring.api.result import (
     write_run_folder,
 )
 from drillstring.config import (
+    BIT_LAWS,
     Config,
     ConfigError,
     ImplausibleWarning,
@@ -58,7 +59,9 @@ FULL_VARIANTS: dict[str, list[str]] = {
     "linear-structure": ["full_model.geometric_nonlinearity=false"],
 }
 # summary keys shown by SimulationResult.text()
-_SHOWN = {"axial-torsional": ("status", "status_reason", "mean_rop_m_s", "stick_slip_factor",
+_SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop_m_s",
+                              "stick_slip_factor", "surface_torque_mean_n_m",
+                              "motor_saturated_fraction", "top_drive_stalled",
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "bit_lift_off", "lift_off_time_s", "n_steps", "wall_time_s"),
           "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",
@@ -88,7 +91,9 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
                       fc: float | None = None, dt: float | None = None,
                       scheme: str | None = None, lift_off: str | None = None,
                       fluid: bool | None = None,
-                      geometric_nonlinearity: bool | None = None) -> Config:
+                      geometric_nonlinearity: bool | None = None,
+                      top_drive: str | None = None,
+                      bit_law: str | None = None) -> Config:
     """The configuration ``simulate()`` runs: ``config`` (default: the case of ``model``)
     with the options applied (see ``simulate()`` for their meaning).
 
@@ -105,14 +110,16 @@ def simulation_config(config: Config | None = None, *, model: Model = "axial-tor
     """
     cfg, notes = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                scheme=scheme, lift_off=lift_off, fluid=fluid,
-                               geometric_nonlinearity=geometric_nonlinearity)
+                               geometric_nonlinearity=geometric_nonlinearity,
+                               top_drive=top_drive, bit_law=bit_law)
     for note in notes:
         log.info(note)
     return cfg
 
 
 def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, scheme, lift_off,
-                  fluid, geometric_nonlinearity) -> tuple[Config, list[str]]:
+                  fluid, geometric_nonlinearity, top_drive=None,
+                  bit_law=None) -> tuple[Config, list[str]]:
     """``simulation_config()`` and its notes (not logged yet)."""
     _check_model(model)
     full = model == "full"
@@ -146,7 +153,22 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
         over.append(f'simulation.scheme="{scheme}"')
     if lift_off is not None:
         over.append(f'simulation.lift_off="{lift_off}"')
-    return with_overrides(cfg, over), notes
+    if top_drive is not None:
+        over.append(f'top_drive.controller="{top_drive}"')
+    if bit_law is not None:
+        if bit_law not in BIT_LAWS:
+            raise ConfigError(f"bit_law: unknown law {bit_law!r}; expected one of "
+                              f"{', '.join(BIT_LAWS)}", parameter="bit_law")
+        over.append(f'bitrock.law="{bit_law}"')
+    cfg = with_overrides(cfg, over)
+    if full and cfg.top_drive.controller != "imposed":
+        raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
+                          "implemented for the full model yet (only 'imposed')",
+                          parameter="top_drive.controller")
+    if full and cfg.bitrock.law == "rgd":
+        raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional model "
+                          "only", parameter="bit_law" if bit_law else "bitrock.law")
+    return cfg, notes
 
 
 def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
@@ -155,6 +177,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
              lift_off: Literal["bounce", "stop"] | None = None, fluid: bool | None = None,
              geometric_nonlinearity: bool | None = None,
              compare: str | Sequence[str] | None = None,
+             top_drive: Literal["imposed", "stiff-pi", "soft-torque", "z-torque"] | None = None,
+             bit_law: str | None = None,
              progress: bool = False, allow_implausible: bool = False) -> SimulationResult:
     """Simulate the drill string at one operating point and measure the steady response.
 
@@ -192,6 +216,15 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         Full model: also run these variants (``"no-fluid"``, ``"linear-structure"``;
         Figs 3.22-3.24); their responses are ``SimulationResult.comparisons`` and their
         measures ``summary["compare_<name>"]``.
+    top_drive : str, optional
+        Axial-torsional model: the top boundary (``top_drive.controller``; docs/top-drive.md):
+        ``"imposed"`` (the thesis' imposed top speed), or a top drive turned by a speed
+        controller, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"``, with the set point
+        the top speed.  The full model runs ``"imposed"`` only.
+    bit_law : str, optional
+        The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
+        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative; axial-torsional model
+        only), with the constants of its configuration section (docs/bit-rock-laws.md).
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool
@@ -233,7 +266,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         raise ConfigError("compare: variants of model='full' only")
     cfg, options = _with_options(config, model=model, t_end=t_end, rpm=rpm, fc=fc, dt=dt,
                                  scheme=scheme, lift_off=lift_off, fluid=fluid,
-                                 geometric_nonlinearity=geometric_nonlinearity)
+                                 geometric_nonlinearity=geometric_nonlinearity,
+                                 top_drive=top_drive, bit_law=bit_law)
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=2)
@@ -245,6 +279,7 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
                        model=None if model == "axial-torsional" else model, t_end=t_end,
                        rpm=rpm, fc=fc, dt=dt, scheme=scheme, lift_off=lift_off, fluid=fluid,
                        geometric_nonlinearity=geometric_nonlinearity, compare=variants,
+                       top_drive=top_drive, bit_law=bit_law,
                        allow_implausible=allow_implausible or None)
     result._provenance = Provenance.of_call("simulate", call, started, result.warnings)
     return result
@@ -296,6 +331,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                               notes: list[str], options: list[str]) -> SimulationResult:
     from drillstring.dynamics.axial_torsional import AxialTorsionalString
     from drillstring.post.measures import critical_element, critical_stress, summarize
+    from drillstring.post.top_drive import top_of_string
 
     model = AxialTorsionalString(cfg)
     critical_element(model, cfg.integrity.critical_point_x, cfg.integrity.critical_side)
@@ -309,6 +345,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                                        f"critical point (element {e}, Appendix I)"})
     ds["critical_axial_force"] = ("time", axial, {"units": "N", "long_name": "tension > 0"})
     ds["critical_torque"] = ("time", torque, {"units": "N m"})
+    top = top_of_string(model, ds, window)
     measures, undefined = None, None
     if response.status == "ok":
         try:
@@ -323,7 +360,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
                     "wall_time_s": response.wall_time_s}
     summary = {"status": status, "status_reason": reason, "model": "axial-torsional",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
-               **measures}
+               **measures, **top}
     ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
     return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)
@@ -456,7 +493,8 @@ class SimulationResult(Result):
     def plot(self, out_dir: str | Path) -> list[Path]:
         """Write the figures of ``drillstring simulate`` into ``out_dir`` and return their
         paths.  Axial-torsional (Figs 4.17-4.20): ``bit_axial.png``, ``bit_speed.png``,
-        ``weight_on_bit.png``, ``von_mises.png``, ``bit_speed_spectrum.png``; full (Figs
+        ``weight_on_bit.png``, ``von_mises.png``, ``bit_speed_spectrum.png`` (with a top
+        drive also ``top_and_bit_speed.png`` and ``surface_torque.png``); full (Figs
         3.13-3.24): the radial response, the speeds and lateral motion at each position and
         their spectra, the bit, and with comparisons ``comparison.png``."""
         out = Path(out_dir)
@@ -470,9 +508,14 @@ class SimulationResult(Result):
             return written
         from drillstring.output.plots.simulation import plot_simulation
 
-        return plot_simulation(self.dataset, self.dataset["von_mises"].values,
-                               self.window if self.status == "ok" else None, out,
-                               {"stress_limit": self.config.integrity.stress_limit})
+        window = self.window if self.status == "ok" else None
+        written = plot_simulation(self.dataset, self.dataset["von_mises"].values, window, out,
+                                  {"stress_limit": self.config.integrity.stress_limit})
+        if "top_drive_speed" in self.dataset:
+            from drillstring.output.plots.top_drive import plot_top_of_string
+
+            written += plot_top_of_string(self.dataset, window, out)
+        return written
 
     @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,

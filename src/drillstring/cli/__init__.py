@@ -30,6 +30,8 @@ from typing import Any
 
 from drillstring import __version__
 from drillstring.cli import (
+    analyze,
+    calibrate,
     config,
     convergence,
     identify,
@@ -39,6 +41,7 @@ from drillstring.cli import (
     report,
     simulate,
     sweep,
+    top_drive_map,
     torque_drag,
     verify,
 )
@@ -52,7 +55,7 @@ IntegrationError: Any = None
 
 # In the order of ``drillstring --help``.
 COMMAND_MODULES = [config, modes, simulate, sweep, convergence, optimize, montecarlo, verify,
-                   identify, torque_drag, report]
+                   identify, torque_drag, top_drive_map, analyze, calibrate, report]
 
 EPILOG = ("All quantities are SI (m, kg, s, N, Pa, rad) unless an option says otherwise "
           "(RPM, kN). Every command takes --config FILE and --set KEY=VALUE where it uses a "

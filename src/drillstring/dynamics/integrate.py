@@ -20,10 +20,11 @@ from tqdm.auto import tqdm
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
-from drillstring.interactions.bit.thesis import law_parameters
+from drillstring.interactions.bit.laws import law_parameters, with_history
 
-__all__ = ["IntegrationError", "Response", "diverged", "integrate", "load_compiled",
-           "not_converged", "progress_bar", "run_chunks", "step_chunks"]
+__all__ = ["IntegrationError", "Response", "diverged", "finished", "integrate", "load_compiled",
+           "not_converged", "progress_bar", "response_dataset", "run_chunks",
+           "step_chunks", "stepping_of"]
 
 
 class IntegrationError(RuntimeError):
@@ -123,20 +124,16 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     IntegrationError
         when a step does not converge even after 12 halvings (names the time).
     """
-    t_end = sim.t_end if t_end is None else t_end
-    dt = sim.time_step
-    n_steps = round(t_end / dt)
-    out_every = max(1, round(sim.output_interval / dt))
-    if n_steps < 1:
-        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
-    p = law_parameters(bitrock, bitrock_germ)
+    t_end, n_steps, stepping = stepping_of(sim, t_end)
+    dt, out_every = stepping.dt, stepping.out_every
+    p = with_history(law_parameters(bitrock, bitrock_germ), bitrock, 0.0,
+                     float(model.bit_axial @ model.initial_velocity),
+                     float(model.top_speed + model.bit_rotation @ model.initial_velocity))
     kernel = newmark.bundle(model.mass, model.damping, model.stiffness, model.source,
                             model.bit_axial, model.bit_rotation, model.top_speed,
                             model.static_bit_force, p)
-    stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
-                               max_iterations=sim.max_iterations,
-                               newton=sim.scheme == "newton", bit_rock=True,
-                               bounce=sim.lift_off == "bounce")
+    if bitrock.law == "rgd":     # a law with a state: the step that keeps it
+        kernel = newmark.Regenerative(*kernel)
     n = model.size
     q = np.zeros(n)
     v = model.initial_velocity.copy()
@@ -163,6 +160,45 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     if status == driver.LIFTED_OFF:  # the last stored state is the lift-off instant
         t[-1] = event
     qs, vs, fs, ts, cs = (x[:stored] for x in out)
+    ds = response_dataset(model, sim, st, t, qs, vs, fs, ts, cs)
+    return finished(ds, status, st, n_steps, wall)
+
+
+def stepping_of(sim: Simulation, t_end: float | None) -> tuple[float, int, driver.Stepping]:
+    """(t_end, number of steps, the driver's Stepping) of the settings ``sim`` over
+    [0, t_end] (default ``sim.t_end``), the bit-rock law acting.
+
+    Raises
+    ------
+    IntegrationError
+        when t_end is shorter than one time step.
+    """
+    t_end = sim.t_end if t_end is None else t_end
+    dt = sim.time_step
+    n_steps = round(t_end / dt)
+    if n_steps < 1:
+        raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
+    return t_end, n_steps, driver.Stepping(
+        dt=dt, out_every=max(1, round(sim.output_interval / dt)), tolerance=sim.tolerance,
+        max_iterations=sim.max_iterations, newton=sim.scheme == "newton", bit_rock=True,
+        bounce=sim.lift_off == "bounce")
+
+
+def finished(ds: xr.Dataset, status: int, st: np.ndarray, n_steps: int, wall: float
+             ) -> Response:
+    """The Response of a run that ended with the driver's ``status`` and scalar state ``st``."""
+    first = st[driver.FIRST_LIFT]
+    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
+                    lift_off_time=None if first < 0 else float(first),
+                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
+
+
+def response_dataset(model: ReducedModel, sim: Simulation, st: np.ndarray, t: np.ndarray,
+                     qs: np.ndarray, vs: np.ndarray, fs: np.ndarray, ts: np.ndarray,
+                     cs: np.ndarray) -> xr.Dataset:
+    """The response Dataset of the stored rows (q, q', f_bit, t_bit, contact at times t) of a
+    reduced model, with the driver's counters ``st`` in the attributes."""
+    dt = sim.time_step
     omega_bit = model.top_speed + vs @ model.bit_rotation
     ds = xr.Dataset(
         {"q": (("time", "mode"), qs, {"units": "generalised (mass-normalised modes)",
@@ -186,7 +222,4 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
                "iterations": int(st[driver.ITERATIONS]),
                "step_halvings": int(st[driver.HALVINGS]), "top_speed_rad_s": model.top_speed,
                "static_bit_force_n": model.static_bit_force, "lift_off": sim.lift_off})
-    first = st[driver.FIRST_LIFT]
-    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
-                    lift_off_time=None if first < 0 else float(first),
-                    lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)
+    return ds
