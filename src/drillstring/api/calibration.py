@@ -16,6 +16,7 @@ import tomli_w
 
 from drillstring.api.result import Provenance, Result, python_call, write_run_folder
 from drillstring.config import Config, ConfigError, axial_torsional_config, check_plausible
+from drillstring.output.runfolder import locked
 
 __all__ = ["CalibrationResult", "calibrate"]
 
@@ -77,6 +78,7 @@ class CalibrationResult(Result):
         from drillstring.output.plots.bitlaws import plot_calibration
         return plot_calibration(self, out_dir)
 
+    @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write ``calibration.json``, ``bit_law.toml`` (:meth:`fragment`),

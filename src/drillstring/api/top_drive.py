@@ -24,6 +24,7 @@ from drillstring.config import (
     axial_torsional_config,
     check_plausible,
 )
+from drillstring.output.runfolder import locked
 
 __all__ = ["DEFAULT_RPM", "TopDriveMapResult", "top_drive_map"]
 
@@ -165,6 +166,7 @@ class TopDriveMapResult(Result):
                 plot_reflection(self.frequency_hz, self.reflection, out / "reflection.png",
                                 dict(list(marks.items())[:1]))]
 
+    @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write ``top_drive_map.json``, the figures of ``plot()``, ``run.json`` and
