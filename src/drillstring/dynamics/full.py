@@ -34,8 +34,9 @@ from drillstring.dynamics.integrate import (
     run_chunks,
     step_chunks,
 )
-from drillstring.dynamics.kernels import driver, nonlinear
+from drillstring.dynamics.kernels import blocks, driver, nonlinear
 from drillstring.dynamics.kernels import full as kernel
+from drillstring.dynamics.kernels.remainder import remainder_data
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
 from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
@@ -61,6 +62,8 @@ class FullReduced:
     probe : field -> (n_positions, n) rows giving the field at the output positions
     nl_data : arrays of the compiled f_NL
     (:func:`drillstring.dynamics.kernels.full.structural_force`)
+    basis_blocks : [Phi] by DOF groups; lateral_blocks : the (v, w) rows of the interface,
+        interleaved (:func:`drillstring.dynamics.kernels.blocks.block_operator`)
     """
 
     reduced: ReducedModel
@@ -74,6 +77,8 @@ class FullReduced:
     position_clearance: np.ndarray
     probe: dict
     nl_data: tuple
+    basis_blocks: blocks.BlockOperator
+    lateral_blocks: blocks.BlockOperator
 
 
 class FullString:
@@ -160,12 +165,19 @@ class FullString:
             q0[k] = np.copysign(amp / r[big], v[big])   # eigensolver's sign (same on any mesh)
         nl = nonlinear.nonlinear_data(mesh)
         state = nonlinear.prestressed(nl, ps.displacement)
-        nl_data = (*state, nl.b_dofs, nl.b_vals, nl.wl, nl.section, nl.nk, nl.wlk, nl.rho_ip)
+        nl_data = (remainder_data(nl.b_dofs, nl.b_vals, nl.wl, nl.section, *state), nl.nk,
+                   nl.wlk, nl.rho_ip)
+        # the modes move one DOF group each (blocks module): u = Phi q over the groups
+        basis_blocks = blocks.block_operator(phi, np.arange(ds.n_dof) % assembly.NODE_DOFS)
+        lateral_rows = np.ravel([[2 + 3 * k, 3 + 3 * k] for k in range(contact_nodes.size)])
+        lateral_blocks = blocks.block_operator(W[lateral_rows], np.arange(lateral_rows.size) % 2,
+                                               scale=np.abs(phi).max(axis=0))
         return FullReduced(reduced=red, interface=W, contact_nodes=contact_nodes,
                            clearance=hole - r_node[contact_nodes],
                            outer_radius=r_node[contact_nodes], lift_rows=lift_rows,
                            initial_q=q0, positions=positions,
-                           position_clearance=hole - pos_radius, probe=probe, nl_data=nl_data)
+                           position_clearance=hole - pos_radius, probe=probe, nl_data=nl_data,
+                           basis_blocks=basis_blocks, lateral_blocks=lateral_blocks)
 
     # --- time response ------------------------------------------------------------------
     def simulate(self, t_end: float | None = None, progress: bool = False,
@@ -197,10 +209,11 @@ class FullString:
         p = law_parameters(br, bitrock_germ)
         mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
             else (np.ascontiguousarray(m, dtype=float) for m in matrices)
+        groups, group_ptr = blocks.coupled_groups((mass, damping, stiffness))
         model = kernel.Model(
             M=mass, C=damping, K=stiffness, W=np.ascontiguousarray(fr.interface.T),
-            Wt=fr.interface, phi=red.basis, phi_t=np.ascontiguousarray(red.basis.T),
-            lift_rows=fr.lift_rows, g=red.source, omega_top=red.top_speed,
+            Wt=fr.interface, basis=fr.basis_blocks, lateral=fr.lateral_blocks, groups=groups,
+            group_ptr=group_ptr, lift_rows=fr.lift_rows, g=red.source, omega_top=red.top_speed,
             f_c=red.static_bit_force if fm.bit_rock else 0.0,  # acts whether or not it touches
             p=p, clearance=fr.clearance, r_out=fr.outer_radius,
             k_ip=cfg.contact.impact_stiffness, mu_ip=cfg.contact.rubbing_friction,

@@ -176,28 +176,33 @@ def _emit(name, doc, outputs, cse_exprs, args, kind, trig=False):
     pr = _Printer()
     rep, red = sp.cse(cse_exprs, symbols=sp.numbered_symbols("t"), optimizations="basic")
     lines = []
-    if kind == "njit":
+    if kind in ("njit", "points"):
         lines.append("@njit(cache=True)")
     sig = ", ".join(args)
     lines += [f"def {name}({sig}):", f'    """{doc}"""']
     names = LITERAL_STRAINS if name == "literal_density" else STRAINS
-    if kind == "njit":
-        lines.append(f"    {', '.join(names)} = " + ", ".join(f"g[{i}]" for i in
-                                                           range(len(names))))
+    # "points": one loop over the points p of arrays (8, n), (6, n): the loop vectorises
+    ind, g, c = ("        ", "g[{}, p]", "c[{}, p]") if kind == "points" else \
+        ("    ", "g[{}]", "c[{}]")
+    if kind == "points":
+        lines.append("    for p in range(g.shape[1]):")
+    if kind == "py":
+        lines.append(f"{ind}{', '.join(names)} = g")
     else:
-        lines.append(f"    {', '.join(names)} = g")
-    lines.append(f"    {', '.join(CONSTANTS)} = " + ", ".join(f"c[{i}]" for i in
-                                                           range(len(CONSTANTS))))
+        lines.append(f"{ind}{', '.join(names)} = " + ", ".join(g.format(i) for i in
+                                                               range(len(names))))
+    lines.append(f"{ind}{', '.join(CONSTANTS)} = " + ", ".join(c.format(i) for i in
+                                                               range(len(CONSTANTS))))
     for sym, val in rep:
         code = pr.doprint(val)
         if trig:
             code = code.replace("math.cos", "np.cos").replace("math.sin", "np.sin")
-        lines.append(f"    {sym} = {code}")
+        lines.append(f"{ind}{sym} = {code}")
     for target, val in zip(outputs, red, strict=True):
         code = pr.doprint(val)
         if trig:
             code = code.replace("math.cos", "np.cos").replace("math.sin", "np.sin")
-        lines.append(f"    {target}{code}")
+        lines.append(f"{ind}{target}{code}")
     return "\n".join(lines) + "\n"
 
 
@@ -227,6 +232,10 @@ def generate() -> str:
               ["g", "c"], "njit"),
         _emit("density_gradient", "de/dg of the consistent density into out (8,).",
               [f"out[{i}] = " for i in range(8)], grad, ["g", "c", "out"], "njit"),
+        _emit("density_gradients", "de/dg of the consistent density at every point p of\n"
+              "    g (8, n), c (6, n) into out (8, n): the same operations as density_gradient,\n"
+              "    in a loop that numba vectorises across the points.",
+              [f"out[{i}, p] = " for i in range(8)], grad, ["g", "c", "out"], "points"),
         _emit("density_hessian", "d2e/dg2 of the consistent density into out (8, 8).",
               [f"out[{i}, {j}] = " for i, j in hess_idx], hess, ["g", "c", "out"], "njit"),
         _emit("literal_density", "Energy density of the literal field (3-19), vectorised;\n"

@@ -112,6 +112,81 @@ def density_gradient(g, c, out):
 
 
 @njit(cache=True)
+def density_gradients(g, c, out):
+    """de/dg of the consistent density at every point p of
+    g (8, n), c (6, n) into out (8, n): the same operations as density_gradient,
+    in a loop that numba vectorises across the points."""
+    for p in range(g.shape[1]):
+        du, dv, dw, dtx, ty, tz, dty, dtz = g[0, p], g[1, p], g[2, p], g[3, p], g[4, p], g[5, p], g[6, p], g[7, p]
+        EA, EI, EJ, kGA, kGI, kGJ = c[0, p], c[1, p], c[2, p], c[3, p], c[4, p], c[5, p]
+        t0 = du*ty
+        t1 = dw + t0 + ty
+        t2 = kGA*t1
+        t3 = du*tz
+        t4 = -dv + t3 + tz
+        t5 = kGA*t4
+        t6 = du + 1
+        t7 = (0.5)*t6
+        t8 = du*du + 2*du + dv*dv + dw*dw
+        t9 = EA*t8
+        t10 = dtx*tz
+        t11 = dty + t10
+        t12 = EI*(-dtx*dv + dtx*t3 + dty*du + t11)
+        t13 = dtx*dtx
+        t14 = dtx*ty
+        t15 = 2*t14
+        t16 = ty*ty
+        t17 = dtz*dtz - dtz*t15 + t13*t16 + t13
+        t18 = EI*t7
+        t19 = 2*t10
+        t20 = tz*tz
+        t21 = dty*dty + dty*t19 + t13*t20 + t13
+        t22 = -dtz
+        t23 = t14 + t22
+        t24 = EI*(dtx*dw + dtx*t0 - dtz*du + t23)
+        t25 = (0.5)*dv
+        t26 = dtx*t12
+        t27 = EI*t25
+        t28 = (0.5)*dw
+        t29 = dtx*t24
+        t30 = EI*t28
+        t31 = kGI*tz
+        t32 = t11*t16
+        t33 = kGI*ty
+        t34 = t20*t23
+        t35 = dtx*t20
+        t36 = dtx + dty*tz + t35
+        t37 = kGI*t36
+        t38 = dtx*t16
+        t39 = dtx - dtz*ty + t38
+        t40 = kGI*t39
+        t41 = (0.5)*EI*t8
+        t42 = (0.0625)*EJ
+        t43 = t17*t42
+        t44 = (0.1875)*EJ
+        t45 = t21*t44
+        t46 = t17*t44
+        t47 = t21*t42
+        t48 = (0.125)*EJ*(-dty*dtz + dty*t14 - dtz*t10 + t13*ty*tz)
+        t49 = t23*t41
+        t50 = t11*t48
+        t51 = t23*t46
+        t52 = t23*t47
+        t53 = t11*t41
+        t54 = t11*t43
+        t55 = t11*t45
+        t56 = t23*t48
+        out[0, p] = t11*t12 + t17*t18 + t18*t21 + t2*ty + t23*t24 + t5*tz + t7*t9
+        out[1, p] = t17*t27 + t21*t27 + t25*t9 - t26 - t5
+        out[2, p] = t17*t30 + t2 + t21*t30 + t28*t9 + t29
+        out[3, p] = t1*t24 + t12*t4 + t31*t32 + t33*t34 + t36*t41 + t36*t43 + t36*t45 + t37*(t20 + 1) + t39*t41 + t39*t46 + t39*t47 + t40*(t16 + 1) + t48*(dty*ty - dtz*tz + t19*ty)
+        out[4, p] = dtx*t49 + dtx*t50 + dtx*t51 + dtx*t52 + kGI*t23*t35 + t11*t11*t33 + t2*t6 + t29*t6 + t40*(t15 + t22)
+        out[5, p] = dtx*t53 + dtx*t54 + dtx*t55 + dtx*t56 + kGI*t11*t38 + t23*t23*t31 + t26*t6 + t37*(dty + t19) + t5*t6
+        out[6, p] = kGI*t32 + t12*t6 + t37*tz + t53 + t54 + t55 + t56
+        out[7, p] = -kGI*t34 - t24*t6 - t40*ty - t49 - t50 - t51 - t52
+
+
+@njit(cache=True)
 def density_hessian(g, c, out):
     """d2e/dg2 of the consistent density into out (8, 8)."""
     du, dv, dw, dtx, ty, tz, dty, dtz = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]

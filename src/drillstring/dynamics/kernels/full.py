@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring.dynamics.kernels import driver, interface
+from drillstring.dynamics.kernels import blocks, driver, interface
 from drillstring.dynamics.kernels.driver import (
     CONTACT,
     FIRST_LIFT,
@@ -43,7 +43,8 @@ from drillstring.dynamics.kernels.driver import (
     StepResult,
 )
 from drillstring.dynamics.kernels.newmark import _constants as coefficients
-from drillstring.dynamics.kernels.nonlinear import kinetic_force_kernel, remainder_force_kernel
+from drillstring.dynamics.kernels.nonlinear import kinetic_force_kernel
+from drillstring.dynamics.kernels.remainder import remainder_force_kernel
 from drillstring.interactions.wall.contact import wall_contact
 
 __all__ = ["OUTER", "WALL_STEPS", "Model", "Output", "Plan", "Start", "State", "accept",
@@ -65,8 +66,10 @@ class Model(NamedTuple):
     W: np.ndarray            # interface columns (n, 2 + 3 n_c), W = Wt^T, C-contiguous
     Wt: np.ndarray           # interface rows (2 + 3 n_c, n): [Phi] at the bit's u, theta_x,
     #                          then at (v, w, theta_x) of each candidate contact node
-    phi: np.ndarray          # the basis over all DOFs (n_dof, n)
-    phi_t: np.ndarray        # [Phi]^T, C-contiguous
+    basis: tuple             # [Phi] over all DOFs (n_dof, n), a blocks.BlockOperator
+    lateral: tuple           # the (v, w) rows of Wt, interleaved, a blocks.BlockOperator
+    groups: np.ndarray       # the modes of each group that M, C, K couple, one after another
+    group_ptr: np.ndarray    # group b: groups[group_ptr[b]:group_ptr[b + 1]]
     lift_rows: np.ndarray    # theta_x DOFs (the lifting r), int64
     g: np.ndarray            # reduced source of the imposed top speed (n,)
     omega_top: float         # Omega, rad/s
@@ -109,11 +112,12 @@ class Output(NamedTuple):
 
 
 class Plan(NamedTuple):
-    """What a step of size h needs (:func:`effective_inverse`)."""
+    """What a step of size h needs (:func:`effective_inverse`); the n x n products are
+    block-diagonal over the mode groups (blocks.BlockOperator)."""
 
-    kinv: np.ndarray         # K_eff^-1
-    km: np.ndarray           # K_eff^-1 M
-    kc: np.ndarray           # K_eff^-1 C
+    kinv: tuple              # K_eff^-1
+    km: tuple                # K_eff^-1 M
+    kc: tuple                # K_eff^-1 C
     c0: np.ndarray           # K_eff^-1 (g + b_u f_c)
     kwt: np.ndarray          # (K_eff^-1 W)^T
     G: np.ndarray            # W^T K_eff^-1 W
@@ -128,40 +132,64 @@ class Start(NamedTuple):
 
 
 @njit(cache=True)
-def effective_inverse(M, C, K, W, g, f_c, h):
+def effective_inverse(M, C, K, W, g, f_c, h, groups, group_ptr):
     """What a step of size h needs, computed once per step size: K_eff^-1 (D-4),
     K_eff^-1 M, K_eff^-1 C, c = K_eff^-1 (g + b_u f_c), (K_eff^-1 W)^T and G = W^T K_eff^-1 W.
-    With them the linear part of a step costs two n x n matrix-vector products."""
+    With them the linear part of a step costs two n x n matrix-vector products.
+
+    M, C, K couple only the modes within each group (``groups``, ``group_ptr``:
+    :func:`drillstring.dynamics.kernels.blocks.coupled_groups`; the entries between groups
+    are round-off), so K_eff^-1 is inverted group by group and the three n x n products are
+    block-diagonal :class:`~drillstring.dynamics.kernels.blocks.BlockOperator`."""
     b0, b1 = coefficients(h)[:2]
-    kinv = np.linalg.inv(K + b0 * M + b1 * C)
+    n = M.shape[0]
+    kinv, km, kc = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    for b in range(group_ptr.size - 1):
+        gr = groups[group_ptr[b]:group_ptr[b + 1]]
+        m = gr.size
+        keff, mb, cb = np.empty((m, m)), np.empty((m, m)), np.empty((m, m))
+        for i in range(m):
+            for j in range(m):
+                mb[i, j], cb[i, j] = M[gr[i], gr[j]], C[gr[i], gr[j]]
+                keff[i, j] = K[gr[i], gr[j]] + b0 * mb[i, j] + b1 * cb[i, j]
+        inv = np.linalg.inv(keff)
+        inv_m, inv_c = inv @ mb, inv @ cb
+        for i in range(m):
+            for j in range(m):
+                kinv[gr[i], gr[j]] = inv[i, j]
+                km[gr[i], gr[j]], kc[gr[i], gr[j]] = inv_m[i, j], inv_c[i, j]
     kw = kinv @ W
-    return (kinv, kinv @ M, kinv @ C, kinv @ (g + W[:, 0] * f_c),
+    return (blocks.square_blocks(kinv, groups, group_ptr),
+            blocks.square_blocks(km, groups, group_ptr),
+            blocks.square_blocks(kc, groups, group_ptr), kinv @ (g + W[:, 0] * f_c),
             np.ascontiguousarray(kw.T), W.T @ kw)
 
 
 @njit(cache=True)
 def structural_force(u, u_dot, u_ddot, nl_data):
     """f_NL = f_se + f_ke (3-46) over all DOFs, N: the strain-energy remainder (3-26) and the
-    gyroscopic force (3-11) of :mod:`drillstring.dynamics.kernels.nonlinear`.  ``nl_data`` =
-    (g_s, grad_s, hess_s, b_dofs, b_vals, wl, section, nk, wlk, rho_ip)."""
-    g_s, grad_s, hess_s, b_dofs, b_vals, wl, section, nk, wlk, rho_ip = nl_data
+    gyroscopic force (3-11) of :mod:`drillstring.dynamics.kernels.remainder` and
+    :mod:`drillstring.dynamics.kernels.nonlinear`.  ``nl_data`` = (RemainderData, nk, wlk,
+    rho_ip)."""
+    rd, nk, wlk, rho_ip = nl_data
     out = np.empty(u.size)
     kin = np.empty(u.size)
-    remainder_force_kernel(u, g_s, grad_s, hess_s, b_dofs, b_vals, wl, section, out)
+    remainder_force_kernel(u, rd, out)
     kinetic_force_kernel(u, u_dot, u_ddot, nk, wlk, rho_ip, kin)
-    return out + kin
+    out += kin
+    return out
 
 
 @njit(cache=True)
-def nonlinear_force(phi, phi_t, lift_rows, omega_top, q, v, a, nl_data):
+def nonlinear_force(basis, lift_rows, omega_top, q, v, a, nl_data):
     """Reduced -Phi^T f_NL at (q, q', q'') with u = Phi q, u' = Phi q' + Omega r (the lifting
-    spins every theta_x), u'' = Phi q''.  ``phi_t`` is [Phi]^T stored contiguously."""
-    X = np.empty((q.size, 3))
-    X[:, 0], X[:, 1], X[:, 2] = q, v, a
-    U = phi @ X                                   # one matrix product for u, u', u''
-    ud = U[:, 1].copy()
+    spins every theta_x), u'' = Phi q''; ``basis`` is [Phi] as a blocks.BlockOperator."""
+    u, ud, ua = np.empty(basis.n_rows), np.empty(basis.n_rows), np.empty(basis.n_rows)
+    blocks.apply3(basis, q, v, a, u, ud, ua)      # one pass over [Phi] for u, u', u''
     ud[lift_rows] += omega_top
-    return -(phi_t @ structural_force(U[:, 0].copy(), ud, U[:, 2].copy(), nl_data))
+    out = np.empty(q.size)
+    blocks.apply_transpose(basis, structural_force(u, ud, ua, nl_data), out, -1.0)
+    return out
 
 
 @njit(cache=True, no_cpython_wrapper=True)
@@ -174,7 +202,7 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     largest normal wall force; the iterations and outer iterations are added to st.
     Returns :class:`~drillstring.dynamics.kernels.driver.StepResult`."""
     kinv, km, kc, c0, kwt, G = plan
-    Wt, phi, phi_t, lift_rows = model.Wt, model.phi, model.phi_t, model.lift_rows
+    Wt, basis, lateral, lift_rows = model.Wt, model.basis, model.lateral, model.lift_rows
     omega_top, p, clearance, r_out = model.omega_top, model.p, model.clearance, model.r_out
     k_ip, mu_ip, nl_data = model.k_ip, model.mu_ip, model.nl_data
     q, v, a, fnl, fnl_rate = state.q, state.v, state.a, state.fnl, state.fnl_rate
@@ -185,9 +213,14 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     wall_on = model.wall_on
     nonlinear_on = model.nonlinear_on
     nc = clearance.size
-    q_base = km @ (b0 * q + b2 * v + b3 * a) + kc @ (b1 * q + b4 * v + b5 * a) + c0
+    n = q.size
+    q_base, q_c = np.empty(n), np.empty(n)
+    blocks.apply(km, b0 * q + b2 * v + b3 * a, q_base)
+    blocks.apply(kc, b1 * q + b4 * v + b5 * a, q_c)
+    q_base += q_c
+    q_base += c0
     if wall_on:   # contact set: the nodes beyond the clearance at the predicted end of step
-        r = interface.radial(Wt, q + h * v + 0.5 * h * h * a, nc)
+        r = interface.radial(lateral, q + h * v + 0.5 * h * h * a, nc)
         active = np.flatnonzero(r > clearance)
     else:
         r = np.zeros(nc)
@@ -195,7 +228,9 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     v_est = v + h * a
     iters = 0
     f_now = fnl + h * fnl_rate       # f_NL extrapolated to the end of the step
-    q_nl = kinv @ f_now if nonlinear_on else np.zeros(q.size)
+    q_nl = np.zeros(n)
+    if nonlinear_on:
+        blocks.apply(kinv, f_now, q_nl)
     f = t = 0.0
     for outer in range(1, MAX_OUTER + 1):
         q_lin = q_base + q_nl
@@ -214,7 +249,7 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
                 q1 += kwt[cols[j]] * F[j]
             if not wall_on:
                 break
-            r = interface.radial(Wt, q1, nc)
+            r = interface.radial(lateral, q1, nc)
             beyond = np.flatnonzero(r > clearance)
             grown = False
             for k in beyond:
@@ -228,8 +263,9 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
         v_est = v1
         if not nonlinear_on:
             break
-        f_new = nonlinear_force(phi, phi_t, lift_rows, omega_top, q1, v1, a1, nl_data)
-        q_new = kinv @ f_new
+        f_new = nonlinear_force(basis, lift_rows, omega_top, q1, v1, a1, nl_data)
+        q_new = np.empty(n)
+        blocks.apply(kinv, f_new, q_new)
         change = np.abs(q_new - q_nl).max()
         f_now, q_nl = f_new, q_new
         # converged when the update would move q1 by less than tol of the step's increment
@@ -274,7 +310,7 @@ def initial_state(model, q, v):
     fnl = np.zeros(q.size)
     if model.nonlinear_on:
         for _ in range(5):
-            fnl = nonlinear_force(model.phi, model.phi_t, model.lift_rows, omega_top, q, v, a,
+            fnl = nonlinear_force(model.basis, model.lift_rows, omega_top, q, v, a,
                                   model.nl_data)
             a = np.linalg.solve(model.M, rhs + fnl)
     st = np.zeros(STATE_SIZE)
@@ -284,7 +320,8 @@ def initial_state(model, q, v):
 
 def prepare(model, h):
     """The :class:`Plan` of a step of size h."""
-    return Plan(*effective_inverse(model.M, model.C, model.K, model.W, model.g, model.f_c, h))
+    return Plan(*effective_inverse(model.M, model.C, model.K, model.W, model.g, model.f_c, h,
+                                   model.groups, model.group_ptr))
 
 
 def step(model, plan, stepping, state, trial, h, contact, st):

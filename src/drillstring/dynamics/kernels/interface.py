@@ -15,6 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
+from drillstring.dynamics.kernels import blocks
 from drillstring.interactions.bit.thesis import random_bit_force_torque
 from drillstring.interactions.wall.contact import wall_contact
 
@@ -29,13 +30,16 @@ def law(u_dot, omega, p):
 
 
 @njit(cache=True)
-def radial(Wt, q, nc):
-    """Radial displacement sqrt(v^2 + w^2) of every candidate contact node at q (one
-    matrix-vector product over all interface rows)."""
-    y = Wt @ q
+def radial(lateral, q, nc):
+    """Radial displacement sqrt(v^2 + w^2) of every candidate contact node at q; ``lateral``
+    holds the rows of [Phi] at (v, w) of each node, interleaved, as a
+    :class:`~drillstring.dynamics.kernels.blocks.BlockOperator` (each bending plane moves
+    its own modes: half of the entries, one product)."""
+    y = np.empty(2 * nc)
+    blocks.apply(lateral, q, y)
     r = np.empty(nc)
     for k in range(nc):
-        r[k] = math.sqrt(y[2 + 3 * k] ** 2 + y[3 + 3 * k] ** 2)
+        r[k] = math.sqrt(y[2 * k] ** 2 + y[2 * k + 1] ** 2)
     return r
 
 

@@ -29,22 +29,28 @@ import scipy.sparse as sp
 from numba import njit
 
 from drillstring.dynamics.kernels import _nonlinear_generated as gen
+from drillstring.dynamics.kernels.remainder import remainder_data, remainder_force_kernel
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.timoshenko import gauss, shape_functions
 
 __all__ = [
-    "STRAIN_DOFS", "NonlinearData", "Prestressed", "element_hessians", "kinetic_cubic_energy",
-    "kinetic_energy_kernel", "kinetic_force", "kinetic_force_kernel", "kinetic_jacobians",
-    "kinetic_jacobians_kernel", "literal_strain_energy", "nonlinear_data", "prestressed",
-    "prestressed_kernel", "remainder_force", "remainder_force_kernel", "strain_energy",
-    "strain_energy_kernel", "strain_gradient", "strain_gradient_kernel", "strain_hessian",
-    "strain_hessians_kernel",
+    "ROTATION_DOFS", "STRAIN_DOFS", "NonlinearData", "Prestressed", "element_hessians",
+    "kinetic_cubic_energy", "kinetic_energy_kernel", "kinetic_force", "kinetic_force_kernel",
+    "kinetic_jacobians", "kinetic_jacobians_kernel", "literal_strain_energy", "nonlinear_data",
+    "prestressed", "prestressed_kernel", "remainder_force", "remainder_force_kernel",
+    "strain_energy", "strain_energy_kernel", "strain_gradient", "strain_gradient_kernel",
+    "strain_hessian", "strain_hessians_kernel",
 ]
 
 # Local DOFs (of the 12) on which each generalized strain depends, rows in the order
 # u', v', w', theta_x', theta_y, theta_z, theta_y', theta_z' (u', theta_x' padded).
 STRAIN_DOFS = np.array([[0, 6, 0, 6], [1, 2, 7, 8], [3, 4, 9, 10], [5, 11, 5, 11],
                         [3, 4, 9, 10], [1, 2, 7, 8], [3, 4, 9, 10], [1, 2, 7, 8]])
+
+
+# Local DOFs on which N_theta_x, N_theta_y, N_theta_z are not zero (Appendix A: theta_y
+# interpolates w and theta_y, theta_z interpolates v and theta_z; theta_x is linear).
+ROTATION_DOFS = np.array([[5, 11, 5, 11], [3, 4, 9, 10], [1, 2, 7, 8]])
 
 
 class NonlinearData(NamedTuple):
@@ -113,6 +119,10 @@ def nonlinear_data(mesh: Mesh, n_gauss: int = 5, n_gauss_kinetic: int = 3) -> No
     xk, wk = gauss(n_gauss_kinetic)
     Nk, _ = shape_functions(xk, le, mesh.shear_parameter)
     nk = np.stack([Nk.theta_x, Nk.theta_y, Nk.theta_z], axis=2)
+    pattern = np.zeros((3, 12), dtype=bool)
+    for r in range(3):
+        pattern[r, ROTATION_DOFS[r]] = True
+    assert not np.any(nk[:, :, ~pattern]), "N_theta outside ROTATION_DOFS"
     return NonlinearData(
         b_dofs=STRAIN_DOFS.copy(), b_vals=np.ascontiguousarray(vals),
         wl=np.ascontiguousarray(wq[None, :] * le[:, None]), section=section_constants(mesh),
@@ -206,52 +216,19 @@ def prestressed_kernel(u_s, b_dofs, b_vals, wl, section, g_s, grad_s, hess_s):
         grad_s[e] = ge
 
 
-@njit(cache=True)
-def remainder_force_kernel(u, g_s, grad_s, hess_s, b_dofs, b_vals, wl, section, out):
-    """out <- f_se(u) = grad U(u_S + u) - grad U(u_S) - H(u_S) u, N (Eq. 3-46).
-
-    ``u`` is the displacement about the prestressed state (the u of 3-46), a global vector
-    of 6 n_nodes entries; u_S enters only through ``g_s, grad_s, hess_s`` of
-    :func:`prestressed_kernel`.  H(u_S) = [K] + [K_g(u_S)] (3-24, 3-25) element by element.
-    """
-    g, f, fe = np.empty(8), np.empty(8), np.empty(12)
-    out[:] = 0.0
-    n_el, n_q = wl.shape
-    for e in range(n_el):
-        c = section[e]
-        base = 6 * e
-        for i in range(12):
-            s = -grad_s[e, i]
-            for j in range(12):
-                s -= hess_s[e, i, j] * u[base + j]
-            fe[i] = s
-        for q in range(n_q):
-            for k in range(8):
-                s = g_s[e, q, k]
-                for m in range(4):
-                    s += b_vals[e, q, k, m] * u[base + b_dofs[k, m]]
-                g[k] = s
-            gen.density_gradient(g, c, f)
-            w = wl[e, q]
-            for k in range(8):
-                fk = w * f[k]
-                for m in range(4):
-                    fe[b_dofs[k, m]] += b_vals[e, q, k, m] * fk
-        for i in range(12):
-            out[base + i] += fe[i]
-
-
 # --- kinetic (3-9), (3-11) ------------------------------------------------------------------
 @njit(cache=True)
 def _rotations(a, e, q, nk):
-    """theta_x, theta_y, theta_z of the global vector a at kinetic point q of element e."""
-    tx = ty = tz = 0.0
+    """theta_x, theta_y, theta_z of the global vector a at kinetic point q of element e (the
+    non-zero entries of N_theta only: ROTATION_DOFS)."""
     base = 6 * e
-    for i in range(12):
-        ai = a[base + i]
-        tx += nk[e, q, 0, i] * ai
-        ty += nk[e, q, 1, i] * ai
-        tz += nk[e, q, 2, i] * ai
+    r = nk[e, q]
+    tx = r[0, 5] * a[base + 5] + r[0, 11] * a[base + 11]
+    ty = tz = 0.0
+    for i in ROTATION_DOFS[1]:
+        ty += r[1, i] * a[base + i]
+    for i in ROTATION_DOFS[2]:
+        tz += r[2, i] * a[base + i]
     return tx, ty, tz
 
 
@@ -283,8 +260,13 @@ def kinetic_force_kernel(u, u_dot, u_ddot, nk, wlk, rho_ip, out):
             ax, _, az = _rotations(u_ddot, e, q, nk)
             s = wlk[e, q] * rho_ip[e]
             fx, fy, fz = s * (ty * az + vy * vz), -s * vx * vz, s * (ty * ax + vy * vx)
-            for i in range(12):
-                out[base + i] += nk[e, q, 0, i] * fx + nk[e, q, 1, i] * fy + nk[e, q, 2, i] * fz
+            r = nk[e, q]
+            out[base + 5] += r[0, 5] * fx      # the patterns do not overlap: one term per DOF
+            out[base + 11] += r[0, 11] * fx
+            for i in ROTATION_DOFS[1]:
+                out[base + i] += r[1, i] * fy
+            for i in ROTATION_DOFS[2]:
+                out[base + i] += r[2, i] * fz
 
 
 @njit(cache=True)
@@ -361,7 +343,8 @@ def prestressed(data: NonlinearData, u_s: np.ndarray) -> Prestressed:
 def remainder_force(data: NonlinearData, state: Prestressed, u: np.ndarray) -> np.ndarray:
     """f_se(u) = grad U(u_S + u) - grad U(u_S) - (K + K_g(u_S)) u, N; u about u_S."""
     out = np.zeros(6 * data.n_nodes)
-    remainder_force_kernel(*_f(u), *state, *_args(data), out)
+    rd = remainder_data(data.b_dofs, data.b_vals, data.wl, data.section, *state)
+    remainder_force_kernel(*_f(u), rd, out)
     return out
 
 
