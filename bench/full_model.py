@@ -8,13 +8,21 @@
    thesis' fixed-point scheme at dt = 5e-5 s, against a fine Newton reference at 2e-5 s:
    errors in mean ROP and in the fundamental frequency of the bit speed over the second half,
    with the cost ratio measured in the same run.
-3. Profile: time per step of each part of a step (linear update, interface solve,
-   f_NL = f_se + f_ke with its projections), measured in isolation.
+3. Profile: time per call of each part of a step (linear update, interface solve, contact
+   scan, f_se, f_ke, the projections), each repeated in a compiled loop (no Python call in
+   the timing).
 4. Scaling: cost per simulated second against the number of elements (28, 56, 112, 224; 100
    modes) and of modes (50, 100, 166, 300; 56 elements), as a table and a log-log plot.
 
 Everything runs on one core (BLAS and numba threads limited to 1).  Ratios are measured in
 the same run; absolute times depend on the machine.
+
+    python bench/full_model.py --ab OTHER/src [--ab-t-end 5] [--rounds 3]
+
+times the step (CPU seconds of the solver's thread per step, best of 3 runs of
+``--ab-t-end`` s, compile excluded) of this checkout and of the package under OTHER/src
+(e.g. a ``git worktree`` of an earlier commit) in alternation, each in its own process:
+on a shared machine the ratio of neighbouring runs is what means something.
 """
 
 from __future__ import annotations
@@ -26,16 +34,19 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 from drillstring.config import Config, with_overrides  # noqa: E402
 from drillstring.dynamics.full import FullString  # noqa: E402
+from drillstring.dynamics.kernels import blocks, interface, nonlinear, remainder  # noqa: E402
 from drillstring.dynamics.kernels import full as kernel  # noqa: E402
-from drillstring.dynamics.kernels import interface  # noqa: E402
 from drillstring.post.spectra import dominant_frequency  # noqa: E402
 
 
@@ -78,42 +89,111 @@ def accuracy(short: float) -> list[dict]:
     return rows
 
 
-def _per_call(fn, n: int = 300) -> float:
-    fn()
-    t0 = time.perf_counter()
+@njit
+def _repeat(part, n, plan, model, q, v, a, u, ud, ua, red_out, f, nl_data, p):
+    """``part`` of a step, n times (compiled: the timing holds no Python call)."""
+    kinv, km, kc, _, kwt, G = plan
+    active = np.zeros(0, dtype=np.int64)
     for _ in range(n):
-        fn()
-    return (time.perf_counter() - t0) / n
+        if part == 0:
+            blocks.apply(km, q, red_out)
+            blocks.apply(kc, v, red_out)
+        elif part == 1:
+            blocks.apply(kinv, q, red_out)
+        elif part == 2:
+            interface.solve(kwt, G, model.Wt, q, v, v, active, True, 5.2, p, model.clearance,
+                            model.r_out, 1e8, 5e-4, 2000.0, 1e-9, 30, True)
+        elif part == 3:
+            interface.radial(model.lateral, q, model.clearance.size)
+        elif part == 4:
+            blocks.apply3(model.basis, q, v, a, u, ud, ua)
+        elif part == 5:
+            remainder.remainder_force_kernel(u, nl_data[0], f)
+        elif part == 6:
+            nonlinear.kinetic_force_kernel(u, ud, ua, nl_data[1], nl_data[2], nl_data[3], f)
+        elif part == 7:
+            blocks.apply_transpose(model.basis, f, red_out, -1.0)
+        else:
+            kernel.nonlinear_force(model.basis, model.lift_rows, 5.2, q, v, a, nl_data)
 
 
-def profile(fs: FullString) -> dict:
-    """Seconds per call of each part of a step, on the model's own arrays."""
+PARTS = ("linear update (K_eff^-1 M, K_eff^-1 C products)", "K_eff^-1 f (twice a step)",
+         "interface solve (bit, no wall contact)", "contact scan (twice a step)",
+         "u, u', u'' = Phi (q, q', q'')", "f_se over the elements", "f_ke over the elements",
+         "Phi^T f", "f_NL with its projections")
+
+
+def profile(fs: FullString, n: int = 2000) -> dict:
+    """Microseconds per call of each part of a step, on the model's own arrays: the best of
+    three compiled loops of n calls, CPU time of this thread."""
     fr = fs.reduced_model
     red = fr.reduced
-    n = red.size
     rng = np.random.default_rng(0)
-    q, v, a = (rng.normal(scale=1e-3, size=n) for _ in range(3))
+    q, v, a = (rng.normal(scale=1e-3, size=red.size) for _ in range(3))
+    groups, ptr = blocks.coupled_groups((red.mass, red.damping, red.stiffness))
     W = np.ascontiguousarray(fr.interface.T)
-    _, km, kc, c0, kwt, G = kernel.effective_inverse(red.mass, red.damping, red.stiffness,
-                                                     W, red.source, 0.0, 1e-3)
-    phi_t = np.ascontiguousarray(red.basis.T)
-    p = np.array([3.429e-3, 5.672e-8, 1.374e-4, 9.537e6, 1.475e3, 2.0, 1.0, 0.0, 1.0])
-    active = np.zeros(0, dtype=np.int64)
-    u = red.basis @ q
-    out = {
-        "linear update (2 n x n products)": _per_call(lambda: km @ q + kc @ v + c0),
-        "interface solve (bit, no wall contact)": _per_call(lambda: interface.solve(
-            kwt, G, fr.interface, q, v, v, active, True, 5.2, p, fr.clearance,
-            fr.outer_radius, 1e8, 5e-4, 2000.0, 1e-9, 30, True)),
-        "contact scan (radial at every node)": _per_call(
-            lambda: interface.radial(fr.interface, q, fr.clearance.size)),
-        "f_se + f_ke over the elements": _per_call(
-            lambda: kernel.structural_force(u, u, u, fr.nl_data)),
-        "f_NL with the projections Phi q, Phi^T f": _per_call(
-            lambda: kernel.nonlinear_force(red.basis, phi_t, fr.lift_rows, 5.2, q, v, a,
-                                           fr.nl_data)),
-    }
-    return {k: v * 1e6 for k, v in out.items()}      # microseconds
+    plan = kernel.effective_inverse(red.mass, red.damping, red.stiffness, W, red.source, 0.0,
+                                    1e-3, groups, ptr)
+    model = kernel.Model(
+        M=red.mass, C=red.damping, K=red.stiffness, W=W, Wt=fr.interface,
+        basis=fr.basis_blocks, lateral=fr.lateral_blocks, groups=groups, group_ptr=ptr,
+        lift_rows=fr.lift_rows, g=red.source, omega_top=5.2, f_c=0.0,
+        p=np.array([3.429e-3, 5.672e-8, 1.374e-4, 9.537e6, 1.475e3, 2.0, 1.0, 0.0, 1.0]),
+        clearance=fr.clearance, r_out=fr.outer_radius, k_ip=1e8, mu_ip=5e-4, bit_on=True,
+        wall_on=True, nonlinear_on=True, nl_data=fr.nl_data)
+    n_dof = red.basis.shape[0]
+    u, ud, ua, f = (red.basis @ x for x in (q, v, a, q))
+    buffers = (u, ud, ua, np.empty(red.size), f, fr.nl_data, model.p)
+    out = {}
+    for part, name in enumerate(PARTS):
+        _repeat(part, 1, plan, model, q, v, a, *buffers)
+        best = np.inf
+        for _ in range(3):
+            t0 = time.thread_time()
+            _repeat(part, n, plan, model, q, v, a, *buffers)
+            best = min(best, (time.thread_time() - t0) / n)
+        out[name] = best * 1e6
+    out["n_dof"], out["modes"] = n_dof, red.size
+    out["basis entries (dense, blocks)"] = [n_dof * red.size, fr.basis_blocks.vals.size]
+    return out
+
+
+def step_cost(t_end: float, reps: int = 3) -> dict:
+    """CPU seconds of this thread per step of the reference case, best of ``reps`` runs of
+    t_end s (the kernels compiled or loaded before)."""
+    with threadpool_limits(limits=1):
+        fs = FullString(Config())
+        _ = fs.reduced_model
+        fs.simulate(t_end=0.01)
+        best = np.inf
+        for _ in range(reps):
+            t0 = time.thread_time()
+            resp = fs.simulate(t_end=t_end)
+            best = min(best, (time.thread_time() - t0) / resp.n_steps)
+    ds = resp.dataset
+    return {"us_per_step": best * 1e6, "final_rop": float(ds.rop.values[-1]),
+            "outer_iterations": int(ds.attrs["outer_iterations"])}
+
+
+def ab(other_src: Path, t_end: float, rounds: int) -> dict:
+    """Step cost of this checkout against the package under ``other_src``, in alternation."""
+    here = Path(__file__).resolve()
+    src = {"this": here.parents[1] / "src", "other": other_src.resolve()}
+    runs: dict[str, list] = {"this": [], "other": []}
+    for _ in range(rounds):
+        for key in ("other", "this"):
+            env = {**os.environ, "PYTHONPATH": str(src[key])}
+            res = subprocess.run([sys.executable, str(here), "--step-cost", str(t_end)],
+                                 env=env, capture_output=True, text=True, check=True)
+            runs[key].append(json.loads(res.stdout.strip().splitlines()[-1]))
+            print(f"  {key:5s} {runs[key][-1]['us_per_step']:8.1f} us per step", flush=True)
+    ratios = [t["us_per_step"] / o["us_per_step"]
+              for t, o in zip(runs["this"], runs["other"], strict=True)]
+    return {"t_end_s": t_end, "this_us": [r["us_per_step"] for r in runs["this"]],
+            "other_us": [r["us_per_step"] for r in runs["other"]], "ratios": ratios,
+            "median_ratio": float(np.median(ratios)),
+            "rop_relative_difference": abs(runs["this"][0]["final_rop"]
+                                           / runs["other"][0]["final_rop"] - 1)}
 
 
 def scaling(seconds: float) -> list[dict]:
@@ -164,7 +244,32 @@ def main() -> None:
     ap.add_argument("--scaling-seconds", type=float, default=5.0)
     ap.add_argument("--skip-scaling", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("bench/results"))
+    ap.add_argument("--ab", type=Path, default=None, metavar="OTHER_SRC",
+                    help="only: step cost against the package under OTHER_SRC")
+    ap.add_argument("--ab-t-end", type=float, default=5.0)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--profile-only", action="store_true")
+    ap.add_argument("--step-cost", type=float, default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.step_cost is not None:      # one side of --ab, in its own process
+        print(json.dumps(step_cost(args.step_cost)))
+        return
+    if args.ab is not None or args.profile_only:
+        path = args.out / "full_model_step.json"
+        result = json.loads(path.read_text()) if path.exists() else {}
+        if args.ab is not None:
+            print(f"step cost, this checkout against {args.ab} ({args.ab_t_end:g} s runs):")
+            result["ab"] = ab(args.ab, args.ab_t_end, args.rounds)
+            print(f"  median ratio {result['ab']['median_ratio']:.3f}")
+        else:
+            with threadpool_limits(limits=1):
+                result["profile_us"] = profile(FullString(Config()))
+            for k, v in result["profile_us"].items():
+                print(f"  {k:50s} {v}")
+        args.out.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(result, indent=2) + "\n")
+        print(f"written {path}")
+        return
     result: dict = {}
     with threadpool_limits(limits=1):
         fs, ref = run([], args.t_end)
@@ -178,7 +283,7 @@ def main() -> None:
         result["profile_us"] = profile(fs)
         print("\nprofile (microseconds per call):")
         for k, v in result["profile_us"].items():
-            print(f"  {k:45s} {v:8.1f}")
+            print(f"  {k:50s} {v}")
         result["accuracy"] = accuracy(args.short)
         print(f"\naccuracy over {args.short:g} s (errors against Newton at dt = 2e-5 s, "
               "second half):")
