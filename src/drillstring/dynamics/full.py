@@ -243,14 +243,14 @@ class FullString:
         stored, status, event, wall = run_chunks(
             kernel.advance, (model, state, trial, out), st, stepping, bounds,
             progress_bar(t_end, progress, "simulating (full 3D)"))
-        if status == driver.NOT_CONVERGED:
+        if status == driver.STEP_NOT_CONVERGED:
             raise not_converged(event, sim, "simulation.time_step")
         t = np.arange(stored) * out_every * dt
-        if status == driver.LIFTED_OFF:
+        if status == driver.STEP_LIFTED_OFF:
             t[-1] = event
         ds = self._dataset(t, *(x[:stored] for x in out), st)
         first = st[driver.FIRST_LIFT]
-        return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
+        return Response(dataset=ds, status="ok" if status == driver.STEP_OK else "lifted-off",
                         lift_off_time=None if first < 0 else float(first),
                         lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps,
                         wall_time_s=wall)

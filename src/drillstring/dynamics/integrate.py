@@ -96,7 +96,7 @@ def run_chunks(advance, bundles: tuple, st: np.ndarray, stepping, bounds: np.nda
     kernel is loaded before the clock of ``wall_time_s`` starts; a solve that meets NaN is a
     diverged response (:func:`diverged`).  Returns (rows stored, driver status, time of the
     event or -1, wall time of the stepping, s)."""
-    stored, status, event = 1, driver.OK, -1.0
+    stored, status, event = 1, driver.STEP_OK, -1.0
     load_compiled(advance, *bundles, st, stored, 1, stepping)
     start = _time.perf_counter()
     for k0, k1 in itertools.pairwise(bounds):
@@ -107,7 +107,7 @@ def run_chunks(advance, bundles: tuple, st: np.ndarray, stepping, bounds: np.nda
             raise diverged(float(st[driver.TIME])) from None
         stored, status, event = res.rows, res.status, res.event
         bar.update(round((k1 - k0) * stepping.dt, 6))
-        if status != driver.OK:
+        if status != driver.STEP_OK:
             break
     bar.close()
     return stored, status, event, _time.perf_counter() - start
@@ -157,10 +157,10 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     stored, status, event, wall = run_chunks(newmark.advance, (kernel, state, trial, out), st,
                                              stepping, bounds,
                                              progress_bar(t_end, progress, "simulating"))
-    if status == driver.NOT_CONVERGED:
+    if status == driver.STEP_NOT_CONVERGED:
         raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt
-    if status == driver.LIFTED_OFF:  # the last stored state is the lift-off instant
+    if status == driver.STEP_LIFTED_OFF:  # the last stored state is the lift-off instant
         t[-1] = event
     qs, vs, fs, ts, cs = (x[:stored] for x in out)
     omega_bit = model.top_speed + vs @ model.bit_rotation
@@ -187,6 +187,6 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
                "step_halvings": int(st[driver.HALVINGS]), "top_speed_rad_s": model.top_speed,
                "static_bit_force_n": model.static_bit_force, "lift_off": sim.lift_off})
     first = st[driver.FIRST_LIFT]
-    return Response(dataset=ds, status="ok" if status == driver.OK else "lifted-off",
+    return Response(dataset=ds, status="ok" if status == driver.STEP_OK else "lifted-off",
                     lift_off_time=None if first < 0 else float(first),
                     lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps, wall_time_s=wall)

@@ -54,13 +54,13 @@ from numba import njit, types
 from numba.core import cgutils, ir_utils
 from numba.extending import intrinsic, overload
 
-__all__ = ["CONTACT", "FIRST_LIFT", "HALVINGS", "HOLE", "ITERATIONS", "LIFTED_OFF",
-           "MAX_HALVINGS", "NOT_CONVERGED", "N_LIFT", "OK", "ST_SIZE", "TIME", "Advance",
-           "ModelFunctions", "StepResult", "Stepping", "accept", "advance", "borrow", "prepare",
-           "record", "register", "step"]
+__all__ = ["CONTACT", "FIRST_LIFT", "HALVINGS", "HOLE", "ITERATIONS", "MAX_HALVINGS",
+           "N_LIFT", "STEP_LIFTED_OFF", "STEP_NOT_CONVERGED", "STEP_OK", "ST_SIZE", "TIME",
+           "Advance", "ModelFunctions", "StepResult", "Stepping", "accept", "advance", "borrow",
+           "prepare", "record", "register", "step"]
 
-# status of a call of advance
-OK, LIFTED_OFF, NOT_CONVERGED = 0, 1, 2
+# status of a call of advance (STEP_: not the stores' run status, stochastic/store.py)
+STEP_OK, STEP_LIFTED_OFF, STEP_NOT_CONVERGED = 0, 1, 2
 MAX_HALVINGS = 12
 # layout of the driver's scalar state st (a model may append its own counters after ST_SIZE):
 # time, bit on the rock (1/0), hole bottom (axial bit displacement, m), first lift-off time
@@ -92,7 +92,7 @@ class StepResult(NamedTuple):
 class Advance(NamedTuple):
     """Result of :func:`advance`."""
 
-    status: int            # OK, LIFTED_OFF or NOT_CONVERGED
+    status: int            # STEP_OK, STEP_LIFTED_OFF or STEP_NOT_CONVERGED
     rows: int              # output rows stored so far
     event: float           # time of the lift-off (``bounce`` False) or of the failure, s; -1
 
@@ -249,7 +249,7 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
                     if not stepping.bounce:  # the contact force has just fallen to zero
                         record(model, out, rows, trial, 0.0, 0.0, True)
                         st[TIME] = now
-                        return Advance(LIFTED_OFF, rows + 1, now)
+                        return Advance(STEP_LIFTED_OFF, rows + 1, now)
                     contact, switch = False, True
                     st[HOLE] = res.u_bit
                 elif not contact and res.u_bit >= st[HOLE]:    # back on the rock
@@ -271,7 +271,7 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
                 units //= 2
                 if depth > MAX_HALVINGS:
                     st[CONTACT] = 1.0 if contact else 0.0
-                    return Advance(NOT_CONVERGED, rows,
+                    return Advance(STEP_NOT_CONVERGED, rows,
                                    st[TIME] + dt * (full - remaining) / full)
         st[TIME] += dt
         st[CONTACT] = 1.0 if contact else 0.0
@@ -279,4 +279,4 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
         if k % stepping.out_every == 0 and rows < out.q.shape[0]:
             record(model, out, rows, state, f, t, contact)
             rows += 1
-    return Advance(OK, rows, -1.0)
+    return Advance(STEP_OK, rows, -1.0)
