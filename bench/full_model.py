@@ -45,8 +45,13 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 
 from drillstring.config import Config, with_overrides  # noqa: E402
 from drillstring.dynamics.full import FullString  # noqa: E402
-from drillstring.dynamics.kernels import blocks, interface, nonlinear, remainder  # noqa: E402
 from drillstring.dynamics.kernels import full as kernel  # noqa: E402
+from drillstring.dynamics.kernels import interface, nonlinear  # noqa: E402
+
+try:
+    from drillstring.dynamics.kernels import blocks, remainder
+except ImportError:      # an earlier checkout, the other side of --ab (step_cost only)
+    blocks = remainder = None
 from drillstring.post.spectra import dominant_frequency  # noqa: E402
 
 
