@@ -45,6 +45,7 @@ from drillstring.config import (
     thesis_config,
     with_overrides,
 )
+from drillstring.output.runfolder import locked
 
 __all__ = ["FULL_VARIANTS", "MODELS", "SimulationResult", "simulate", "simulation_config"]
 
@@ -520,6 +521,7 @@ class SimulationResult(Result):
             written += plot_top_of_string(self.dataset, window, out)
         return written
 
+    @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:
         """Write the run folder of ``drillstring simulate --out DIR``: ``response.nc``
