@@ -4,9 +4,9 @@ Every leaf field with its type, default (thesis case and axial-torsional case), 
 range (what the validation accepts), plausible range (what a run accepts without
 ``--allow-implausible``: see :func:`drillstring.config.check_plausible`) and description.
 The unit is the last comma-separated part of a field's description (the convention of
-``config.py``: "section length L, m"; :func:`drillstring.config.split_unit`).  ``python -m
-drillstring.output.config_reference`` prints the Markdown page that the documentation build
-includes (``docs/hooks/config_reference.py``).
+:mod:`drillstring.config`: "section length L, m"; :func:`drillstring.config.split_unit`).
+``python -m drillstring.output.config_reference`` prints the Markdown page that the
+documentation build includes (``docs/hooks/config_reference.py``).
 """
 
 from __future__ import annotations
