@@ -161,10 +161,10 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
         stored, status, event, wall = run_chunks(
             topdrive.advance, (kernel, state, trial, out), st, stepping, bounds,
             progress_bar(t_end, progress, "simulating"))
-    if status == driver.NOT_CONVERGED:
+    if status == driver.STEP_NOT_CONVERGED:
         raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
     t = np.arange(stored) * out_every * dt
-    if status == driver.LIFTED_OFF:
+    if status == driver.STEP_LIFTED_OFF:
         t[-1] = event
     qs, vs, fs, ts, tm, tt, cs = (x[:stored] for x in out)
     ds = response_dataset(red, sim, st, t, qs, vs, fs, ts, cs)
