@@ -122,9 +122,9 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     of rows reached the store (progress callback, once per flush) and the CPU time of this
     process (driver, writer thread, Dask scheduler and client threads) and of its child
     processes (the workers) between the first and the last flush.  With 1 worker the
-    realisations run in this process and ``realisation`` / ``_write`` of
-    drillstring.stochastic.runner are wrapped in timers (the driver looks both up as module globals;
-    they are restored afterwards).
+    realisations run in this process and ``realisation`` of drillstring.stochastic.runner and
+    ``_write`` of drillstring.stochastic.writer are wrapped in timers (both are looked up as
+    module globals; they are restored afterwards).
 
     ``paired`` (1 worker only): a callable run right after each realisation, in the same
     thread (a bare deterministic run): its wall and thread CPU time are recorded, and the
@@ -136,6 +136,7 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     import psutil
 
     from drillstring.stochastic import runner as mc
+    from drillstring.stochastic import writer as wr
 
     if samples < 2:
         raise ValueError("at least 2 realisations are needed for a steady rate")
@@ -144,7 +145,7 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
     inner_s, real_s, write_s = [], [], []
     marks: list[tuple[float, float]] = []   # (wall, process CPU) at each realisation's start
     pair_s: list[tuple[float, float]] = []  # (wall, thread CPU) of each paired run
-    realisation, write = mc.realisation, mc._write
+    realisation, write = mc.realisation, wr._write
 
     def progress(k: int, n: int, rate: float) -> None:
         if k > 0:   # the call at the start of the computing (k = 0 on a fresh store) is no batch
@@ -169,14 +170,14 @@ def timed_run(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: Pat
         write_s.append((time.perf_counter() - t0, len(batch)))
 
     if workers == 1:
-        mc.realisation, mc._write = timed_realisation, timed_write
+        mc.realisation, wr._write = timed_realisation, timed_write
     t0 = time.perf_counter()
     try:
         counts = run_montecarlo(cfg, unc, samples, seed, store, workers=workers,
                                 progress=progress,
                                 flush_interval=FLUSH_INTERVAL * (2 if paired else 1))
     finally:
-        mc.realisation, mc._write = realisation, write
+        mc.realisation, wr._write = realisation, write
     t1 = time.perf_counter()
     if counts["computed_now"] != samples or stamps[-1][1] != samples or len(stamps) < 2:
         raise RuntimeError(f"{store}: expected {samples} realisations in several flushes, "

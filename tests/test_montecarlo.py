@@ -14,8 +14,8 @@ import pytest
 import xarray as xr
 
 from drillstring.config import ConfigError, axial_torsional_config, with_overrides
-from drillstring.stochastic.runner import run_montecarlo
-from drillstring.stochastic.store import DONE, QUANTITIES, open_store
+from drillstring.stochastic.runner import StoreJob, run_montecarlo, run_stores
+from drillstring.stochastic.store import DONE, PENDING, QUANTITIES, open_store
 from drillstring.stochastic.uncertainty import Uncertainty
 from helpers import assert_same_store
 
@@ -58,6 +58,41 @@ def test_same_seed_same_store_with_one_and_two_workers(cfg, reference, tmp_path)
     # and realisations differ from each other (the seeds are really spawned per index)
     rop = open_store(store)["mean_rop_m_s"].values
     assert np.unique(rop).size == rop.size
+
+
+def test_stores_run_jointly_on_one_pool_equal_the_stores_run_one_after_another(
+        cfg, reference, tmp_path):
+    """A study's stores on one pool (the next store's tasks submitted while the previous
+    one's still run, each row routed to its store's writer) are, bit for bit, the stores
+    computed one after another; a complete store of the study is skipped, a partial one
+    resumed, and every lock is released."""
+    import shutil
+
+    import zarr
+
+    other = with_overrides(cfg, ["operation.static_bit_force=95e3"])
+    alone = tmp_path / "b_alone.zarr"
+    run_montecarlo(other, Uncertainty(bitrock=0.1), 7, 5, alone, workers=1)
+    complete, partial, partial_ref = (tmp_path / f"{n}.zarr" for n in ("c", "p", "p_ref"))
+    run_montecarlo(cfg, Uncertainty(), 2, 7, complete, workers=1)
+    run_montecarlo(cfg, UNC, 5, 9, partial_ref, workers=1)
+    shutil.copytree(partial_ref, partial)
+    zarr.open_group(str(partial), mode="r+")["status"][2:] = PENDING   # rows 2-4 lost
+    jobs = [StoreJob(cfg, UNC, 12, 3, tmp_path / "a.zarr"),
+            StoreJob(other, Uncertainty(bitrock=0.1), 7, 5, tmp_path / "b.zarr"),
+            StoreJob(cfg, Uncertainty(), 2, 7, complete),
+            StoreJob(cfg, UNC, 5, 9, partial)]
+    order = []
+    counts = run_stores(jobs, workers=2, finished=lambda k, c: order.append(k))
+    assert [c["computed_now"] for c in counts] == [12, 7, 0, 3]
+    assert [c["done"] + c["failed"] for c in counts] == [12, 7, 2, 5]
+    assert sorted(order) == [0, 1, 2, 3]
+    assert_same_store(reference, jobs[0].path)
+    assert_same_store(alone, jobs[1].path)
+    assert_same_store(partial_ref, partial)
+    assert not list(tmp_path.glob("*.lock"))
+    with pytest.raises(ConfigError, match="appears twice"):
+        run_stores([jobs[0], jobs[0]], workers=1)
 
 
 def test_rerun_computes_nothing_and_mixing_settings_is_refused(cfg, reference):

@@ -81,26 +81,22 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
                    workers: int | None = None, scheduler: str | None = None,
                    progress: Callable[[str, int, int], None] | None = None,
                    model: str = "axial-torsional") -> list[dict]:
-    """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask client
-    (Monte Carlo stores of ``model``, :func:`drillstring.stochastic.runner.run_montecarlo`).  They
-    share one configuration, hence one deterministic response, computed once for the stores
-    that do not exist yet."""
+    """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask pool
+    (Monte Carlo stores of ``model``, :func:`drillstring.stochastic.runner.run_stores`: the
+    realisations of all the stores in one stream of tasks, so no worker waits for a store's
+    tail).  They share one configuration, hence one deterministic response, computed once if
+    a store does not exist yet."""
     from drillstring.stochastic.adapters import make_adapter
-    from drillstring.stochastic.runner import dask_client, run_montecarlo
+    from drillstring.stochastic.runner import StoreJob, run_stores
     from drillstring.stochastic.uncertainty import Uncertainty
 
-    out = []
     det = None
-    with dask_client(workers, scheduler) as client:
-        for delta, samples, seed, path in jobs:
-            if det is None and not Path(path).exists():
-                det = make_adapter(model, cfg).simulate().dataset
-            report = None if progress is None else (
-                lambda k, n, _r, p=path.name: progress(p, k, n))
-            out.append(run_montecarlo(cfg, Uncertainty(bitrock=delta), samples, seed, path,
-                                      workers, scheduler, report, client=client, model=model,
-                                      deterministic=det))
-    return out
+    if any(not Path(path).exists() for _, _, _, path in jobs):
+        det = make_adapter(model, cfg).simulate().dataset
+    return run_stores([StoreJob(cfg, Uncertainty(bitrock=delta), samples, seed, Path(path),
+                                model, det, None if progress is None else
+                                (lambda k, n, _r, p=Path(path).name: progress(p, k, n)))
+                       for delta, samples, seed, path in jobs], workers, scheduler)
 
 
 def _usable(ds) -> NDArray:

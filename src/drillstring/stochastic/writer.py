@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,9 @@ from drillstring.stochastic.adapters import AXIAL_TORSIONAL, StoreSpec
 from drillstring.stochastic.store import FAILED, PENDING
 
 WRITES_AT_ONCE = 2   # chunk writes in flight together (memory: each holds copies of its chunk)
+#: A batch is written once its rows hold this many bytes, whatever the flush interval (many
+#: fast workers would otherwise gather a large batch in memory).
+MAX_BATCH_BYTES = 64 * 2**20
 
 
 class _RowWriter:
@@ -128,3 +132,82 @@ class _RowWriter:
 def _write(writer: _RowWriter, batch: list[dict]) -> None:
     """Write a batch of realisations (a seam for bench/montecarlo.py's timers)."""
     writer(batch)
+
+
+def _nbytes(res: dict) -> int:
+    return sum(np.asarray(v).nbytes for v in res.get("series", {}).values())
+
+
+class _Rows:
+    """One store's writer thread: it takes the rows as they arrive and writes them in
+    batches: it waits ``flush_interval`` after the first row of a batch, collecting the rows
+    that arrive meanwhile, then writes them all (the integration kernels release the GIL, so
+    computing goes on meanwhile).  The progress callback follows the rows on disk.  A SIGKILL
+    loses at most the rows not yet written, which a rerun recomputes."""
+
+    def __init__(self, path, nt, spec, lock, progress, done_before, samples, flush_interval):
+        import queue
+        import threading
+
+        self.writer = _RowWriter(path, nt, spec)
+        self.rows: queue.Queue = queue.Queue(maxsize=64)   # bounded: memory stays flat
+        self.end = object()
+        self.failure: list[BaseException] = []
+        self.lock, self.progress, self.flush_interval = lock, progress, flush_interval
+        self.done_before, self.samples = done_before, samples
+        self.start = time.perf_counter()
+        if progress:   # a progress bar starts with the computing, not with the first batch
+            progress(done_before, samples, 0.0)
+        self.thread = threading.Thread(target=self._write_batches, name="zarr-rows",
+                                       daemon=True)
+        self.thread.start()
+
+    def _write_batches(self) -> None:
+        import queue
+
+        done, finished = 0, False
+        while not finished:
+            first = self.rows.get()
+            if first is self.end:
+                return
+            batch, deadline = [first], time.perf_counter() + self.flush_interval
+            size = _nbytes(first)
+            while size < MAX_BATCH_BYTES:
+                try:
+                    item = self.rows.get(timeout=max(deadline - time.perf_counter(), 0.0))
+                except queue.Empty:
+                    break
+                if item is self.end:
+                    finished = True
+                    break
+                batch.append(item)
+                size += _nbytes(item)
+            try:
+                self.lock.check()   # never write a store another run has taken over
+                _write(self.writer, batch)
+            except BaseException as err:   # re-raised by the main thread
+                self.failure.append(err)
+                return
+            done += len(batch)
+            if self.progress:
+                self.progress(self.done_before + done, self.samples,
+                              done / (time.perf_counter() - self.start))
+
+    def put(self, res: dict) -> None:
+        import queue
+
+        while not self.failure:
+            try:
+                self.rows.put(res, timeout=0.5)
+                return
+            except queue.Full:
+                continue
+        raise self.failure[0]
+
+    def close(self) -> None:
+        """Write the last rows and end the thread (re-raising the writer's error)."""
+        if self.thread.is_alive() and not self.failure:
+            self.rows.put(self.end)
+        self.thread.join()
+        if self.failure:
+            raise self.failure[0]

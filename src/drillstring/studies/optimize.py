@@ -250,25 +250,34 @@ def run_robust_grid(cfg: Config, unc, rpms: list[float], fcs: list[float], sampl
                     progress: Callable[[int, int], None] | None = None) -> list[dict]:
     """Robust trial method (4.7.4): one resumable Monte Carlo store per grid point, all with
     the same seed (common random numbers: the same germs at every point), on one Dask client."""
-    from drillstring.stochastic.runner import dask_client, run_montecarlo
+    from drillstring.stochastic.runner import StoreJob, run_stores
     from drillstring.stochastic.store import open_store
 
     pairs = list(itertools.product(rpms, fcs))
+    stores = [point_store(store_dir, rpm, fc) for rpm, fc in pairs]
+    jobs = [StoreJob(with_overrides(cfg, [f"operation.top_speed_hz={rpm / 60.0!r}",
+                                          f"operation.static_bit_force={float(fc)!r}"]),
+                     unc, samples, seed, store) for (rpm, fc), store in zip(pairs, stores,
+                                                                              strict=True)]
+    finished = 0
+
+    def point_done(_k: int, _counts: dict) -> None:
+        nonlocal finished
+        finished += 1
+        if progress:
+            progress(finished, len(pairs))
+
+    # every point's realisations on one pool, the next point's starting while the last tasks
+    # of the current one run (no worker waits for a point's tail)
+    run_stores(jobs, workers, scheduler, finished=point_done)
     out = []
-    with dask_client(workers, scheduler) as client:
-        for k, (rpm, fc) in enumerate(pairs):
-            point = with_overrides(cfg, [f"operation.top_speed_hz={rpm / 60.0!r}",
-                                         f"operation.static_bit_force={float(fc)!r}"])
-            store = point_store(store_dir, rpm, fc)
-            run_montecarlo(point, unc, samples, seed, store, workers, scheduler, client=client)
-            ds = open_store(store)
-            rec = {"rpm": float(rpm), "fc_n": float(fc), "store": str(store),
-                   **robust_measures(ds, cfg.integrity, p_risk)}
-            rec["by_choice"] = {f"{c}/{d}": robust_measures(ds, cfg.integrity, p_risk, c, d)
-                                ["feasible"] for c in CYCLE_CHOICES for d in ("thesis", "field")}
-            out.append(rec)
-            if progress:
-                progress(k + 1, len(pairs))
+    for (rpm, fc), store in zip(pairs, stores, strict=True):
+        ds = open_store(store)
+        rec = {"rpm": float(rpm), "fc_n": float(fc), "store": str(store),
+               **robust_measures(ds, cfg.integrity, p_risk)}
+        rec["by_choice"] = {f"{c}/{d}": robust_measures(ds, cfg.integrity, p_risk, c, d)
+                            ["feasible"] for c in CYCLE_CHOICES for d in ("thesis", "field")}
+        out.append(rec)
     return out
 
 
