@@ -26,13 +26,14 @@ from threadpoolctl import threadpool_limits
 
 from drillstring.config import Config, ConfigError
 from drillstring.dynamics.integrate import (
-    IntegrationError,
     Response,
     diverged,
-    not_converged,
+    finished,
+    output_times,
     progress_bar,
     run_chunks,
     step_chunks,
+    stepping_of,
 )
 from drillstring.dynamics.kernels import blocks, driver, nonlinear
 from drillstring.dynamics.kernels import full as kernel
@@ -204,12 +205,8 @@ class FullString:
         sim, fm, br = cfg.simulation, cfg.full_model, cfg.bitrock
         fr = self.reduced_model
         red = fr.reduced
-        t_end = sim.t_end if t_end is None else t_end
-        dt = sim.time_step
-        n_steps = round(t_end / dt)
-        if n_steps < 1:
-            raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
-        out_every = max(1, round(sim.output_interval / dt))
+        t_end, n_steps, stepping = stepping_of(sim, t_end, bit_rock=fm.bit_rock)
+        out_every = stepping.out_every
         if br.law == "rgd":   # its hole-bottom history is kept by the axial-torsional step
             raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional "
                               "model only", parameter="bitrock.law")
@@ -226,10 +223,6 @@ class FullString:
             k_ip=cfg.contact.impact_stiffness, mu_ip=cfg.contact.rubbing_friction,
             bit_on=fm.bit_rock, wall_on=fm.wall_contact, nonlinear_on=fm.geometric_nonlinearity,
             nl_data=fr.nl_data)
-        stepping = driver.Stepping(dt=dt, out_every=out_every, tolerance=sim.tolerance,
-                                   max_iterations=sim.max_iterations,
-                                   newton=sim.scheme == "newton", bit_rock=fm.bit_rock,
-                                   bounce=sim.lift_off == "bounce")
         n = red.size
         q = fr.initial_q.copy()
         v = red.initial_velocity.copy()
@@ -250,17 +243,9 @@ class FullString:
         stored, status, event, wall = run_chunks(
             kernel.advance, (model, state, trial, out), st, stepping, bounds,
             progress_bar(t_end, progress, "simulating (full 3D)"))
-        if status == driver.STEP_NOT_CONVERGED:
-            raise not_converged(event, sim, "simulation.time_step")
-        t = np.arange(stored) * out_every * dt
-        if status == driver.STEP_LIFTED_OFF:
-            t[-1] = event
-        ds = self._dataset(t, *(x[:stored] for x in out), st)
-        first = st[driver.FIRST_LIFT]
-        return Response(dataset=ds, status="ok" if status == driver.STEP_OK else "lifted-off",
-                        lift_off_time=None if first < 0 else float(first),
-                        lift_off_count=int(st[driver.N_LIFT]), n_steps=n_steps,
-                        wall_time_s=wall)
+        t = output_times(status, event, stored, out_every, sim, "simulation.time_step")
+        return finished(self._dataset(t, *(x[:stored] for x in out), st), status, st,
+                        n_steps, wall)
 
     def _dataset(self, t, qs, vs, fs, ts, cs, ws, fw, st) -> xr.Dataset:
         cfg, fr = self.config, self.reduced_model

@@ -23,7 +23,7 @@ from drillstring.dynamics.reduced import ReducedModel
 from drillstring.interactions.bit.laws import law_parameters, with_history
 
 __all__ = ["IntegrationError", "Response", "diverged", "finished", "integrate", "load_compiled",
-           "not_converged", "progress_bar", "response_dataset", "run_chunks",
+           "not_converged", "output_times", "progress_bar", "response_dataset", "run_chunks",
            "step_chunks", "stepping_of"]
 
 
@@ -125,7 +125,7 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
         when a step does not converge even after 12 halvings (names the time).
     """
     t_end, n_steps, stepping = stepping_of(sim, t_end)
-    dt, out_every = stepping.dt, stepping.out_every
+    out_every = stepping.out_every
     p = with_history(law_parameters(bitrock, bitrock_germ), bitrock, 0.0,
                      float(model.bit_axial @ model.initial_velocity),
                      float(model.top_speed + model.bit_rotation @ model.initial_velocity))
@@ -154,19 +154,17 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     stored, status, event, wall = run_chunks(newmark.advance, (kernel, state, trial, out), st,
                                              stepping, bounds,
                                              progress_bar(t_end, progress, "simulating"))
-    if status == driver.STEP_NOT_CONVERGED:
-        raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
-    t = np.arange(stored) * out_every * dt
-    if status == driver.STEP_LIFTED_OFF:  # the last stored state is the lift-off instant
-        t[-1] = event
+    t = output_times(status, event, stored, out_every, sim,
+                     "simulation.time_step or scheme = 'newton'")
     qs, vs, fs, ts, cs = (x[:stored] for x in out)
     ds = response_dataset(model, sim, st, t, qs, vs, fs, ts, cs)
     return finished(ds, status, st, n_steps, wall)
 
 
-def stepping_of(sim: Simulation, t_end: float | None) -> tuple[float, int, driver.Stepping]:
+def stepping_of(sim: Simulation, t_end: float | None, bit_rock: bool = True
+                ) -> tuple[float, int, driver.Stepping]:
     """(t_end, number of steps, the driver's Stepping) of the settings ``sim`` over
-    [0, t_end] (default ``sim.t_end``), the bit-rock law acting.
+    [0, t_end] (default ``sim.t_end``), the bit-rock law acting or not (``bit_rock``).
 
     Raises
     ------
@@ -180,8 +178,26 @@ def stepping_of(sim: Simulation, t_end: float | None) -> tuple[float, int, drive
         raise IntegrationError(f"t_end ({t_end} s) is shorter than one time step ({dt} s)")
     return t_end, n_steps, driver.Stepping(
         dt=dt, out_every=max(1, round(sim.output_interval / dt)), tolerance=sim.tolerance,
-        max_iterations=sim.max_iterations, newton=sim.scheme == "newton", bit_rock=True,
+        max_iterations=sim.max_iterations, newton=sim.scheme == "newton", bit_rock=bit_rock,
         bounce=sim.lift_off == "bounce")
+
+
+def output_times(status: int, event: float, stored: int, out_every: int, sim: Simulation,
+                 remedy: str) -> np.ndarray:
+    """Times (s) of the ``stored`` output rows of a run that ended with the driver's
+    ``status`` at ``event``; the last row of a stop at lift-off is the lift-off instant.
+
+    Raises
+    ------
+    IntegrationError
+        when a step did not converge (:func:`not_converged`, naming ``remedy``).
+    """
+    if status == driver.STEP_NOT_CONVERGED:
+        raise not_converged(event, sim, remedy)
+    t = np.arange(stored) * out_every * sim.time_step
+    if status == driver.STEP_LIFTED_OFF:
+        t[-1] = event
+    return t
 
 
 def finished(ds: xr.Dataset, status: int, st: np.ndarray, n_steps: int, wall: float

@@ -35,14 +35,14 @@ from drillstring.dynamics.integrate import (
     Response,
     diverged,
     finished,
-    not_converged,
+    output_times,
     progress_bar,
     response_dataset,
     run_chunks,
     step_chunks,
     stepping_of,
 )
-from drillstring.dynamics.kernels import driver, topdrive
+from drillstring.dynamics.kernels import topdrive
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.fem.modes import Modes
 from drillstring.interactions.bit.laws import law_parameters
@@ -131,7 +131,7 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
     """
     red, g = model.reduced, model.gains
     t_end, n_steps, stepping = stepping_of(sim, t_end)
-    dt, out_every = stepping.dt, stepping.out_every
+    out_every = stepping.out_every
     ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
                                         g.highpass_time, g.lowpass_time, g.max_torque,
                                         g.min_torque)
@@ -161,11 +161,8 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
         stored, status, event, wall = run_chunks(
             topdrive.advance, (kernel, state, trial, out), st, stepping, bounds,
             progress_bar(t_end, progress, "simulating"))
-    if status == driver.STEP_NOT_CONVERGED:
-        raise not_converged(event, sim, "simulation.time_step or scheme = 'newton'")
-    t = np.arange(stored) * out_every * dt
-    if status == driver.STEP_LIFTED_OFF:
-        t[-1] = event
+    t = output_times(status, event, stored, out_every, sim,
+                     "simulation.time_step or scheme = 'newton'")
     qs, vs, fs, ts, tm, tt, cs = (x[:stored] for x in out)
     ds = response_dataset(red, sim, st, t, qs, vs, fs, ts, cs)
     ds["top_drive_speed"] = ("time", red.top_speed + vs[:, -1],
