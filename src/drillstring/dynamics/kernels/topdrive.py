@@ -52,6 +52,7 @@ from drillstring.dynamics.kernels.driver import (
     StepResult,
 )
 from drillstring.dynamics.kernels.newmark import _constants, _law
+from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step_matrices
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
@@ -133,13 +134,10 @@ def bundle(M, C, K, g, bu, bt, btop, omega_top: float, f_c: float, p, ctl) -> Mo
 def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
     """K_eff^-1 M, K_eff^-1 C, K_eff^-1 (g + b_u f_c), K_eff^-1 U, S = b1 U^T K_eff^-1 U,
     T = btop^T K_eff^-1 U and the filters' coefficients, once per step size."""
-    b0, b1 = _constants(h)[:2]
-    kinv = np.linalg.inv(K + b0 * M + b1 * C)
-    ku = kinv @ U
+    km, kc, c0, ku, S = _imposed_step_matrices(M, C, K, g, U, f_c, h)
     la, lb = lowpass_coefficients(h, ctl[T_LP])
     hc, hd = highpass_coefficients(h, ctl[T_HP])
-    return (kinv @ M, kinv @ C, kinv @ (g + U[:, 0] * f_c), ku, b1 * (U.T @ ku), btop @ ku,
-            np.array([la, lb, hc, hd]))
+    return km, kc, c0, ku, S, btop @ ku, np.array([la, lb, hc, hd])
 
 
 @njit(cache=True, inline="always")
