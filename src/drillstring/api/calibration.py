@@ -131,7 +131,7 @@ def calibrate(record: str | Path, law: str, *, window: tuple[float, float] | Non
     """
     from drillstring.config import BIT_LAWS
     from drillstring.identification.calibration import RecordSamples, fit_law
-    from drillstring.identification.records import read_observed
+    from drillstring.post.records import read_record
 
     started = time.time()
     if law not in BIT_LAWS:
@@ -143,12 +143,7 @@ def calibrate(record: str | Path, law: str, *, window: tuple[float, float] | Non
     cfg = config if config is not None else axial_torsional_config()
     notes = check_plausible(cfg, allow_implausible=allow_implausible)
     needed = ("bit_speed", "torque_on_bit", "weight_on_bit")
-    try:
-        rec = read_observed(record, (*needed, "rop"))
-    except ConfigError as err:
-        if "rop" not in str(err):
-            raise
-        rec = read_observed(record, needed)
+    rec = read_record(record, needed, optional=("rop",))
     t = rec.time
     t0, t1 = _window(t, window, rec.source)
     inside = (t >= t0) & (t <= t1)
