@@ -3,7 +3,7 @@ and the sections of the other laws of ``drillstring.interactions.bit``."""
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 from pydantic import Field
 
@@ -13,7 +13,8 @@ __all__ = ["BIT_LAWS", "BitRock", "Detournay", "Friction333", "Rgd", "Stribeck"]
 
 
 #: the bit-rock laws (drillstring.interactions.bit; docs/bit-rock-laws.md)
-BIT_LAWS = ("thesis", "friction-3-33", "detournay", "stribeck", "rgd")
+BitLaw = Literal["thesis", "friction-3-33", "detournay", "stribeck", "rgd"]
+BIT_LAWS = get_args(BitLaw)
 
 
 class Friction333(_Model):
@@ -112,7 +113,7 @@ class BitRock(_Model):
     """The bit-rock law: the thesis' (3-30) with the constants of Appendix F by default, or
     another law of ``drillstring.interactions.bit`` (``law``) with its section."""
 
-    law: Literal["thesis", "friction-3-33", "detournay", "stribeck", "rgd"] = Field(
+    law: BitLaw = Field(
         "thesis", description="'thesis' (3-31), 'friction-3-33' ((3-33) with the axial law "
                               "(3-31)), 'detournay' (cutting and contact), 'stribeck' "
                               "(friction with Stribeck decay), 'rgd' (regenerative cutting, "

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 from pydantic import Field
 
@@ -11,7 +11,8 @@ from drillstring.config.base import NonNegative, Positive, _Model, _plausible
 __all__ = ["TOP_DRIVE_CONTROLLERS", "TopDrive"]
 
 
-TOP_DRIVE_CONTROLLERS = ("imposed", "stiff-pi", "soft-torque", "z-torque")
+Controller = Literal["imposed", "stiff-pi", "soft-torque", "z-torque"]
+TOP_DRIVE_CONTROLLERS = get_args(Controller)
 
 
 class TopDrive(_Model):
@@ -20,7 +21,7 @@ class TopDrive(_Model):
     degree of freedom, I_td theta_td'' = tau_m - tau_top, turned by a PI speed loop.  A gain
     or filter setting of 0 takes the controller's tuning rule (defaults documented there)."""
 
-    controller: Literal["imposed", "stiff-pi", "soft-torque", "z-torque"] = Field(
+    controller: Controller = Field(
         "imposed", description="'imposed': the top speed is imposed (thesis); 'stiff-pi': a "
                                "stiff PI speed loop; 'soft-torque': a PI tuned to the string's "
                                "torsional impedance (SoftTorque/SoftSpeed); 'z-torque': the "
