@@ -67,7 +67,7 @@ def test_errors_are_one_line_with_a_hint_and_a_traceback_only_when_verbose(capsy
 def test_the_help_lists_the_variants_the_api_knows():
     # the command's help names them without importing the analysis (start-up stays cheap)
     from drillstring.api.modes import VARIANTS
-    from drillstring.api.simulation import FULL_VARIANTS
+    from drillstring.api.simulation_options import FULL_VARIANTS
     from drillstring.cli.modes import VARIANT_NAMES
 
     assert VARIANT_NAMES == tuple(VARIANTS)

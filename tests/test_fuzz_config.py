@@ -29,7 +29,7 @@ import tomli_w
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from drillstring.api.simulation import SimulationResult
+from drillstring.api.simulation_result import SimulationResult
 from drillstring.cli import main
 from drillstring.config import Config, axial_torsional_config, plausible_range, with_overrides
 from drillstring.post.status import INFINITE_ALLOWED, STATUSES

@@ -36,7 +36,7 @@ _EXPORTS = {
     "Prestress": "drillstring.fem.prestress",
     "ModalResult": "drillstring.api.modes",
     "modes": "drillstring.api.modes",
-    "SimulationResult": "drillstring.api.simulation",
+    "SimulationResult": "drillstring.api.simulation_result",
     "IntegrationError": "drillstring.dynamics.integrate",
     "ModalComparison": "drillstring.api.modes",
     "simulate": "drillstring.api.simulation",

@@ -247,7 +247,7 @@ def optimize(config: Config | None = None, *, robust: bool = False,
     values, started = dict(locals()), time.time()
     cfg = axial_torsional_config() if config is None else config
     if top_drive is not None:
-        from drillstring.api.simulation import simulation_config
+        from drillstring.api.simulation_options import simulation_config
         cfg = simulation_config(cfg, top_drive=top_drive)
     rpms, fcs = _values(rpm, "rpm"), _values(fc, "fc")
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,

@@ -161,7 +161,7 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     values, started = dict(locals()), time.time()
     cfg = operating_point(default_config(model) if config is None else config, rpm, fc)
     if bit_law is not None or top_drive is not None:
-        from drillstring.api.simulation import simulation_config
+        from drillstring.api.simulation_options import simulation_config
         cfg = simulation_config(cfg, model=model, bit_law=bit_law, top_drive=top_drive)
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)

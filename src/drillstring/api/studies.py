@@ -367,7 +367,7 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
     values, started = dict(locals()), time.time()
     base = default_config(model) if config is None else config
     if top_drive is not None:
-        from drillstring.api.simulation import simulation_config
+        from drillstring.api.simulation_options import simulation_config
         base = simulation_config(base, model=model, top_drive=top_drive)
     t_end = (60.0 if model == "full" else 100.0) if t_end is None else float(t_end)
     parsed = _sets(sets)
