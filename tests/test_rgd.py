@@ -104,9 +104,3 @@ def test_rgd_is_refused_where_it_has_no_state():
     with pytest.raises(ConfigError, match=r"^law = 'rgd': calibrate fits the stateless"):
         fitted_names("rgd", BitRock(), True)
 
-
-def test_full_model_refuses_rgd_in_one_line(capsys):
-    from drillstring.cli import main
-    assert main(["simulate", "--model", "full", "--bit-law", "rgd"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "axial-torsional model only" in err

@@ -166,9 +166,6 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
         raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
                           "implemented for the full model yet (only 'imposed')",
                           parameter="top_drive.controller")
-    if full and cfg.bitrock.law == "rgd":
-        raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional model "
-                          "only", parameter="bit_law" if bit_law else "bitrock.law")
     return cfg, notes
 
 
@@ -224,8 +221,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         the top speed.  The full model runs ``"imposed"`` only.
     bit_law : str, optional
         The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
-        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative; axial-torsional model
-        only), with the constants of its configuration section (docs/bit-rock-laws.md).
+        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative), in either model, with
+        the constants of its configuration section (docs/bit-rock-laws.md).
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool

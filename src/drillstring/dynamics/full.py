@@ -43,7 +43,7 @@ from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.timoshenko import shape_functions
-from drillstring.interactions.bit.laws import law_parameters
+from drillstring.interactions.bit.laws import law_parameters, with_history
 
 __all__ = ["FullReduced", "FullString"]
 
@@ -207,10 +207,11 @@ class FullString:
         red = fr.reduced
         t_end, n_steps, stepping = stepping_of(sim, t_end, bit_rock=fm.bit_rock)
         out_every = stepping.out_every
-        if br.law == "rgd":   # its hole-bottom history is kept by the axial-torsional step
-            raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional "
-                              "model only", parameter="bitrock.law")
-        p = law_parameters(br, bitrock_germ)
+        q = fr.initial_q.copy()
+        v = red.initial_velocity.copy()
+        # rgd: the hole-bottom profile of steady drilling at the bit node's initial speeds
+        p = with_history(law_parameters(br, bitrock_germ), br, float(red.bit_axial @ q),
+                         float(red.bit_axial @ v), float(red.top_speed + red.bit_rotation @ v))
         mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
             else (np.ascontiguousarray(m, dtype=float) for m in matrices)
         groups, group_ptr = blocks.coupled_groups((mass, damping, stiffness))
@@ -223,9 +224,9 @@ class FullString:
             k_ip=cfg.contact.impact_stiffness, mu_ip=cfg.contact.rubbing_friction,
             bit_on=fm.bit_rock, wall_on=fm.wall_contact, nonlinear_on=fm.geometric_nonlinearity,
             nl_data=fr.nl_data)
+        if br.law == "rgd":   # a law with a state: the step that keeps it
+            model = kernel.Regenerative(*model)
         n = red.size
-        q = fr.initial_q.copy()
-        v = red.initial_velocity.copy()
         n_out = n_steps // out_every + 1
         out = kernel.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)), f=np.zeros(n_out),
                             t=np.zeros(n_out), contact=np.zeros(n_out, np.int8),

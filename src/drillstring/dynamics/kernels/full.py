@@ -45,11 +45,12 @@ from drillstring.dynamics.kernels.driver import (
 from drillstring.dynamics.kernels.newmark import _constants as coefficients
 from drillstring.dynamics.kernels.nonlinear import kinetic_force_kernel
 from drillstring.dynamics.kernels.remainder import remainder_force_kernel
+from drillstring.interactions.bit import rgd
 from drillstring.interactions.wall.contact import wall_contact
 
-__all__ = ["OUTER", "WALL_STEPS", "Model", "Output", "Plan", "Start", "State", "accept",
-           "advance", "effective_inverse", "initial_state", "prepare", "record", "step",
-           "structural_force"]
+__all__ = ["OUTER", "WALL_STEPS", "Model", "Output", "Plan", "Regenerative", "Start", "State",
+           "accept", "accept_regenerative", "advance", "effective_inverse", "initial_state",
+           "prepare", "record", "step", "step_regenerative", "structural_force"]
 
 # the model's counters in the driver's scalar state st: outer f_NL iterations, steps with a
 # node on the wall
@@ -371,3 +372,33 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
 
 
 driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))
+
+
+class Regenerative(Model):
+    """The :class:`Model` of the regenerative law ``rgd`` (:mod:`drillstring.interactions.bit.rgd`,
+    its hole-bottom history in ``p``): its own type, so that the step of every other law is
+    compiled without the history's updates (as :class:`.newmark.Regenerative`)."""
+
+
+def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
+    """:func:`step`, with h stored for the law (:func:`.rgd.begin_step`): the interface Newton
+    evaluates it, with its exact Jacobian, at the bit's end-of-step speeds."""
+    rgd.begin_step(model.p, h)
+    return _step(model, plan, stepping, state, trial, h, contact, st)
+
+
+# accept as a compiled function, for accept_regenerative (the registered accept is plain
+# Python: the driver inlines it, a compiled body cannot call it)
+_accept = njit(inline="always")(accept)
+
+
+def accept_regenerative(model, state, trial, h, st):
+    """:func:`accept`, and the hole-bottom profile advanced to the accepted state of the bit
+    node (rows Wt[0], Wt[1]: its u and theta_x; :func:`.rgd.accept_bit`, shared with the
+    axial-torsional model)."""
+    _accept(model, state, trial, h, st)
+    rgd.accept_bit(model.p, model.Wt[0], model.Wt[1], model.omega_top, state.q, state.v, h)
+
+
+driver.register(Regenerative, driver.ModelFunctions(prepare, step_regenerative,
+                                                    accept_regenerative, record))

@@ -278,7 +278,7 @@ class Regenerative(Model):
 def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
     """:func:`step` (the same call of :func:`_step`), with h stored for the law: it integrates
     the bit's position and angle over the step from its end speeds."""
-    model.p[rgd.H] = h
+    rgd.begin_step(model.p, h)
     ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
                                 model.omega_top, model.p, state.q, state.v, state.a, h,
                                 stepping.tolerance, stepping.max_iterations, stepping.newton,
@@ -287,16 +287,16 @@ def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
     return StepResult(ok, f, t, u_bit)
 
 
+# accept as a compiled function, for accept_regenerative (the registered accept is plain
+# Python: the driver inlines it, a compiled body cannot call it)
+_accept = njit(inline="always")(accept)
+
+
 def accept_regenerative(model, state, trial, h, st):
-    """:func:`accept`, and the hole-bottom profile advanced to the accepted state."""
-    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
-    u = v_u = w = 0.0
-    for i in range(q.size):
-        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
-        u += model.U[i, 0] * q[i]
-        v_u += model.U[i, 0] * v[i]
-        w += model.U[i, 1] * v[i]
-    rgd.advance_history(model.p, u, v_u, model.omega_top + w, h)
+    """:func:`accept`, and the hole-bottom profile advanced to the accepted state
+    (:func:`.rgd.accept_bit`, shared with the full model)."""
+    _accept(model, state, trial, h, st)
+    rgd.accept_bit(model.p, model.bu, model.bt, model.omega_top, state.q, state.v, h)
 
 
 driver.register(Regenerative, driver.ModelFunctions(prepare, step_regenerative,

@@ -28,6 +28,10 @@ leaves the profile unchanged.  The law reads S at theta(t) - 2 pi/N by linear in
 Within a Newmark step of size h (average acceleration) the position and angle at the end of
 the step are u_n + h/2 (u_dot_n + u_dot) and theta_n + h/2 (omega_n + omega): the law of the
 step's end speeds, with its exact Jacobian.
+Both models keep the history the same way (their ``Regenerative`` bundles,
+:mod:`drillstring.dynamics.kernels.newmark` and :mod:`drillstring.dynamics.kernels.full`):
+:func:`begin_step` before each trial step, :func:`accept_bit` with the bit's rows of the basis
+at each accepted one.
 
 Layout of the law's vector p (:func:`drillstring.interactions.bit.laws.law_parameters`): the
 constants c in p[10:21] (m, eps, zeta, sigma, l, mu, gamma, a, v_e, N, d_e), then the state
@@ -44,7 +48,9 @@ from numba import njit
 __all__ = [
     "STATE",
     "H",
+    "accept_bit",
     "advance_history",
+    "begin_step",
     "depth_and_delay",
     "initial_history",
     "torque_force",
@@ -115,6 +121,27 @@ def advance_history(p, u1, v1, omega1, h):
             p[RING + m + i] = t0 + w * h
             k += 1
     p[U], p[V], p[THETA], p[OMEGA], p[TIME] = u1, v1, th1, omega1, t0 + h
+
+
+@njit(cache=True)
+def begin_step(p, h):
+    """Store the size h (s) of the step about to be solved: the law integrates the bit's
+    position and angle over it from the step's end speeds (:func:`torque_force`)."""
+    p[H] = h
+
+
+@njit(cache=True)
+def accept_bit(p, axial, rotation, omega_top, q, v, h):
+    """:func:`advance_history` for an accepted step of size h of a reduced model, whatever the
+    model: the bit's u = axial . q (m), u_dot = axial . v and omega = omega_top + rotation . v
+    (rad/s), ``axial`` and ``rotation`` the rows of its basis at the bit's axial and rotation
+    DOFs (the lifting turns the bit at omega_top)."""
+    u = v_u = w = 0.0
+    for i in range(q.size):
+        u += axial[i] * q[i]
+        v_u += axial[i] * v[i]
+        w += rotation[i] * v[i]
+    advance_history(p, u, v_u, omega_top + w, h)
 
 
 @njit(cache=True)
