@@ -26,12 +26,13 @@ from drillstring.dynamics.axial_torsional import AxialTorsionalString  # noqa: E
 from drillstring.dynamics.full import FullString  # noqa: E402
 
 
-def _models(law: str) -> dict:
-    """The two models under ``law``, built (modes, reduced matrices) before any timing."""
+def _models(law: str, reduced) -> dict:
+    """The two models under ``law``; the full one on the reduced model ``reduced`` (the law
+    does not enter it: built once, before any timing)."""
     over = [f'bitrock.law="{law}"']
     at = AxialTorsionalString(with_overrides(axial_torsional_config(), over))
     full = FullString(with_overrides(Config(), over))
-    _ = full.reduced_model
+    full.__dict__["reduced_model"] = reduced       # the cached_property, already computed
     return {"axial-torsional": at, "full": full}
 
 
@@ -43,7 +44,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args()
     t_end = {"axial-torsional": args.at_t_end, "full": args.full_t_end}
-    models = {law: _models(law) for law in BIT_LAWS}
+    reduced = FullString(Config()).reduced_model
+    models = {law: _models(law, reduced) for law in BIT_LAWS}
     for law in BIT_LAWS:                  # compile (or load) every kernel outside the rounds
         for m in models[law].values():
             m.simulate(t_end=0.01)

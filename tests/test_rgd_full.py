@@ -87,6 +87,7 @@ def test_forces_follow_the_depth_of_cut_of_the_recorded_bit_path(run):
     np.testing.assert_allclose(ds["torque_on_bit"].values[1:], tob[1:], rtol=1e-9)
 
 
+@pytest.mark.slow   # ~20 s, the figures mostly; the full model's CLI is in test_full_model.py
 def test_simulate_full_with_rgd_from_the_command_line(tmp_path, capsys):
     from drillstring.cli import main
     small = [a for o in SMALL for a in ("--set", o)]

@@ -116,8 +116,8 @@ class BitRock(_Model):
     law: BitLaw = Field(
         "thesis", description="'thesis' (3-31), 'friction-3-33' ((3-33) with the axial law "
                               "(3-31)), 'detournay' (cutting and contact), 'stribeck' "
-                              "(friction with Stribeck decay), 'rgd' (regenerative cutting, "
-                              "axial-torsional model); docs/bit-rock-laws.md")
+                              "(friction with Stribeck decay), 'rgd' (regenerative cutting); "
+                              "docs/bit-rock-laws.md")
     a1: Positive = Field(3.429e-3, description="a1, m/s",
                          json_schema_extra=_plausible(1e-5, 0.05, "0.04 to 180 m/h"))
     a2: Positive = Field(5.672e-8, description="a2, m/(N s)",
