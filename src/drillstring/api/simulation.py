@@ -101,8 +101,8 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         the top speed.  The full model runs ``"imposed"`` only.
     bit_law : str, optional
         The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
-        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative; axial-torsional model
-        only), with the constants of its configuration section (docs/bit-rock-laws.md).
+        ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative), in either model, with
+        the constants of its configuration section (docs/bit-rock-laws.md).
     progress : bool
         Show a progress bar (tqdm) on stderr.
     allow_implausible : bool

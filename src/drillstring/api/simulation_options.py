@@ -127,7 +127,4 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
         raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
                           "implemented for the full model yet (only 'imposed')",
                           parameter="top_drive.controller")
-    if full and cfg.bitrock.law == "rgd":
-        raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional model "
-                          "only", parameter="bit_law" if bit_law else "bitrock.law")
     return cfg, notes
