@@ -74,7 +74,7 @@ def test_every_number_has_a_plausible_range_inside_its_valid_range():
     numeric = [f for f in fields() if f.type in ("number", "integer", "list of number")]
     assert all(f.plausible for f in numeric)
     ranged = list(_ranged_fields(Config))
-    assert len(ranged) == len(numeric) == 102   # 54 + 7 trajectory + 10 top_drive + 31 bitrock
+    assert len(ranged) == len(numeric) == 104   # 54 + 9 trajectory + 10 top_drive + 31 bitrock
     for name, info, (lo, hi, _) in ranged:
         assert lo < hi, name
         valid = TypeAdapter(Annotated[info.annotation, *info.metadata] if info.metadata

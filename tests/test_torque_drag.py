@@ -294,7 +294,7 @@ def test_a_short_radius_bend_is_implausible_unless_allowed(tmp_path, capsys):
     assert run["warnings"][0].startswith("config: trajectory.survey: dogleg severity 45")
 
 
-@pytest.mark.parametrize("model", ["axial-torsional", "full"])
+@pytest.mark.parametrize("model", ["full"])
 def test_the_dynamics_refuse_a_deviated_well_in_one_line(model, tmp_path, capsys):
     rc = main(["-q", "simulate", "--model", model, "--set", S_WELL, "--out",
                str(tmp_path / "out")])

@@ -348,6 +348,10 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
     ds["critical_torque"] = ("time", torque, {"units": "N m"})
     top = top_of_string(model, ds, window)
     measures, undefined = None, None
+    if model.along_string:      # friction along the string (docs/deviated-dynamics.md)
+        top.update(_along_string_keys(model))
+    if cfg.operation.off_bottom:
+        return _off_bottom_result(model, response, sigma, window, top, resolved, notes)
     if response.status == "ok":
         try:
             measures = summarize(model, response, cfg.integrity, window)
@@ -362,6 +366,33 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
     summary = {"status": status, "status_reason": reason, "model": "axial-torsional",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
                **measures, **top}
+    ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
+                     "summary": json.dumps(jsonable(summary))})
+    return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)
+
+
+def _along_string_keys(model) -> dict:
+    """The static hook load and the soft string's rotating surface torque of a run with
+    friction along the string (the constant hook load of the free top, N)."""
+    wall = model.wall_contact
+    return {"hook_load_n": model.prestress().hook_load,
+            "torque_drag_surface_torque_n_m": wall.surface_torque,
+            "break_off_torque_n_m": wall.break_off_torque}
+
+
+def _off_bottom_result(model, response, sigma, window, top: dict, resolved: bool,
+                       notes: list[str]) -> SimulationResult:
+    from drillstring.post.off_bottom import off_bottom_measures, off_bottom_status
+
+    cfg, ds = model.config, response.dataset
+    status, reason = off_bottom_status(ds, window, time_step=cfg.simulation.time_step,
+                                       top_speed=2 * math.pi * cfg.operation.top_speed_hz)
+    measures = off_bottom_measures(ds, sigma, window, cfg.integrity.stick_slip_definition,
+                                   response.n_steps, response.wall_time_s)
+    if not resolved:
+        status, reason = "under-resolved", "the time step cannot resolve the model"
+    summary = {"status": status, "status_reason": reason, "model": "axial-torsional",
+               "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": 0.0, **measures, **top}
     ds.attrs.update({"config": cfg.to_toml(), "drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
     return SimulationResult("axial-torsional", cfg, response, summary, window, warnings=notes)

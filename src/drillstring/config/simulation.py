@@ -91,6 +91,16 @@ class Operation(_Model):
     initial_axial_speed: float = Field(
         4.2e-3, description="initial axial speed of every point, m/s (3.7.2)",
         json_schema_extra=_plausible(-0.05, 0.05, "within 180 m/h"))
+    off_bottom: bool = Field(
+        False, description="rotation off bottom (axial-torsional model): no bit-rock law, "
+                           "the bit hangs free (static_bit_force and initial_axial_speed "
+                           "taken as 0); for the friction along a deviated well")
+    initial_rotation: Literal["turning", "steady", "rest"] = Field(
+        "turning", description="initial state of a run with friction along the string "
+                               "(deviated or off bottom): 'turning' every point at the top "
+                               "speed, untwisted (the thesis' start, 3.7.2); 'steady' turning "
+                               "and wound up by the sliding friction; 'rest' the string at "
+                               "rest, the top turning at the top speed (a start of rotation)")
 
 
 class FullModelOptions(_Model):

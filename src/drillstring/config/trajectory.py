@@ -49,7 +49,8 @@ class Trajectory(_Model):
     """The well path and the friction between string and wall (torque and drag; docs page
     "Torque and drag").  Stations are interpolated by minimum curvature; the bit is at the
     measured depth of the string's length.  An empty (or vertical) survey is the thesis'
-    vertical well; the dynamics (``simulate``) model that case only."""
+    vertical well; the axial-torsional dynamics also run a deviated well, with friction
+    along the string (docs page "Deviated-well dynamics")."""
 
     survey: list[SurveyStation] = Field(
         default_factory=list,
@@ -65,6 +66,14 @@ class Trajectory(_Model):
         0.3, description="static friction coefficient mu_s outside the friction intervals "
                          "(for the dynamics; usually at least the sliding one), -",
         json_schema_extra=_plausible(0.0, 1.0))
+    friction_regularisation_speed: Positive = Field(
+        1e-3, description="sliding speed eps that regularises the direction of the friction "
+                          "along the string at rest (dynamics; well below stribeck_speed), "
+                          "m/s", json_schema_extra=_plausible(1e-6, 0.05))
+    stribeck_speed: Positive = Field(
+        0.05, description="sliding speed v_s of the decay from the static to the sliding "
+                          "friction coefficient along the string (dynamics), m/s",
+        json_schema_extra=_plausible(1e-4, 1.0))
     friction_intervals: list[FrictionInterval] = Field(
         default_factory=list, description="friction coefficients over intervals of measured "
                                           "depth (e.g. cased and open hole)")

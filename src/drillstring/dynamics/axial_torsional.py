@@ -14,18 +14,20 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from threadpoolctl import threadpool_limits
 
-from drillstring.config import Config, axial_torsional_config
+from drillstring.config import Config, ConfigError, axial_torsional_config
+from drillstring.dynamics.along_string import integrate_along_string
 from drillstring.dynamics.integrate import Response, integrate
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
 from drillstring.dynamics.top_drive import TopDriveModel, integrate_top_drive, with_top_drive
 from drillstring.fem import assembly
 from drillstring.fem import axial_torsional_element as at
+from drillstring.fem.deviated import WallContact, axial_gravity_load, wall_contact
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes, solve_modes
 from drillstring.fem.prestress import Prestress, solve_prestress
-from drillstring.fem.trajectory import require_vertical
 from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
 __all__ = ["AxialTorsionalString"]
@@ -40,8 +42,12 @@ class AxialTorsionalString:
 
     def __init__(self, config: Config | None = None):
         self.config = config if config is not None else axial_torsional_config()
-        require_vertical(self.config, "the axial-torsional dynamics")
         self.mesh = Mesh.from_config(self.config)
+        if self.config.operation.initial_rotation != "turning" and not self.along_string:
+            raise ConfigError("config: operation.initial_rotation: "
+                              f"{self.config.operation.initial_rotation!r} applies to friction "
+                              "along the string only (a deviated well or off_bottom = true)",
+                              parameter="operation.initial_rotation")
 
     @property
     def n_dof(self) -> int:
@@ -66,16 +72,48 @@ class AxialTorsionalString:
         """[K], Eq. (4-42)."""
         return assembly.assemble_matrix(self.mesh, at.stiffness(self.mesh))
 
+    # --- a deviated well or rotation off bottom: friction along the string -------------
+    @property
+    def deviated(self) -> bool:
+        """The well is not vertical (``trajectory.survey``): gravity along the local tangent,
+        the buoyed weight, and friction with the wall (docs/deviated-dynamics.md)."""
+        return not self.config.trajectory.is_vertical
+
+    @property
+    def along_string(self) -> bool:
+        """The step is the one with friction along the string (a deviated well, or off
+        bottom): :mod:`drillstring.dynamics.along_string`."""
+        return self.deviated or self.config.operation.off_bottom
+
+    @property
+    def bit_force(self) -> float:
+        """The static reaction of the rock on the bit f_c, N (0 off bottom)."""
+        op = self.config.operation
+        return 0.0 if op.off_bottom else op.static_bit_force
+
+    @cached_property
+    def wall_contact(self) -> WallContact:
+        """The nodes' normal forces, friction coefficients and contact radii from the soft
+        string (:func:`drillstring.fem.deviated.wall_contact`)."""
+        return wall_contact(self.mesh, self.config, self.bit_force)
+
     def static_load(self) -> np.ndarray:
-        """f_g + f_c of (4-44), N."""
-        f = assembly.assemble_vector(self.mesh, at.gravity_load(self.mesh, self.config.gravity))
-        f[self.bit_dofs[0]] -= self.config.operation.static_bit_force
+        """f_g + f_c of (4-44), N; in a deviated well f_g is the buoyed weight along the
+        local tangent (:func:`drillstring.fem.deviated.axial_gravity_load`)."""
+        if self.deviated:
+            f = np.zeros(self.n_dof)
+            f[self.dof(np.arange(self.mesh.n_nodes), "u")] = axial_gravity_load(self.mesh,
+                                                                               self.config)
+        else:
+            f = assembly.assemble_vector(self.mesh, at.gravity_load(self.mesh,
+                                                                    self.config.gravity))
+        f[self.bit_dofs[0]] -= self.bit_force
         return f
 
     @cached_property
     def _prestress(self) -> Prestress:
         return solve_prestress(self.mesh, self.stiffness_matrix, self.static_load(),
-                               self.config.operation.static_bit_force, node_dofs=NODE_DOFS)
+                               self.bit_force, node_dofs=NODE_DOFS)
 
     def prestress(self) -> Prestress:
         """u_S = [K]^-1 (f_g + f_c), Eq. (4-44), top clamped."""
@@ -123,13 +161,16 @@ class AxialTorsionalString:
         cfg = self.config
         modes = self.modes()
         chosen = select_modes(modes, cfg.simulation.modes, lateral=False)
+        if self.along_string and np.any(self.wall_contact.normal > 0.0):
+            modes, chosen = self._with_static_correction(modes, chosen)
         lifting = np.zeros(self.n_dof)
         lifting[self.dof(np.arange(self.mesh.n_nodes), "theta_x")] = 1.0
         return reduce(self.mass_matrix, self.total_stiffness(), modes, chosen, lifting,
                       cfg.damping, *self.bit_dofs,
                       top_speed=2 * np.pi * cfg.operation.top_speed_hz,
-                      static_bit_force=cfg.operation.static_bit_force,
-                      initial_axial_speed=cfg.operation.initial_axial_speed,
+                      static_bit_force=self.bit_force,
+                      initial_axial_speed=(0.0 if cfg.operation.off_bottom
+                                           else cfg.operation.initial_axial_speed),
                       axial_dofs=self.dof(np.arange(self.mesh.n_nodes), "u"))
 
     def simulate(self, t_end: float | None = None, progress: bool = False,
@@ -152,12 +193,77 @@ class AxialTorsionalString:
         if matrices is not None:
             m, c, k = (np.ascontiguousarray(a, dtype=float) for a in matrices)
             red = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
+        if self.along_string:
+            return self._integrate_along_string(red, t_end, progress, bitrock_germ)
         if self.has_top_drive:
             return integrate_top_drive(self._top_drive(red), cfg.simulation, cfg.bitrock,
                                        t_end=t_end, progress=progress,
                                        bitrock_germ=bitrock_germ)
         return integrate(red, cfg.simulation, cfg.bitrock, t_end=t_end, progress=progress,
                          bitrock_germ=bitrock_germ)
+
+    def _integrate_along_string(self, red: ReducedModel, t_end, progress, bitrock_germ
+                                ) -> Response:
+        cfg, nodes = self.config, np.arange(self.mesh.n_nodes)
+        gains, top_row = None, self.top_torque_row(red.basis)
+        start = cfg.operation.initial_rotation
+        velocity = red.initial_velocity.copy()
+        # the generalised speed of the rigid rotation at the top speed: the speeds' scale
+        turning = self.reduced_model.basis.T @ (self.mass_matrix @ self.reduced_model.lifting)
+        scale = abs(red.top_speed) * float(np.abs(turning).max()) + float(
+            np.abs(velocity).max())
+        if self.has_top_drive:
+            td = self._top_drive(red)
+            red, gains, top_row = td.reduced, td.gains, td.top_torque_row
+            velocity = red.initial_velocity.copy()
+            if start == "rest":     # q_r' = -omega_sp: the whole string at rest
+                velocity[-1] -= red.top_speed
+        elif start == "rest":
+            # the rigid rotation's part in span [Phi] (M-projection) stopped: the string at
+            # rest but near the top, where the truncated basis cannot follow the imposed speed
+            velocity -= red.top_speed * np.linalg.solve(red.mass, turning)
+        return integrate_along_string(red, self.wall_contact, self.dof(nodes, "u"),
+                                      self.dof(nodes, "theta_x"), top_row, cfg.simulation,
+                                      cfg.bitrock, off_bottom=cfg.operation.off_bottom,
+                                      gains=gains, t_end=t_end, progress=progress,
+                                      bitrock_germ=bitrock_germ, initial_velocity=velocity,
+                                      wound_up=start == "steady", speed_scale=scale)
+
+    def _with_static_correction(self, modes: Modes, chosen: np.ndarray
+                                ) -> tuple[Modes, np.ndarray]:
+        """The chosen modes and one more column: the static twist under the sliding
+        friction torques mu_k N_i r_i (top rotation fixed), M-orthonormalised against them.
+
+        A few torsional modes represent the wound-up string poorly at the top (the elastic
+        torque of the top element, the surface torque, came out 6 % above the soft string's
+        rotating torque with 4 modes in examples/s_shaped_well.toml); with the correction the
+        steady rotation is in the basis.  phi_j^T K psi = lambda_j phi_j^T M psi = 0, so the
+        reduced matrices stay diagonal, psi's entry its Rayleigh quotient."""
+        w, k, m = self.wall_contact, self.total_stiffness().tocsc(), self.mass_matrix
+        nodes = np.arange(self.mesh.n_nodes)
+        theta = self.dof(nodes[1:], "theta_x")
+        load = (w.mu_k * w.normal * w.radius)[1:]
+        psi = np.zeros(self.n_dof)
+        psi[theta] = spla.spsolve(k[theta][:, theta], load)
+        phi = modes.shapes[:, chosen]
+        psi -= phi @ (phi.T @ (m @ psi))
+        psi /= np.sqrt(psi @ (m @ psi))
+        lam = float(psi @ (k @ psi))
+        order = np.append(chosen, -1)
+        aug = Modes(eigenvalues=np.append(modes.eigenvalues[chosen], lam),
+                    shapes=np.column_stack([phi, psi]),
+                    types=[*(modes.types[i] for i in chosen), "torsional"],
+                    energy_share=np.vstack([modes.energy_share[chosen], [0.0, 1.0, 0.0]]),
+                    pair=np.append(modes.pair[chosen], -1), x=modes.x,
+                    label=modes.label + ", friction static correction")
+        return aug, np.arange(order.size)
+
+    def top_torque_row(self, basis: np.ndarray) -> np.ndarray:
+        """b_top of the surface torque tau_top = b_top . q = k_0 (theta_0 - theta_1) on the
+        coordinates of ``basis``, k_0 = G J / l_0 of the top element, N m."""
+        m = self.mesh
+        k0 = m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0])
+        return k0 * (basis[self.dof(0, "theta_x")] - basis[self.dof(1, "theta_x")])
 
     # --- the top drive (issue 15; dynamics/top_drive.py) --------------------------------
     @property

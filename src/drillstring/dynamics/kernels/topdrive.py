@@ -56,7 +56,8 @@ from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
-           "controller_constants", "initial_state", "prepare", "record", "step"]
+           "controller_constants", "controller_update", "initial_state", "motor_affine",
+           "prepare", "record", "step"]
 
 # layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
 # high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
@@ -155,6 +156,38 @@ def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_ma
 
 
 @njit(cache=True, inline="always")
+def motor_affine(ctl, coef, c, h):
+    """The PI law of a step of size h from the controller state c, before its clamp:
+    tau_m1 = P - G q_r'1 - W tau_top1 with P = p0 (p0 - W tl once tau_top1 = tl + ... is
+    written through the step's loads).  Returns (G, W, p0, ly0, cz): the low-passed torque
+    y1 = ly0 + lb tau_top1 and the high-passed z1 = cz + hd lb tau_top1."""
+    kp, ki, zf = ctl[KP], ctl[KI], ctl[ZF]
+    la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
+    g_ = kp + 0.5 * h * ki
+    ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
+    cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
+    w_ = g_ * zf * hd * lb
+    return g_, w_, ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz, ly0, cz
+
+
+@njit(cache=True, inline="always")
+def controller_update(ctl, coef, c, c1, tau, tau_top, v_r, ly0, h):
+    """The controller state c1 at the end of a step of size h (the motor torque tau, the
+    surface torque tau_top, the speed q_r'1 = v_r in the turning frame; ly0 of
+    :func:`motor_affine`), anti-windup by clamping."""
+    zf, tau_max, tau_min = ctl[ZF], ctl[TAU_MAX], ctl[TAU_MIN]
+    lb, hc, hd = coef[1], coef[2], coef[3]
+    y1 = ly0 + lb * tau_top
+    z1 = hc * c[HP] + hd * (y1 - c[LP])
+    e1 = -v_r - zf * z1
+    saturated = (tau >= tau_max and e1 > 0.0) or (tau <= tau_min and e1 < 0.0)
+    c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
+    c1[ERR], c1[LP], c1[HP] = e1, y1, z1
+    c1[TAU_M], c1[TAU_TOP] = tau, tau_top
+    c1[SAT] = 1.0 if (tau >= tau_max or tau <= tau_min) else 0.0
+
+
+@njit(cache=True, inline="always")
 def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
           max_iter, newton, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h with the controller (module
@@ -187,13 +220,9 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     xl1 += omega_top
     x1 += omega_top
     # the motor torque: u = P - G x2 - W tau_top1 before the clamp (module docstring)
-    kp, ki, zf, tau_max, tau_min = ctl[KP], ctl[KI], ctl[ZF], ctl[TAU_MAX], ctl[TAU_MIN]
-    la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
-    g_ = kp + 0.5 * h * ki
-    ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
-    cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
-    w_ = g_ * zf * hd * lb
-    pc = ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz - w_ * tl
+    tau_max, tau_min = ctl[TAU_MAX], ctl[TAU_MIN]
+    g_, w_, p0, ly0, _ = motor_affine(ctl, coef, c, h)
+    pc = p0 - w_ * tl
     den = 1.0 / (1.0 + w_ * T[2])
     t0, t1 = T[0], T[1]
     scale2 = abs(omega_top) + p[5]
@@ -251,14 +280,7 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
                 u_bit += U[i, 0] * q1[i]
                 tau_top += btop[i] * q1[i]
-            y1 = ly0 + lb * tau_top
-            z1 = hc * c[HP] + hd * (y1 - c[LP])
-            e1 = -v1[n - 1] - zf * z1
-            saturated = (tau >= tau_max and e1 > 0.0) or (tau <= tau_min and e1 < 0.0)
-            c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
-            c1[ERR], c1[LP], c1[HP] = e1, y1, z1
-            c1[TAU_M], c1[TAU_TOP] = tau, tau_top
-            c1[SAT] = 1.0 if (tau >= tau_max or tau <= tau_min) else 0.0
+            controller_update(ctl, coef, c, c1, tau, tau_top, v1[n - 1], ly0, h)
             return True, f, t, it, u_bit
     return False, 0.0, 0.0, max_iter, 0.0
 

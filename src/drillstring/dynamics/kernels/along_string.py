@@ -1,0 +1,330 @@
+"""The axial-torsional step with friction along the string (a deviated well), for the driver.
+
+The reduced model (imposed top speed: the basis [Phi] and the lifting; with a top drive the
+basis B = [Phi r] of :mod:`drillstring.dynamics.top_drive`) is loaded at every node i lying
+on the wall by the friction of :func:`drillstring.interactions.wall.along_string.wall_friction`
+against the node's sliding velocity (u'_i, r_i omega_i), u'_i = P_u,i . q',
+omega_i = Omega + P_t,i . q' (P_u, P_t: the rows of the basis at the node's DOFs):
+
+    M q'' + C q' + K q = g + b_u (f_bit + f_c) + b_t t_bit + sum_i (P_u,i F_u,i
+                         + r_i P_t,i F_w,i) [+ e_r tau_m]
+
+The loads depend on every node's speed, so the step cannot be condensed onto the bit: Newton
+iterates on all the reduced coordinates q1 of the average-acceleration Newmark step
+(Appendix D), with q1' = b1 (q1 - q) - ... affine in q1, on the residual
+
+    R(q1) = K_eff q1 - f_eff - G(q1'),      K_eff = K + b0 M + b1 C,
+
+with the exact Jacobian  J = K_eff - b1 (sum_i P_i^T D_i P_i + U^T D_bit U) [+ e_r dtau_m],
+D_i the 2x2 Jacobian of the wall friction (scaled by r_i in its circumferential row and
+column), D_bit that of the bit-rock law (on bottom), b1 = delta_NM / (alpha_NM h).  The
+top-drive motor torque, when a controller turns the top, is the PI law of
+:mod:`drillstring.dynamics.kernels.topdrive` (the same helpers), affine in q1'_r and in the
+surface torque tau_top1 = b_top . q1 before its clamp.  Convergence: max |b1 dq| <= tol
+(max |q1'| + v_scale), v_scale the generalised speed of the top speed, or a correction at
+the round-off of q1.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from drillstring.dynamics.kernels import driver
+from drillstring.dynamics.kernels.driver import (
+    CONTACT,
+    FIRST_LIFT,
+    HOLE,
+    ITERATIONS,
+    ST_SIZE,
+    StepResult,
+)
+from drillstring.dynamics.kernels.newmark import _constants, _law
+from drillstring.dynamics.kernels.topdrive import (
+    CTL_SIZE,
+    KI,
+    LP,
+    TAU_M,
+    TAU_MAX,
+    TAU_MIN,
+    TAU_TOP,
+    XI,
+    controller_update,
+    motor_affine,
+)
+from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
+from drillstring.interactions.wall.along_string import wall_friction
+
+__all__ = ["Model", "Output", "Plan", "State", "accept", "advance", "bundle", "initial_state",
+           "prepare", "record", "step"]
+
+
+class Model(NamedTuple):
+    """The reduced model with friction along the string, as the kernels take it."""
+
+    M: np.ndarray          # reduced mass (n, n)
+    C: np.ndarray          # reduced damping (n, n)
+    K: np.ndarray          # reduced stiffness (n, n)
+    g: np.ndarray          # constant reduced source (n,)
+    bu: np.ndarray         # row of the basis at the bit's axial DOF (n,)
+    bt: np.ndarray         # row at the bit's rotation DOF (n,)
+    Pu: np.ndarray         # rows at the wall nodes' axial DOFs (m, n)
+    Pt: np.ndarray         # rows at their rotation DOFs (m, n)
+    normal: np.ndarray     # normal force N of each wall node, N (m,)
+    radius: np.ndarray     # contact radius r, m (m,)
+    mu_k: np.ndarray       # kinetic friction coefficient (m,)
+    mu_s: np.ndarray       # static friction coefficient (m,)
+    eps: float             # regularisation speed, m/s
+    v_s: float             # Stribeck speed, m/s
+    v_scale: float         # scale of the generalised speeds (convergence)
+    btop: np.ndarray       # surface torque tau_top = btop . q (n,), N m
+    omega_top: float       # imposed top speed Omega or the set point, rad/s
+    f_c: float             # static bit reaction, N
+    p: np.ndarray          # bit-law constants (kernels/newmark.py)
+    ctl: np.ndarray        # controller constants (kernels/topdrive.py)
+    controlled: bool       # a top drive turns the top: the last coordinate is q_r
+
+
+class State(NamedTuple):
+    """Newmark state q, q', q'' (n,) and the controller state c (CTL_SIZE,)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    c: np.ndarray
+
+
+class Output(NamedTuple):
+    """Stored rows: q, q' (rows, n), f_bit, t_bit, tau_m, tau_top (rows,), bit on the rock."""
+
+    q: np.ndarray
+    v: np.ndarray
+    f: np.ndarray
+    t: np.ndarray
+    tau_m: np.ndarray
+    tau_top: np.ndarray
+    contact: np.ndarray
+
+
+class Plan(NamedTuple):
+    """What a step of size h needs: K_eff and the filters' coefficients."""
+
+    keff: np.ndarray       # K + b0 M + b1 C
+    coef: np.ndarray       # Tustin coefficients (a, b) low-pass, (c, d) high-pass
+
+
+def bundle(M, C, K, g, bu, bt, Pu, Pt, normal, radius, mu_k, mu_s, eps: float, v_s: float,
+           v_scale: float, btop, omega_top: float, f_c: float, p, ctl, controlled: bool) -> Model:
+    """The :class:`Model` of these arrays (see its fields)."""
+    def arr(x):
+        return np.ascontiguousarray(x, dtype=float)
+    return Model(arr(M), arr(C), arr(K), arr(g), arr(bu), arr(bt), arr(Pu), arr(Pt),
+                 arr(normal), arr(radius), arr(mu_k), arr(mu_s), float(eps), float(v_s),
+                 float(v_scale), arr(btop), float(omega_top), float(f_c), p, arr(ctl),
+                 bool(controlled))
+
+
+@njit(cache=True)
+def _loads(model, v1, contact, rhs, jac, b1):
+    """Add the friction and bit loads at the speeds v1 to ``rhs`` and, with jac's rows, b1
+    times their projected Jacobian to ``jac`` (subtracted: J = K_eff - b1 dG/dq').  Returns
+    (f_bit, t_bit)."""
+    n = v1.size
+    Pu, Pt = model.Pu, model.Pt
+    for i in range(model.normal.size):
+        if model.normal[i] == 0.0:
+            continue
+        r = model.radius[i]
+        ud = 0.0
+        wd = model.omega_top
+        for j in range(n):
+            ud += Pu[i, j] * v1[j]
+            wd += Pt[i, j] * v1[j]
+        fu, fw, duu, duw, dwu, dww = wall_friction(ud, r * wd, model.normal[i], model.mu_k[i],
+                                                   model.mu_s[i], model.eps, model.v_s)
+        tw = r * fw
+        for j in range(n):
+            rhs[j] += Pu[i, j] * fu + Pt[i, j] * tw
+        # d(P_u F_u + r P_t F_w)/dq' = P_u (duu P_u + duw r P_t) + r P_t (dwu P_u + dww r P_t)
+        cuu, cut, ctu, ctt = b1 * duu, b1 * duw * r, b1 * dwu * r, b1 * dww * r * r
+        for j in range(n):
+            au = cuu * Pu[i, j] + ctu * Pt[i, j]
+            at = cut * Pu[i, j] + ctt * Pt[i, j]
+            for k in range(n):
+                jac[j, k] -= au * Pu[i, k] + at * Pt[i, k]
+    bu, bt = model.bu, model.bt
+    x0 = 0.0
+    x1 = model.omega_top
+    for j in range(n):
+        x0 += bu[j] * v1[j]
+        x1 += bt[j] * v1[j]
+    f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, model.p)
+    if contact:
+        for j in range(n):
+            rhs[j] += bu[j] * f + bt[j] * t
+            au = b1 * (dfu * bu[j] + dtu * bt[j])
+            at = b1 * (dfw * bu[j] + dtw * bt[j])
+            for k in range(n):
+                jac[j, k] -= au * bu[k] + at * bt[k]
+    return f, t
+
+
+@njit(cache=True)
+def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
+    """One average-acceleration Newmark step of size h, Newton on all the coordinates
+    (module docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Returns (converged, f_bit,
+    t_bit, iterations, u_bit)."""
+    b0, b1, b2, b3, b4, b5, b6, b7 = _constants(h)
+    n = q.size
+    # f_eff = g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a)
+    fm = b0 * q + b2 * v + b3 * a
+    fcv = b1 * q + b4 * v + b5 * a
+    f_eff = model.g + model.bu * model.f_c + model.M @ fm + model.C @ fcv
+    controlled = model.controlled
+    ctl, btop = model.ctl, model.btop
+    r = n - 1
+    g_ = w_ = p0 = ly0 = 0.0
+    if controlled:
+        g_, w_, p0, ly0, _ = motor_affine(ctl, coef, c, h)
+    for i in range(n):      # start from the speeds extrapolated over the step
+        q1[i] = q[i] + h * v[i] + 0.5 * h * h * a[i]
+    rhs = np.empty(n)
+    jac = np.empty((n, n))
+    f = t = tau = 0.0
+    for it in range(1, max_iter + 1):
+        for i in range(n):
+            a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
+            v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
+        for i in range(n):
+            rhs[i] = f_eff[i]
+            for j in range(n):
+                jac[i, j] = keff[i, j]
+        f, t = _loads(model, v1, contact, rhs, jac, b1)
+        if controlled:
+            tau_top = 0.0
+            for j in range(n):
+                tau_top += btop[j] * q1[j]
+            tau = p0 - g_ * v1[r] - w_ * tau_top     # the PI law before its clamp
+            if tau > ctl[TAU_MAX]:
+                tau = ctl[TAU_MAX]
+            elif tau < ctl[TAU_MIN]:
+                tau = ctl[TAU_MIN]
+            else:
+                for j in range(n):
+                    jac[r, j] += w_ * btop[j]
+                jac[r, r] += g_ * b1
+            rhs[r] += tau
+        for i in range(n):
+            s = -rhs[i]
+            for j in range(n):
+                s += keff[i, j] * q1[j]
+            rhs[i] = -s
+        dq = np.linalg.solve(jac, rhs)
+        big = speed = size = 0.0
+        for i in range(n):
+            q1[i] += dq[i]
+            big = max(big, abs(dq[i]))
+            speed = max(speed, abs(v1[i]))
+            size = max(size, abs(q1[i]))
+        if not math.isfinite(big):
+            break
+        if b1 * big <= tol * (speed + model.v_scale) or big <= 1e-14 * size:
+            for i in range(n):
+                a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
+                v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
+            u_bit = 0.0
+            tau_top = 0.0
+            for i in range(n):
+                u_bit += model.bu[i] * q1[i]
+                tau_top += btop[i] * q1[i]
+            if controlled:
+                controller_update(ctl, coef, c, c1, tau, tau_top, v1[r], ly0, h)
+            else:
+                c1[TAU_TOP] = tau_top
+            return True, f, t, it, u_bit
+    return False, 0.0, 0.0, max_iter, 0.0
+
+
+@njit(cache=True)
+def initial_state(model, q, v, contact):
+    """Acceleration at t = 0 from the equation of motion with the friction and bit loads at
+    the initial speeds, the controller's state (the motor giving the torque of the steady
+    rotation, as :func:`drillstring.dynamics.kernels.topdrive.initial_state`) and the
+    driver's scalar state.  Returns (a, st, f_bit, t_bit, c)."""
+    n = q.size
+    rhs = model.g + model.bu * model.f_c - model.C @ v - model.K @ q
+    jac = np.zeros((n, n))
+    before = rhs[n - 1]
+    f, t = _loads(model, v, contact, rhs, jac, 0.0)
+    c = np.zeros(CTL_SIZE)
+    ctl = model.ctl
+    if model.controlled:
+        # the torque of the steady rotation: the friction and bit torques on the rigid
+        # rotation and its damping (-t_bit - g_r without friction, as kernels/topdrive.py)
+        tau = min(max(-(rhs[n - 1] - before) - model.g[n - 1], ctl[TAU_MIN]), ctl[TAU_MAX])
+        if ctl[KI] > 0.0:
+            c[XI] = tau / ctl[KI]
+        else:
+            tau = 0.0
+        c[TAU_M] = tau
+        rhs[n - 1] += tau
+    c[TAU_TOP] = model.btop @ q
+    c[LP] = c[TAU_TOP]       # the low-passed torque starts at the surface torque
+    a = np.linalg.solve(model.M, rhs)
+    st = np.zeros(ST_SIZE)
+    st[CONTACT], st[HOLE], st[FIRST_LIFT] = (1.0 if contact else 0.0), model.bu @ q, -1.0
+    return a, st, f, t, c
+
+
+@njit(cache=True)
+def _plan(M, C, K, ctl, h):
+    b0, b1 = _constants(h)[:2]
+    la, lb = lowpass_coefficients(h, ctl[4])
+    hc, hd = highpass_coefficients(h, ctl[3])
+    return K + b0 * M + b1 * C, np.array([la, lb, hc, hd])
+
+
+def prepare(model, h):
+    """The :class:`Plan` of a step of size h."""
+    keff, coef = _plan(model.M, model.C, model.K, model.ctl, h)
+    return Plan(keff, coef)
+
+
+def step(model, plan, stepping, state, trial, h, contact, st):
+    """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
+    ok, f, t, it, u_bit = _step(model, plan.keff, plan.coef, state.q, state.v, state.a,
+                                state.c, h, stepping.tolerance, stepping.max_iterations,
+                                contact, trial.q, trial.v, trial.a, trial.c)
+    st[ITERATIONS] += it
+    return StepResult(ok, f, t, u_bit)
+
+
+def accept(model, state, trial, h, st):
+    """state <- trial (the controller's state with it)."""
+    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
+    for i in range(q.size):
+        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
+    c, c1 = state.c, trial.c
+    for i in range(c.size):
+        c[i] = c1[i]
+
+
+def record(model, out, row, src, f_bit, t_bit, contact):
+    """Output row ``row``: q, q', f_bit, t_bit, tau_m, tau_top and the contact flag."""
+    out.q[row], out.v[row], out.f[row], out.t[row] = src.q, src.v, f_bit, t_bit
+    out.tau_m[row], out.tau_top[row] = src.c[TAU_M], src.c[TAU_TOP]
+    out.contact[row] = contact
+
+
+@njit(cache=True, nogil=True)
+def advance(model, state, trial, out, st, rows, n_steps, stepping):
+    """Advance ``state`` and ``st`` by n_steps steps: the driver
+    (:func:`drillstring.dynamics.kernels.driver.advance`) with this model's step (see
+    :func:`drillstring.dynamics.kernels.newmark.advance` for the arguments)."""
+    return driver.advance(model, state, trial, out, st, rows, n_steps, stepping)
+
+
+driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))

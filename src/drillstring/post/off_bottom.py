@@ -1,0 +1,42 @@
+"""Measures of a rotation off bottom (``operation.off_bottom``; docs/deviated-dynamics.md):
+no bit-rock law, so no rate of penetration nor fatigue per metre drilled; the stick-slip of
+the bit speed, its fundamental frequency and the stress are what the run tells.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drillstring.post import integrity
+from drillstring.post.measures import fundamental_frequency
+from drillstring.post.status import run_status
+
+__all__ = ["off_bottom_measures", "off_bottom_status"]
+
+
+def off_bottom_status(ds, window: tuple[float, float], *, time_step: float,
+                      top_speed: float) -> tuple[str, str | None]:
+    """:func:`drillstring.post.status.run_status` of a run off bottom by design: the checks
+    of the bit's contact (off-bottom, lift-off) do not apply."""
+    on_rock = ds.assign(in_contact=("time", np.ones(ds.sizes["time"], dtype=np.int8)))
+    return run_status(on_rock, window, stopped=False, lift_off_time=None, lift_off_count=0,
+                      time_step=time_step, top_speed=top_speed)
+
+
+def off_bottom_measures(ds, von_mises: np.ndarray, window: tuple[float, float],
+                        definition: str, n_steps: int, wall_time_s: float) -> dict:
+    """The summary keys of an off-bottom run over the window (t0, t1), s: the stick-slip
+    factor of the bit speed (``definition`` and both), its fundamental frequency, the mean
+    bit speed and the largest von Mises stress at the critical point."""
+    t, omega = ds["time"].values, ds["bit_speed"].values
+    t0, t1 = window
+    w = (t >= t0) & (t <= t1)
+    ss = {d: integrity.stick_slip_factor(t, omega, t0, t1, definition=d)
+          for d in ("thesis", "field")}
+    fundamental, why = fundamental_frequency(t, omega, t0, t1)
+    return {"off_bottom": True, "stick_slip_factor": ss[definition],
+            "stick_slip_definition": definition, "stick_slip_by_definition": ss,
+            "fundamental_frequency_hz": fundamental, "fundamental_frequency_reason": why,
+            "mean_bit_speed_rad_s": float(omega[w].mean()),
+            "max_von_mises_pa": float(von_mises[w].max()), "n_steps": n_steps,
+            "wall_time_s": wall_time_s}

@@ -1,0 +1,134 @@
+"""Friction along the string in a deviated well (issue 17, items 3-4): the wall-friction law
+and its Jacobian against finite differences, the static state against the soft string, and
+off-bottom rotation against torque and drag and the estimates of Aarsnes & Shor (2018)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drillstring as dst
+from drillstring.cli import main
+from drillstring.config import load_config, with_overrides
+from drillstring.dynamics.axial_torsional import AxialTorsionalString
+from drillstring.interactions.wall.along_string import wall_friction
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+
+S_WELL = load_config(EXAMPLES / "s_shaped_well.toml")
+# one friction coefficient, static = kinetic, in the open and the cased hole
+CONSTANT = ["trajectory.static_friction_coefficient=0.3",
+            "trajectory.friction_intervals.0.static_friction_coefficient=0.2"]
+
+
+@pytest.mark.parametrize("u_dot, w_dot", [(0.0, 0.0), (1e-4, -3e-4), (0.02, 0.5),
+                                          (-0.3, 0.04), (2e-3, 1e-3)])
+def test_wall_friction_jacobian_is_the_finite_difference_one(u_dot, w_dot):
+    args = (8e3, 0.25, 0.35, 1e-3, 0.05)
+    f = np.array(wall_friction(u_dot, w_dot, *args))
+    jac = f[2:].reshape(2, 2)
+    h = 1e-8
+    num = np.empty((2, 2))
+    for k, (du, dw) in enumerate([(h, 0.0), (0.0, h)]):
+        plus = np.array(wall_friction(u_dot + du, w_dot + dw, *args)[:2])
+        minus = np.array(wall_friction(u_dot - du, w_dot - dw, *args)[:2])
+        num[:, k] = (plus - minus) / (2 * h)
+    np.testing.assert_allclose(jac, num, rtol=1e-5, atol=1e-6 * np.abs(num).max())
+
+
+def test_wall_friction_is_coulomb_against_the_sliding_direction():
+    n, mu_k, mu_s = 5e3, 0.25, 0.35
+    fu, fw = wall_friction(0.3, 0.4, n, mu_k, mu_s, 1e-4, 0.01)[:2]
+    # fast sliding: mu_k N against (0.3, 0.4) / 0.5
+    np.testing.assert_allclose([fu, fw], [-mu_k * n * 0.6, -mu_k * n * 0.8], rtol=1e-6)
+    # slow sliding (well below v_s, above eps): mu_s N
+    fu, fw = wall_friction(0.0, 1e-2, n, mu_k, mu_s, 1e-5, 10.0)[:2]
+    assert fu == 0.0 and fw == pytest.approx(-mu_s * n, rel=2e-3)
+
+
+def test_the_static_state_is_the_soft_strings_rotating_case():
+    model = AxialTorsionalString(with_overrides(S_WELL, ["operation.off_bottom=true"]))
+    td = dst.torque_drag(S_WELL)
+    wall = model.wall_contact
+    assert model.prestress().hook_load == pytest.approx(td.rotating_hookload_n,
+                                                        rel=1e-6)
+    assert wall.surface_torque == pytest.approx(td.rotating_surface_torque_n_m,
+                                                rel=1e-9)
+    # the lumped friction torques add up to the soft string's torque (trapezoidal rule on
+    # the soft string's profile of N)
+    assert np.sum(wall.mu_k * wall.normal * wall.radius) == pytest.approx(
+        wall.surface_torque, rel=5e-3)
+
+
+def test_off_bottom_rotation_with_constant_friction_gives_the_torque_and_drag_torque():
+    cfg = with_overrides(S_WELL, [*CONSTANT, "operation.off_bottom=true",
+                                  'operation.initial_rotation="steady"'])
+    r = dst.simulate(cfg, t_end=2.0)
+    s = r.summary
+    assert r.status == "ok" and s["off_bottom"]
+    # the surface torque: the soft string's torque plus the damping of the rigid rotation
+    # alpha Omega int rho J ds (3-46), 23 N m
+    model = AxialTorsionalString(cfg)
+    m = model.mesh
+    drag = cfg.damping.alpha * 2 * np.pi * cfg.operation.top_speed_hz * float(
+        np.sum(m.density * m.polar_inertia * m.length))
+    assert s["surface_torque_mean_n_m"] == pytest.approx(
+        s["torque_drag_surface_torque_n_m"] + drag, rel=2e-3)
+    assert s["stick_slip_factor"] < 1e-3
+    assert "surface_torque" in r.dataset and s["hook_load_n"] == pytest.approx(777.37e3,
+                                                                               rel=1e-4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rpm", [15.0, 30.0])
+def test_off_bottom_stick_slip_against_aarsnes_and_shor(rpm):
+    """Started from rest, the torque at the top builds to the break-off torque
+    tau_max = int mu_s N r ds (Aarsnes & Shor 2018) before the string slips, and the stick-
+    slip swing is at most 2 tau_max (1 - mu_k / mu_s) (their estimate: the whole string
+    sticking and slipping as one; the distributed friction sticks in parts: 55-60 % here)."""
+    cfg = with_overrides(S_WELL, ["operation.off_bottom=true",
+                                  'operation.initial_rotation="rest"'])
+    r = dst.simulate(cfg, t_end=60.0, rpm=rpm)
+    ds, s = r.dataset, r.summary
+    t, torque = ds["time"].values, ds["surface_torque"].values
+    model = AxialTorsionalString(cfg)
+    w = model.wall_contact
+    tau_s = float(np.sum(w.mu_s * w.normal * w.radius))
+    tau_k = float(np.sum(w.mu_k * w.normal * w.radius))
+    assert 0.9 * tau_s < torque[t < 20.0].max() < 1.01 * tau_s
+    steady = t > 20.0
+    swing = np.ptp(torque[steady])
+    assert 0.4 * 2 * (tau_s - tau_k) < swing < 1.05 * 2 * (tau_s - tau_k)
+    omega = ds["bit_speed"].values[steady]
+    assert s["stick_slip_factor"] > 0.5
+    if rpm < 20.0:      # the bit sticks (at 30 RPM it slows to 20 % of the top speed)
+        assert omega.min() < 0.05 * rpm * np.pi / 30
+    # the period: about the first torsional period (the slip is a torsional wave)
+    f1 = float(model.reduced_model.modes.frequencies_of("torsional")[0])
+    assert 0.7 * f1 < s["fundamental_frequency_hz"] < 1.3 * f1
+
+
+def test_drilling_in_a_deviated_well_runs_with_the_bit_rock_law():
+    cfg = with_overrides(S_WELL, ['operation.initial_rotation="steady"'])
+    r = dst.simulate(cfg, t_end=2.0)
+    s = r.summary
+    assert r.status == "ok", s["status_reason"]
+    assert s["mean_rop_m_s"] > 0 and s["mean_weight_on_bit_n"] > 0
+    # the bit's torque adds to the friction's at the surface
+    assert s["surface_torque_mean_n_m"] > s["torque_drag_surface_torque_n_m"]
+
+
+def test_the_full_model_still_refuses_a_deviated_well_and_initial_rotation_needs_friction(
+        tmp_path, capsys):
+    rc = main(["-q", "simulate", "--model", "full", "--config",
+               str(EXAMPLES / "s_shaped_well.toml"), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "vertical well only" in err
+    rc = main(["-q", "simulate", "--set", 'operation.initial_rotation="rest"', "--out",
+               str(tmp_path / "p")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "operation.initial_rotation" in err
