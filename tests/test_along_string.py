@@ -105,11 +105,14 @@ def test_off_bottom_stick_slip_against_aarsnes_and_shor(rpm):
     assert 0.4 * 2 * (tau_s - tau_k) < swing < 1.05 * 2 * (tau_s - tau_k)
     omega = ds["bit_speed"].values[steady]
     assert s["stick_slip_factor"] > 0.5
-    if rpm < 20.0:      # the bit sticks (at 30 RPM it slows to 20 % of the top speed)
+    if rpm < 20.0:
+        # the bit sticks (at 30 RPM it slows to 20 % of the top speed, the fundamental of its
+        # speed a higher harmonic), and the period is about the first torsional period:
+        # the slip is a torsional wave, faster than the winding-up of the string at the top
+        # speed (Aarsnes & Shor's stick time 2 (tau_max - tau_k) / (k Omega), 13 s here)
         assert omega.min() < 0.05 * rpm * np.pi / 30
-    # the period: about the first torsional period (the slip is a torsional wave)
-    f1 = float(model.reduced_model.modes.frequencies_of("torsional")[0])
-    assert 0.7 * f1 < s["fundamental_frequency_hz"] < 1.3 * f1
+        f1 = float(model.reduced_model.modes.frequencies_of("torsional")[0])
+        assert 0.7 * f1 < s["fundamental_frequency_hz"] < 1.3 * f1
 
 
 def test_drilling_in_a_deviated_well_runs_with_the_bit_rock_law():
@@ -132,3 +135,35 @@ def test_the_full_model_still_refuses_a_deviated_well_and_initial_rotation_needs
                str(tmp_path / "p")])
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "operation.initial_rotation" in err
+
+
+@pytest.mark.parametrize("controller", ["stiff-pi", "soft-torque"])
+def test_a_top_drive_turns_a_deviated_string_at_the_torque_and_drag_torque(controller):
+    cfg = with_overrides(S_WELL, [*CONSTANT, "operation.off_bottom=true",
+                                  'operation.initial_rotation="steady"'])
+    r = dst.simulate(cfg, t_end=2.0, top_drive=controller)
+    s = r.summary
+    assert r.status == "ok" and s["controller"] == controller
+    # the motor holds the set point and gives the friction torque (+ 0.2 %: the damping of
+    # the rigid rotation; the top drive's own inertia turns steadily)
+    assert s["top_speed_max_rad_s"] - s["top_speed_min_rad_s"] < 1e-6
+    assert s["surface_torque_mean_n_m"] == pytest.approx(s["torque_drag_surface_torque_n_m"],
+                                                         rel=3e-3)
+    assert s["motor_torque_mean_n_m"] == pytest.approx(s["surface_torque_mean_n_m"], rel=3e-3)
+
+
+@pytest.mark.slow
+def test_simulate_off_bottom_from_the_command_line(tmp_path, capsys):
+    import json
+
+    import xarray as xr
+
+    out = tmp_path / "off"
+    rc = main(["-q", "simulate", "--config", str(EXAMPLES / "s_shaped_well.toml"),
+               "--off-bottom", "--set", 'operation.initial_rotation="steady"', "--t-end",
+               "1", "--out", str(out)])
+    assert rc == 0, capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["off_bottom"] and s["fc_n"] == 0.0 and s["surface_torque_max_n_m"] > 16e3
+    with xr.open_dataset(out / "response.nc") as ds:
+        assert ds["surface_torque"].attrs["units"] == "N m"

@@ -61,6 +61,7 @@ FULL_VARIANTS: dict[str, list[str]] = {
 # summary keys shown by SimulationResult.text()
 _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop_m_s",
                               "stick_slip_factor", "surface_torque_mean_n_m",
+                              "hook_load_n", "torque_drag_surface_torque_n_m",
                               "motor_saturated_fraction", "top_drive_stalled",
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "fundamental_frequency_reason", "bit_lift_off", "lift_off_time_s",

@@ -40,6 +40,9 @@ def add_parser(sub) -> None:
     pd.add_argument("--lift-off", choices=["bounce", "stop"],
                     help="when the bit leaves the rock: bounce (default) or stop the run")
     add_top_drive_arg(pd)
+    pd.add_argument("--off-bottom", action="store_true",
+                    help="rotate off bottom: no bit-rock law, the bit hanging free "
+                         "(operation.off_bottom; with friction along a deviated well)")
     pd.add_argument("--out", metavar="DIR", type=Path, default=Path("out/simulate"),
                     help="folder for response.nc, summary.json and figures (default "
                          "out/simulate)")
@@ -58,13 +61,22 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from drillstring.api.simulation import simulate
-    from drillstring.config import ConfigError, axial_torsional_config, thesis_config
+    from drillstring.config import (
+        ConfigError,
+        axial_torsional_config,
+        thesis_config,
+        with_overrides,
+    )
 
     full = args.model == "full"
     if not full and (args.no_fluid or args.linear_structure or args.compare):
         raise ConfigError("--no-fluid, --linear-structure and --compare need --model full")
     # simulate() checks the configuration it runs (options applied) and the time step
     cfg = load(args, thesis_config() if full else axial_torsional_config(), check=False)
+    if args.off_bottom:
+        if full:
+            raise ConfigError("--off-bottom: an option of the axial-torsional model")
+        cfg = with_overrides(cfg, ["operation.off_bottom=true"])
     compare = [v.strip() for v in (args.compare or "").split(",") if v.strip()]
     with log_to_stderr(args), implausible_warnings(args):
         result = simulate(cfg, model=args.model, t_end=args.t_end, rpm=args.rpm, fc=args.fc,
