@@ -167,3 +167,31 @@ def test_simulate_off_bottom_from_the_command_line(tmp_path, capsys):
     assert s["off_bottom"] and s["fc_n"] == 0.0 and s["surface_torque_max_n_m"] > 16e3
     with xr.open_dataset(out / "response.nc") as ds:
         assert ds["surface_torque"].attrs["units"] == "N m"
+
+
+def test_the_friction_factor_is_gamma_of_mean_one_and_the_given_dispersion():
+    from drillstring.stochastic.uncertainty import friction_factor
+
+    rng = np.random.default_rng(3)
+    x = np.array([friction_factor(0.2, rng) for _ in range(20000)])
+    assert x.min() > 0 and x.mean() == pytest.approx(1.0, abs=5e-3)
+    assert x.std() / x.mean() == pytest.approx(0.2, rel=3e-2)
+    assert friction_factor(0.0, rng) == 1.0
+
+
+def test_montecarlo_on_a_deviated_well_with_random_friction(tmp_path):
+    import xarray as xr
+
+    cfg = with_overrides(S_WELL, ['operation.initial_rotation="steady"',
+                                  "simulation.t_end=0.6", "simulation.window=[0.3, 0.6]"])
+    store = tmp_path / "mc.zarr"
+    mc = dst.monte_carlo(cfg, samples=2, delta_friction=0.3, out=store, workers=1, seed=4)
+    assert mc.done == 2
+    with xr.open_zarr(store) as ds:
+        tob = ds["torque_on_bit"].values
+        det = ds["deterministic_torque_on_bit"].values
+    # each realisation its own friction: the bit's torque differs from the deterministic one
+    assert np.all(np.isfinite(tob)) and not np.allclose(tob[0], det)
+    assert not np.allclose(tob[0], tob[1])
+    with pytest.raises(dst.ConfigError, match="delta_friction"):
+        dst.monte_carlo(samples=1, delta_friction=0.3, out=tmp_path / "v.zarr", workers=1)

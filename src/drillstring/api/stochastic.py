@@ -114,6 +114,7 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
                 fc: float | None = None, delta_bitrock: float = 0.0, delta_mass: float = 0.0,
                 delta_damping: float = 0.0, delta_stiffness: float = 0.0, seed: int = 0,
                 bit_law: str | None = None, top_drive: str | None = None,
+                delta_friction: float = 0.0,
                 flush_interval: float | None = None,
                 workers: int | None = None,
                 scheduler: str | None = None, client=None,
@@ -132,6 +133,9 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     out : the Zarr store; calling again with the same arguments resumes it.
     model : 'axial-torsional' or 'full' (the 3D model of Section 3.7.2).
     rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
+    delta_friction : coefficient of variation of the random factor (Gamma, mean 1) on the
+        friction coefficients along a deviated string
+        (:class:`~drillstring.stochastic.uncertainty.Uncertainty`; docs/deviated-dynamics.md).
     seed : root seed.
     bit_law : the bit-rock law (``bitrock.law``, default the configuration's): with
         ``"thesis"`` the germ [G_b] is that of the random law (4-15); with another law its
@@ -164,7 +168,11 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
         from drillstring.api.simulation import simulation_config
         cfg = simulation_config(cfg, model=model, bit_law=bit_law, top_drive=top_drive)
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
-                      stiffness=delta_stiffness)
+                      stiffness=delta_stiffness, friction=delta_friction)
+    if delta_friction != 0.0 and (model != "axial-torsional" or cfg.trajectory.is_vertical):
+        raise ConfigError("delta_friction: the friction along the string acts in the "
+                          "axial-torsional model of a deviated well only",
+                          parameter="delta_friction")
     from drillstring.stochastic.lock import Lock, store_lock_path
 
     # the store's lock (re-entrant: the runner takes the same one) until its record is in it

@@ -37,7 +37,9 @@ def add_parser(sub) -> None:
     for name, what, eq in (("bitrock", "the bit-rock law", "4-16"),
                            ("mass", "the reduced mass matrix", "4-7"),
                            ("damping", "the reduced damping matrix", "4-7"),
-                           ("stiffness", "the reduced stiffness matrix", "4-7")):
+                           ("stiffness", "the reduced stiffness matrix", "4-7"),
+                           ("friction", "the friction coefficients along a deviated string",
+                            "Gamma factor of mean 1")):
         pm.add_argument(f"--delta-{name}", type=float, default=0.0, metavar="D",
                         help=f"dispersion of {what} ({eq}; default 0)")
     pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
@@ -86,6 +88,7 @@ def run_montecarlo(args) -> int:
         samples=args.samples, out=args.out, model=args.model,
         delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
         delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness, seed=args.seed,
+        delta_friction=args.delta_friction,
         bit_law=args.bit_law, top_drive=args.top_drive,
         flush_interval=args.flush_interval, workers=args.workers, scheduler=args.scheduler,
         progress=progress, provenance=provenance(args))

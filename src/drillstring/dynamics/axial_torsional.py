@@ -175,14 +175,17 @@ class AxialTorsionalString:
 
     def simulate(self, t_end: float | None = None, progress: bool = False,
                  bitrock_germ: np.ndarray | None = None,
-                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Response:
+                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                 friction_factor: float = 1.0) -> Response:
         """Integrate the reduced model (4-46) from rest about u_S over [0, t_end] (default
         ``simulation.t_end``): every point moving down at the initial axial speed and turning
         at the top speed (:func:`drillstring.dynamics.integrate.integrate`).
 
         ``bitrock_germ`` is the 2 x 2 germ [G_b] of the random bit-rock law (4-15) and
         ``matrices`` random reduced (M_r, C_r, K_r) (4-2) replacing the deterministic ones,
-        as for :meth:`drillstring.dynamics.full.FullString.simulate` (the same interface).
+        as for :meth:`drillstring.dynamics.full.FullString.simulate` (the same interface);
+        ``friction_factor`` multiplies the friction coefficients along the string (the random
+        factor of :func:`drillstring.stochastic.uncertainty.friction_factor`).
 
         Raises
         ------
@@ -194,7 +197,8 @@ class AxialTorsionalString:
             m, c, k = (np.ascontiguousarray(a, dtype=float) for a in matrices)
             red = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
         if self.along_string:
-            return self._integrate_along_string(red, t_end, progress, bitrock_germ)
+            return self._integrate_along_string(red, t_end, progress, bitrock_germ,
+                                                friction_factor)
         if self.has_top_drive:
             return integrate_top_drive(self._top_drive(red), cfg.simulation, cfg.bitrock,
                                        t_end=t_end, progress=progress,
@@ -202,8 +206,8 @@ class AxialTorsionalString:
         return integrate(red, cfg.simulation, cfg.bitrock, t_end=t_end, progress=progress,
                          bitrock_germ=bitrock_germ)
 
-    def _integrate_along_string(self, red: ReducedModel, t_end, progress, bitrock_germ
-                                ) -> Response:
+    def _integrate_along_string(self, red: ReducedModel, t_end, progress, bitrock_germ,
+                                friction_factor: float = 1.0) -> Response:
         cfg, nodes = self.config, np.arange(self.mesh.n_nodes)
         gains, top_row = None, self.top_torque_row(red.basis)
         start = cfg.operation.initial_rotation
@@ -222,7 +226,11 @@ class AxialTorsionalString:
             # the rigid rotation's part in span [Phi] (M-projection) stopped: the string at
             # rest but near the top, where the truncated basis cannot follow the imposed speed
             velocity -= red.top_speed * np.linalg.solve(red.mass, turning)
-        return integrate_along_string(red, self.wall_contact, self.dof(nodes, "u"),
+        wall = self.wall_contact
+        if friction_factor != 1.0:
+            wall = dataclasses.replace(wall, mu_k=wall.mu_k * friction_factor,
+                                       mu_s=wall.mu_s * friction_factor)
+        return integrate_along_string(red, wall, self.dof(nodes, "u"),
                                       self.dof(nodes, "theta_x"), top_row, cfg.simulation,
                                       cfg.bitrock, off_bottom=cfg.operation.off_bottom,
                                       gains=gains, t_end=t_end, progress=progress,

@@ -110,8 +110,9 @@ class AxialTorsionalAdapter:
         red = self.model.reduced()
         return red.mass, red.damping, red.stiffness
 
-    def simulate(self, germ=None, matrices=None):
-        return self.model.simulate(bitrock_germ=germ, matrices=matrices)
+    def simulate(self, germ=None, matrices=None, friction_factor: float = 1.0):
+        return self.model.simulate(bitrock_germ=germ, matrices=matrices,
+                                   friction_factor=friction_factor)
 
     def positions(self) -> np.ndarray | None:
         return None
@@ -156,7 +157,8 @@ class FullAdapter:
         red = self.model.reduced_model.reduced
         return red.mass, red.damping, red.stiffness
 
-    def simulate(self, germ=None, matrices=None):
+    def simulate(self, germ=None, matrices=None, friction_factor: float = 1.0):
+        # the full model runs a vertical well: no friction along the string (factor unused)
         with threadpool_limits(limits=1):
             return self.model.simulate(progress=False, bitrock_germ=germ, matrices=matrices)
 

@@ -36,18 +36,23 @@ from drillstring.stochastic.store import (
     TOP_DRIVE_OFF,
 )
 
-__all__ = ["Uncertainty", "realisation"]
+__all__ = ["Uncertainty", "friction_factor", "realisation"]
 
 
 @dataclass(frozen=True)
 class Uncertainty:
     """Dispersion parameters: delta_G of the bit-rock law (4-16) and delta_M, delta_C, delta_K
-    of the reduced matrices (4-7)."""
+    of the reduced matrices (4-7); ``friction``: the coefficient of variation delta_f of a
+    random factor on the friction coefficients along a deviated string (mu_k and mu_s of
+    every node; docs/deviated-dynamics.md), Gamma-distributed with mean 1, shape 1/delta_f^2
+    and scale delta_f^2 (positive; the maximum-entropy law of a positive factor of given
+    mean and dispersion, as the diagonal of the SE+ germs)."""
 
     bitrock: float = 0.0
     mass: float = 0.0
     damping: float = 0.0
     stiffness: float = 0.0
+    friction: float = 0.0
 
     def check(self, n_modes: int) -> None:
         """Each dispersion within the range of its SE+ ensemble (4-7, 4-16): the 2 x 2 germ of
@@ -58,6 +63,10 @@ class Uncertainty:
         ------
         ConfigError : naming the attribute, e.g. ``uncertainty.bitrock``.
         """
+        if not (math.isfinite(self.friction) and self.friction >= 0.0):
+            raise ConfigError(f"uncertainty.friction = {self.friction} must be >= 0 (the "
+                              "coefficient of variation of the friction factor)",
+                              parameter="uncertainty.friction")
         for name, d, n in (("bitrock", self.bitrock, 2), ("mass", self.mass, n_modes),
                            ("damping", self.damping, n_modes),
                            ("stiffness", self.stiffness, n_modes - 1)):
@@ -67,9 +76,18 @@ class Uncertainty:
                                   "(delta < sqrt((n+1)/(n+5)))", parameter=f"uncertainty.{name}")
 
 
+def friction_factor(dispersion: float, rng: np.random.Generator) -> float:
+    """The random factor on the friction coefficients along the string: Gamma of mean 1 and
+    coefficient of variation ``dispersion`` (1 when it is 0, drawing nothing)."""
+    if dispersion == 0.0:
+        return 1.0
+    return float(rng.gamma(1.0 / dispersion**2, dispersion**2))
+
+
 def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
-    """Simulate realisation ``index``: random [G_b] (4-15) and random M_r, C_r, K_r (4-2),
-    drawn in that order from the index's own generator.
+    """Simulate realisation ``index``: random [G_b] (4-15), random M_r, C_r, K_r (4-2) and
+    the friction factor (:func:`friction_factor`), drawn in that order from the index's own
+    generator.
 
     ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
     :class:`~drillstring.dynamics.full.FullString` or their adapter
@@ -85,10 +103,11 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
         m, c, k = random_reduced_matrices(mass, damping, stiffness,
                                           (uncertainty.mass, uncertainty.damping,
                                            uncertainty.stiffness), rng)
+    friction = friction_factor(uncertainty.friction, rng)
     out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ}
     start = time.perf_counter()
     try:
-        response = adapter.simulate(germ, (m, c, k))
+        response = adapter.simulate(germ, (m, c, k), friction_factor=friction)
     except IntegrationError as err:
         return {**out, "status": FAILED, "failure": INTEGRATION_FAILED, "reason": str(err)}
     ds = response.dataset
