@@ -64,6 +64,7 @@ nav:
       - Measured records: measured-records.md
       - Robust optimisation: robust-optimization.md
       - Torque and drag (deviated wells): torque-drag.md
+      - Deviated-well dynamics (friction along the string): deviated-dynamics.md
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md

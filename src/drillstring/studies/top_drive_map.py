@@ -67,11 +67,15 @@ def map_point(base: Config, controller: str, rpm: float, t_end: float,
         return {**record, "status": response.status, **top,
                 "error": f"the run ended at t = {t[-1]:.3f} s, before the end of the window"}
     speed = ds["bit_speed"].values
-    measures = {"stick_slip_factor": stick_slip_factor(
-                    t, speed, t0, t1, definition=cfg.integrity.stick_slip_definition),
-                "mean_rop_m_s": mean_rate_of_penetration(t, ds["rop"].values, t0, t1)}
     status = top_drive_status(t, ds.get("top_drive_speed"), window,
                               2 * math.pi * cfg.operation.top_speed_hz)
+    try:        # a stalled top drive: the bit hardly turns, the factor may be undefined
+        measures = {"stick_slip_factor": stick_slip_factor(
+                        t, speed, t0, t1, definition=cfg.integrity.stick_slip_definition),
+                    "mean_rop_m_s": mean_rate_of_penetration(t, ds["rop"].values, t0, t1)}
+    except ValueError as err:
+        return {**record, "status": status[0] if status[1] else "measures-undefined",
+                **top, "error": status[1] or str(err)}
     try:        # the same rule as simulate's summary: a steady rotation has None
         fundamental, why = fundamental_frequency(t, speed, t0, t1)
     except ValueError as err:
