@@ -9,6 +9,7 @@ prestressed state), the bit is free; the prestress (4-44) is solved with the top
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from functools import cached_property
 
@@ -175,17 +176,14 @@ class AxialTorsionalString:
 
     def simulate(self, t_end: float | None = None, progress: bool = False,
                  bitrock_germ: np.ndarray | None = None,
-                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-                 friction_factor: float = 1.0) -> Response:
+                 matrices: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Response:
         """Integrate the reduced model (4-46) from rest about u_S over [0, t_end] (default
         ``simulation.t_end``): every point moving down at the initial axial speed and turning
         at the top speed (:func:`drillstring.dynamics.integrate.integrate`).
 
         ``bitrock_germ`` is the 2 x 2 germ [G_b] of the random bit-rock law (4-15) and
         ``matrices`` random reduced (M_r, C_r, K_r) (4-2) replacing the deterministic ones,
-        as for :meth:`drillstring.dynamics.full.FullString.simulate` (the same interface);
-        ``friction_factor`` multiplies the friction coefficients along the string (the random
-        factor of :func:`drillstring.stochastic.uncertainty.friction_factor`).
+        as for :meth:`drillstring.dynamics.full.FullString.simulate` (the same interface).
 
         Raises
         ------
@@ -197,8 +195,7 @@ class AxialTorsionalString:
             m, c, k = (np.ascontiguousarray(a, dtype=float) for a in matrices)
             red = dataclasses.replace(red, mass=m, damping=c, stiffness=k)
         if self.along_string:
-            return self._integrate_along_string(red, t_end, progress, bitrock_germ,
-                                                friction_factor)
+            return self._integrate_along_string(red, t_end, progress, bitrock_germ)
         if self.has_top_drive:
             return integrate_top_drive(self._top_drive(red), cfg.simulation, cfg.bitrock,
                                        t_end=t_end, progress=progress,
@@ -206,8 +203,19 @@ class AxialTorsionalString:
         return integrate(red, cfg.simulation, cfg.bitrock, t_end=t_end, progress=progress,
                          bitrock_germ=bitrock_germ)
 
-    def _integrate_along_string(self, red: ReducedModel, t_end, progress, bitrock_germ,
-                                friction_factor: float = 1.0) -> Response:
+    def with_friction_factor(self, factor: float) -> AxialTorsionalString:
+        """This model with its friction coefficients along the string times ``factor`` (the
+        random factor of :func:`drillstring.stochastic.uncertainty.friction_factor`): a
+        shallow copy sharing the reduced model (the static-correction column is the same
+        once normalised)."""
+        other = copy.copy(self)
+        wall = self.wall_contact
+        other.__dict__["wall_contact"] = dataclasses.replace(
+            wall, mu_k=wall.mu_k * factor, mu_s=wall.mu_s * factor)
+        return other
+
+    def _integrate_along_string(self, red: ReducedModel, t_end, progress, bitrock_germ
+                                ) -> Response:
         cfg, nodes = self.config, np.arange(self.mesh.n_nodes)
         gains, top_row = None, self.top_torque_row(red.basis)
         start = cfg.operation.initial_rotation
@@ -226,11 +234,7 @@ class AxialTorsionalString:
             # the rigid rotation's part in span [Phi] (M-projection) stopped: the string at
             # rest but near the top, where the truncated basis cannot follow the imposed speed
             velocity -= red.top_speed * np.linalg.solve(red.mass, turning)
-        wall = self.wall_contact
-        if friction_factor != 1.0:
-            wall = dataclasses.replace(wall, mu_k=wall.mu_k * friction_factor,
-                                       mu_s=wall.mu_s * friction_factor)
-        return integrate_along_string(red, wall, self.dof(nodes, "u"),
+        return integrate_along_string(red, self.wall_contact, self.dof(nodes, "u"),
                                       self.dof(nodes, "theta_x"), top_row, cfg.simulation,
                                       cfg.bitrock, off_bottom=cfg.operation.off_bottom,
                                       gains=gains, t_end=t_end, progress=progress,

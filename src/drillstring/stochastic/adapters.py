@@ -111,8 +111,9 @@ class AxialTorsionalAdapter:
         return red.mass, red.damping, red.stiffness
 
     def simulate(self, germ=None, matrices=None, friction_factor: float = 1.0):
-        return self.model.simulate(bitrock_germ=germ, matrices=matrices,
-                                   friction_factor=friction_factor)
+        model = (self.model if friction_factor == 1.0
+                 else self.model.with_friction_factor(friction_factor))
+        return model.simulate(bitrock_germ=germ, matrices=matrices)
 
     def positions(self) -> np.ndarray | None:
         return None
