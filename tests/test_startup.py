@@ -87,3 +87,23 @@ print(json.dumps([string.simulate(t_end={t_end}).wall_time_s for _ in range(3)])
         if first <= 1.2 * min(later) + slack:
             return
     pytest.fail(f"first run vs the next ones, in two fresh processes: {tries}")
+
+
+def test_netcdf_files_are_those_of_to_netcdf_without_importing_dask_distributed(tmp_path):
+    # xarray's to_netcdf without a lock asks Dask for the active scheduler, which imports
+    # dask.distributed (~1 s); write_netcdf names the lock and must write the same bytes.
+    out = _python(f"""
+import json, sys
+import numpy as np
+import xarray as xr
+from drillstring.output.netcdf import write_netcdf
+ds = xr.Dataset({{"bit_speed": ("time", np.linspace(0.0, 1.0, 7), {{"units": "rad/s"}})}},
+                coords={{"time": ("time", np.arange(7) * 0.01, {{"units": "s"}})}},
+                attrs={{"summary": json.dumps({{"status": "ok"}})}})
+write_netcdf(ds, {str(tmp_path / "a.nc")!r})
+before = "distributed" in sys.modules
+ds.to_netcdf({str(tmp_path / "b.nc")!r})
+print(json.dumps([before, "distributed" in sys.modules]))
+""")
+    assert json.loads(out) == [False, True]   # to_netcdf imports it: the check can fail
+    assert (tmp_path / "a.nc").read_bytes() == (tmp_path / "b.nc").read_bytes()

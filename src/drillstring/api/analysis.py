@@ -113,6 +113,7 @@ class RecordAnalysisResult(Record):
     def _write_netcdf(self, path: Path) -> None:
         import xarray as xr
 
+        from drillstring.output.netcdf import write_netcdf
         from drillstring.post.records import SI
 
         ds = xr.Dataset({q: ("time", x, {"units": SI[q]}) for q, x in self.series.items()},
@@ -122,7 +123,7 @@ class RecordAnalysisResult(Record):
                                                         "removed"})
         ds = ds.assign_coords(frequency=("frequency", self.frequency_hz, {"units": "Hz"}))
         ds.attrs["source"] = self.source
-        ds.to_netcdf(path)
+        write_netcdf(ds, path)
 
 
 def analyze(record: str | Path, *, window: tuple[float, float] | None = None,

@@ -9,6 +9,7 @@ import xarray as xr
 
 from drillstring.api.result import Provenance, Result, write_run_folder
 from drillstring.config import Config
+from drillstring.output.netcdf import write_netcdf
 from drillstring.output.runfolder import locked
 
 __all__ = ["SimulationResult"]
@@ -147,10 +148,10 @@ class SimulationResult(Result):
         """
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        self.dataset.to_netcdf(out / "response.nc")
+        write_netcdf(self.dataset, out / "response.nc")
         written = [out / "response.nc"]
         for name, ds in self.comparisons.items():
-            ds.to_netcdf(out / f"response_{name}.nc")
+            write_netcdf(ds, out / f"response_{name}.nc")
             written.append(out / f"response_{name}.nc")
         (out / "summary.json").write_text(self.to_json() + "\n")
         written.append(out / "summary.json")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import ClassVar
 
@@ -25,6 +26,7 @@ from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
 from drillstring.api.stochastic import default_config
 from drillstring.config import Config, ConfigError, thesis_config
+from drillstring.output.netcdf import write_netcdf
 
 __all__ = ["Abscissa", "ConvergenceRecord", "ConvergenceResult", "FieldValues", "SweepRecord",
            "SweepResult", "SweepSeries", "convergence", "sweep"]
@@ -320,7 +322,7 @@ class SweepResult(Record):
                             provenance=provenance, model="3d" if full else "axial-torsional",
                             defaults="thesis" if full else "axial-torsional",
                             extra=self._run_extra,
-                            data=[] if ds is None else [("sweep.nc", ds.to_netcdf)])
+                            data=[] if ds is None else [("sweep.nc", partial(write_netcdf, ds))])
 
 
 def _sets(sets: Sequence[str] | Mapping[str, Sequence]) -> list[tuple[str, list[str]]]:

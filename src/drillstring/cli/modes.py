@@ -63,7 +63,9 @@ def run(args) -> int:
         info(args, "figures: " + ", ".join(str(p) for p in written))
     if args.save:
         args.save.parent.mkdir(parents=True, exist_ok=True)
-        result.to_dataset().to_netcdf(args.save)
+        from drillstring.output.netcdf import write_netcdf
+
+        write_netcdf(result.to_dataset(), args.save)
         info(args, f"modes written to {args.save}")
     if run_dir:
         written = result.save(run_dir, plot=False, report=args.report,
