@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from drillstring.output.plots.common import _save, plt
+from drillstring.output.plots.common import _save, plain_log_labels, plt
 from drillstring.post.spectra import fourier_modulus
 
 __all__ = ["plot_full_comparison", "plot_full_simulation", "plot_radial_envelopes"]
@@ -30,6 +30,7 @@ def _time_and_spectrum(ds, values, window, ylabel, unit, title, path, log=False)
     (b.semilogy if log else b.plot)(f, m, lw=0.8)
     if log:    # the removed mean leaves a meaningless dip at 0 Hz
         b.set_ylim(m.max() * 1e-5, m.max() * 2.0)
+        plain_log_labels(b.yaxis)
     b.set(xlabel="frequency (Hz)", ylabel=f"|FT| ({unit} s)",
           title=f"spectrum over [{window[0]:g}, {window[1]:g}] s")
     return _save(fig, path)
@@ -95,6 +96,7 @@ def plot_full_comparison(runs: dict[str, xr.Dataset], window, out_dir: str | Pat
         f, m = _spectrum(ds, ds.rop.values, window)
         axes[2].plot(f, m, **kw)
     axes[1].set_ylim(top * 1e-6, top * 2.0)
+    plain_log_labels(axes[1].yaxis)
     axes[0].set(xlabel="time (s)", ylabel="r (m)", title=f"radial displacement at {xr_:g} m")
     axes[1].set(xlabel="frequency (Hz)", ylabel="|FT| (m s)",
                 title=f"radial displacement at {x0:g} m")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring.output.plots.common import _save, plt
+from drillstring.output.plots.common import _save, plain_log_labels, plt
 
 
 def _series(ax, t, y, window, ylabel):
@@ -73,6 +73,7 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
                                  np.linspace(0.0, 3.0, 600), remove_mean=True)
         fig, ax = plt.subplots(figsize=(8, 3.5))
         ax.semilogy(f, mod)
+        plain_log_labels(ax.yaxis)
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel("|FT of bit speed| (rad)")
         ax.set_title(f"spectrum of the bit speed over {window[0]:g}-{window[1]:g} s",
