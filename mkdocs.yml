@@ -68,6 +68,7 @@ nav:
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md
   - Reliability: reliability.md
+  - Start-up and timings: performance.md
   - Examples: examples.md
   - Configuration reference: configuration.md
   - API reference: api.md

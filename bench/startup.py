@@ -12,8 +12,8 @@ yardstick process (A B A B ...) and the ratio is taken pair by pair; the medians
    summary.json, five figures, run.json) against a process that only imports what the command
    needs (NumPy, SciPy, pydantic, numba, xarray, netCDF4, matplotlib): the ratio is the price
    of the work itself above the imports.
-3. The first and the next ``wall_time_s`` of the same run in one process (the issue's bound:
-   the first at most 20 % above the next).
+3. The first and the next ``wall_time_s`` of the same run in one process, in ``--runs`` fresh
+   processes (the issue's bound: the first at most 20 % above the next).
 4. Writing ``response.nc`` in a fresh process by ``Dataset.to_netcdf`` (which imports
    ``dask.distributed`` to choose a lock) against ``drillstring.output.netcdf.write_netcdf``.
 5. Where one ``drillstring simulate`` spends its CPU time, phase by phase (process time, less
@@ -47,7 +47,9 @@ import drillstring
 r = drillstring.simulate(t_end=10.0)
 started = time.perf_counter()
 {write}
-print(json.dumps([time.perf_counter() - started, "distributed" in sys.modules]))
+took, distributed = time.perf_counter() - started, "distributed" in sys.modules
+r.dataset.to_netcdf({other!r})   # after the clock: the same bytes, written by xarray
+print(json.dumps([took, distributed]))
 """
 
 PHASES = """
@@ -127,15 +129,17 @@ def main(argv: list[str] | None = None) -> int:
         results["simulate_vs_imports"] = pairs(
             [py, "-m", "drillstring", "simulate", "--out", out, "-q"],
             [py, "-c", IMPORTS], args.runs)
-        first, *later = _json(FIRST_AND_NEXT)
-        results["first_vs_next_wall_time_s"] = {"first_s": first, "next_s": later,
-                                                "ratio": first / min(later)}
+        runs = [_json(FIRST_AND_NEXT) for _ in range(args.runs)]   # a fresh process each
+        results["first_vs_next_wall_time_s"] = {
+            "first_s": [first for first, *_ in runs], "next_s": [min(later) for _, *later in runs],
+            "ratio": statistics.median(first / min(later) for first, *later in runs)}
         ratios, imported = [], []
         for _ in range(args.runs):
-            (t_xr, dist_xr) = _json(WRITE.format(write=f"r.dataset.to_netcdf({out + '_a.nc'!r})"))
+            (t_xr, dist_xr) = _json(WRITE.format(
+                write=f"r.dataset.to_netcdf({out + '_xr.nc'!r})", other=out + "_xr2.nc"))
             (t_own, dist_own) = _json(WRITE.format(
                 write="from drillstring.output.netcdf import write_netcdf\n"
-                      f"write_netcdf(r.dataset, {out + '_b.nc'!r})"))
+                      f"write_netcdf(r.dataset, {out + '_a.nc'!r})", other=out + "_b.nc"))
             ratios.append(t_xr / t_own)
             imported.append((dist_xr, dist_own))
         results["to_netcdf_vs_write_netcdf"] = {
@@ -149,8 +153,8 @@ def main(argv: list[str] | None = None) -> int:
           f"(python -c pass {h['b_median_s']:.3f} s; ratio {h['ratio_median']:.2f})")
     print(f"drillstring simulate (AT)   {s['a_median_s']:6.3f} s  "
           f"(its imports alone {s['b_median_s']:.3f} s; ratio {s['ratio_median']:.2f})")
-    print(f"wall_time_s first / next    {f['ratio']:6.3f}    "
-          f"({f['first_s']:.3f} s vs {min(f['next_s']):.3f} s)")
+    print(f"wall_time_s first / next    {f['ratio']:6.3f}    (median of {args.runs} processes; "
+          f"{statistics.median(f['first_s']):.3f} s vs {statistics.median(f['next_s']):.3f} s)")
     print(f"to_netcdf / write_netcdf    {w['ratio_median']:6.2f}    (distributed imported: "
           f"{w['distributed_imported_(to_netcdf, write_netcdf)']}; same bytes: "
           f"{w['same_bytes']})")
