@@ -110,19 +110,17 @@ print(json.dumps([before, "distributed" in sys.modules]))
 
 
 def test_log_axes_of_the_simulate_figures_are_labelled_without_mathtext():
-    # mathtext's parser costs ~0.1 s per new label, more than the rest of a figure
-    from matplotlib import mathtext
-
+    # mathtext's parser costs ~0.1 s per new label, more than the rest of a figure; a label
+    # in $...$ is mathtext (matplotlib's default log labels are '$\mathdefault{10^{-3}}$')
     from drillstring.output.plots.common import plain_log_labels, plt
 
     fig, ax = plt.subplots()
     ax.semilogy([0.0, 1.0, 2.0], [2e-3, 1.0, 300.0])
     plain_log_labels(ax.yaxis)
-    parsed = mathtext.MathTextParser._parse_cached.cache_info().misses
     fig.canvas.draw()
-    labels = {t.get_text() for t in ax.get_yticklabels()} - {""}
+    labels = {t.get_text() for t in ax.get_yticklabels() + ax.get_yminorticklabels()} - {""}
     plt.close(fig)
     assert {"10⁻³", "10⁻²", "10⁻¹", "10⁰", "10¹", "10²", "10³"} <= labels
-    assert mathtext.MathTextParser._parse_cached.cache_info().misses == parsed
+    assert not any("$" in label for label in labels)
     fmt = ax.yaxis.get_minor_formatter()
     assert fmt._num_to_string(2e-3, 1e-3, 1e-2) == "2×10⁻³"
