@@ -87,3 +87,40 @@ print(json.dumps([string.simulate(t_end={t_end}).wall_time_s for _ in range(3)])
         if first <= 1.2 * min(later) + slack:
             return
     pytest.fail(f"first run vs the next ones, in two fresh processes: {tries}")
+
+
+def test_netcdf_files_are_those_of_to_netcdf_without_importing_dask_distributed(tmp_path):
+    # xarray's to_netcdf without a lock asks Dask for the active scheduler, which imports
+    # dask.distributed (~1 s); write_netcdf names the lock and must write the same bytes.
+    out = _python(f"""
+import json, sys
+import numpy as np
+import xarray as xr
+from drillstring.output.netcdf import write_netcdf
+ds = xr.Dataset({{"bit_speed": ("time", np.linspace(0.0, 1.0, 7), {{"units": "rad/s"}})}},
+                coords={{"time": ("time", np.arange(7) * 0.01, {{"units": "s"}})}},
+                attrs={{"summary": json.dumps({{"status": "ok"}})}})
+write_netcdf(ds, {str(tmp_path / "a.nc")!r})
+before = "distributed" in sys.modules
+ds.to_netcdf({str(tmp_path / "b.nc")!r})
+print(json.dumps([before, "distributed" in sys.modules]))
+""")
+    assert json.loads(out) == [False, True]   # to_netcdf imports it: the check can fail
+    assert (tmp_path / "a.nc").read_bytes() == (tmp_path / "b.nc").read_bytes()
+
+
+def test_log_axes_of_the_simulate_figures_are_labelled_without_mathtext():
+    # mathtext's parser costs ~0.1 s per new label, more than the rest of a figure; a label
+    # in $...$ is mathtext (matplotlib's default log labels are '$\mathdefault{10^{-3}}$')
+    from drillstring.output.plots.common import plain_log_labels, plt
+
+    fig, ax = plt.subplots()
+    ax.semilogy([0.0, 1.0, 2.0], [2e-3, 1.0, 300.0])
+    plain_log_labels(ax.yaxis)
+    fig.canvas.draw()
+    labels = {t.get_text() for t in ax.get_yticklabels() + ax.get_yminorticklabels()} - {""}
+    plt.close(fig)
+    assert {"10⁻³", "10⁻²", "10⁻¹", "10⁰", "10¹", "10²", "10³"} <= labels
+    assert not any("$" in label for label in labels)
+    fmt = ax.yaxis.get_minor_formatter()
+    assert fmt._num_to_string(2e-3, 1e-3, 1e-2) == "2×10⁻³"
