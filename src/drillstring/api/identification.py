@@ -29,6 +29,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from drillstring.api.preflight import check_runs, with_run_options
 from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
 from drillstring.api.stochastic import default_config, operating_point
@@ -403,7 +404,9 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
              prior: str = "uniform", refine: bool = False, joint: bool = False,
              workers: int | None = None,
              scheduler: str | None = None,
-             progress: Callable[[str, int, int], None] | None = None) -> IdentificationResult:
+             progress: Callable[[str, int, int], None] | None = None,
+             bit_law: str | None = None,
+             allow_implausible: bool = False) -> IdentificationResult:
     """Identify the dispersion δ of the bit-rock law (4-16) by maximum likelihood (4-34) from
     synthetic experiments (``synthetic_delta``) or a measured record (``observed``).
 
@@ -448,6 +451,12 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     workers, scheduler : local worker processes (default one per core; 1: in this process) or
         an existing Dask scheduler.
     progress : called as ``progress(store_name, done, total)`` while the stores fill.
+    bit_law : the bit-rock law of the model (``bitrock.law``, default the configuration's;
+        docs/bit-rock-laws.md): δ is then the dispersion of the random factors on its force
+        and torque, as in :func:`~drillstring.api.stochastic.monte_carlo`.
+    allow_implausible : run an implausible configuration or an under-resolved time step
+        anyway (checked before the first store, :mod:`drillstring.api.preflight`):
+        ImplausibleWarnings instead of the error, recorded in the stores and ``run.json``.
 
     Returns
     -------
@@ -469,9 +478,12 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
     quantities = parse_quantities(observe)
     default_t_end, default_window = ens.RUN_DEFAULTS[model] if model in ens.RUN_DEFAULTS \
         else (None, None)
-    base = operating_point(default_config(model) if config is None else config, rpm, fc)
+    base = with_run_options(operating_point(default_config(model) if config is None
+                                            else config, rpm, fc), model=model,
+                            bit_law=bit_law)
     cfg = ens.identification_config(base, default_t_end if t_end is None else t_end,
                                     default_window if window is None else window)
+    notes = check_runs(cfg, model=model, allow_implausible=allow_implausible)
     grid = _grid(deltas)
     ident = estimator.run(
         cfg, grid, samples, seed, ensembles, synthetic_delta=synthetic_delta,
@@ -480,7 +492,7 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
         scheduler=scheduler, progress=progress, epsilon=epsilon, n_red=n_red, cap=n_red_cap,
         kind=likelihood, bootstrap=bootstrap, level=level, refine=refine, joint=joint,
         prior=None if prior == "uniform" else 1.0 / np.array(grid), model=model,
-        observe=quantities)
+        observe=quantities, warnings=notes)
     summary = {**ident.summary, "prior": prior}
     data = IdentificationData(ident.frequencies, ident.ensembles, ident.experiments,
                               ident.reductions, ident.bootstrap, ident.log_likelihood,
@@ -491,4 +503,4 @@ def identify(config: Config | None = None, *, ensembles: str | Path,
              "deltas": grid, "observe": list(quantities)}
     return IdentificationResult.from_dict(
         summary, config=cfg, data=data, _run_extra=extra, _provenance=Provenance.of_call(
-            "identify", call_text(identify, config is not None, values), started))
+            "identify", call_text(identify, config is not None, values), started, notes))

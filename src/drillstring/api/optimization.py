@@ -21,6 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from drillstring.api.preflight import check_runs, with_run_options
 from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
 from drillstring.config import Config, ConfigError, axial_torsional_config
@@ -164,7 +165,7 @@ class OptimizationResult(Record):
         """Figures like Figs 4.21-4.24 (deterministic) or 4.27-4.30 (robust) into
         ``out_dir``: J, stick-slip, damage and stress against the top speed, the feasibility
         map with the optimum; robust: also the Monte Carlo figures of the centre point
-        (``centre_point/``)."""
+        (``centre_point/``, when a realisation of it is done)."""
         from drillstring.output.plots import plot_montecarlo, plot_optimization
         from drillstring.stochastic.store import open_store
 
@@ -177,6 +178,8 @@ class OptimizationResult(Record):
         paths = plot_optimization(grid, self.config.integrity, best, feasible, out_dir,
                                   deterministic_optimum=det, robust=True)
         centre = self.grid[len(self.grid) // 2]
+        if not centre.n_done:       # no realisation to draw (every one failed)
+            return paths
         return paths + plot_montecarlo(open_store(centre.store), Path(out_dir) / "centre_point")
 
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
@@ -211,7 +214,9 @@ def optimize(config: Config | None = None, *, robust: bool = False,
              delta_stiffness: float = 0.001, seed: int = 0, top_drive: str | None = None,
              store: str | Path | None = None,
              workers: int | None = None, scheduler: str | None = None,
-             progress: Callable[[str, int, int], None] | None = None) -> OptimizationResult:
+             progress: Callable[[str, int, int], None] | None = None,
+             bit_law: str | None = None,
+             allow_implausible: bool = False) -> OptimizationResult:
     """The best operating point (top speed, f_c) of the axial-torsional model on a grid, by
     the trial method of Section 4.7.4: every point simulated, the infeasible ones eliminated.
 
@@ -241,14 +246,19 @@ def optimize(config: Config | None = None, *, robust: bool = False,
         Dask scheduler.
     progress : called as ``progress(stage, done, total)``, stage 'deterministic grid' or
         'robust grid'.
+    bit_law : the bit-rock law (``bitrock.law``, default the configuration's;
+        docs/bit-rock-laws.md); robust: the dispersion ``delta_bitrock`` is then that of the
+        random factors on its force and torque (as in ``monte_carlo``).
+    allow_implausible : run grid points outside the plausible ranges, or a time step that
+        cannot resolve the model, anyway (every point is checked before the first runs,
+        :mod:`drillstring.api.preflight`): ImplausibleWarnings instead of the error,
+        recorded in ``run.json`` and the robust stores.
     """
     from drillstring.studies import optimize as opt
 
     values, started = dict(locals()), time.time()
-    cfg = axial_torsional_config() if config is None else config
-    if top_drive is not None:
-        from drillstring.api.simulation import simulation_config
-        cfg = simulation_config(cfg, top_drive=top_drive)
+    cfg = with_run_options(axial_torsional_config() if config is None else config,
+                           bit_law=bit_law, top_drive=top_drive)
     rpms, fcs = _values(rpm, "rpm"), _values(fc, "fc")
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
@@ -258,15 +268,18 @@ def optimize(config: Config | None = None, *, robust: bool = False,
             raise ConfigError("store: the robust optimisation needs a folder for its Monte "
                               "Carlo stores", parameter="store")
 
+    notes = check_runs([opt.point_config(cfg, r, f) for r in rpms for f in fcs],
+                       allow_implausible=allow_implausible)
+
     def stage(name: str):
         return None if progress is None else (lambda k, n: progress(name, k, n))
 
     out = opt.deterministic_study(cfg, rpms, fcs, refine, workers, stage("deterministic grid"))
     if robust:
         out = opt.robust_study(cfg, unc, rpms, fcs, samples, seed, Path(store), p_risk, out,
-                               workers, scheduler, stage("robust grid"))
+                               workers, scheduler, stage("robust grid"), tuple(notes))
         out["uncertainty"] = unc
     call = call_text(optimize, config is not None, values)
     return OptimizationResult.from_dict(
         out, config=cfg, rpm_grid=rpms, fc_grid=fcs,
-        _provenance=Provenance.of_call("optimize", call, started))
+        _provenance=Provenance.of_call("optimize", call, started, notes))

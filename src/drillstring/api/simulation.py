@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import time
 import warnings
 from collections.abc import Sequence
@@ -41,7 +40,6 @@ from drillstring.config import (
     ImplausibleWarning,
     axial_torsional_config,
     check_plausible,
-    enforce,
     thesis_config,
     with_overrides,
 )
@@ -286,37 +284,30 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
     return result
 
 
-def _resolved(cfg: Config, reduced, values_per_sample: int, allow_implausible: bool,
+def _resolved(cfg: Config, reduced, model: str, allow_implausible: bool,
               notes: list[str], options: list[str]) -> bool:
-    """Check the time step against the reduced model (``dynamics.resolution``): refuse
-    (unless allowed) or warn, the warnings appended to ``notes`` and issued as
-    ImplausibleWarnings; then log the ``options`` notes of ``simulation_config`` (after the
-    checks: a refused run prints its error alone).  False when a refused resolution check
-    was run anyway."""
-    from drillstring.dynamics.resolution import resolution_findings
+    """Check the time step against the reduced model (:func:`drillstring.api.preflight.
+    resolution`): refuse (unless allowed) or warn, the warnings appended to ``notes`` and
+    issued as ImplausibleWarnings; then log the ``options`` notes of ``simulation_config``
+    (after the checks: a refused run prints its error alone).  False when a refused
+    resolution check was run anyway."""
+    from drillstring.api.preflight import resolution
 
-    findings = resolution_findings(cfg.simulation, reduced.top_speed,
-                                   reduced.modes.frequency_hz, list(reduced.modes.types),
-                                   values_per_sample=values_per_sample)
-    more = enforce(findings, allow_implausible=allow_implausible)
+    more, resolved = resolution(cfg, reduced, model=model, allow_implausible=allow_implausible)
     for note in options:
         log.info(note)
     for message in more:
         warnings.warn(message, ImplausibleWarning, stacklevel=4)
     notes += more
-    return not any(f.refused and f.parameter == "simulation.time_step" for f in findings)
+    return resolved
 
 
 def _status(ds, window, response, cfg: Config, resolved: bool,
             measures: dict | None, undefined: str | None) -> tuple[str, str | None]:
     """The true status of a run (``drillstring.post.status``) and its reason."""
-    from drillstring.post.status import measures_status, run_status
+    from drillstring.post.status import measures_status, response_status
 
-    status, reason = run_status(ds, window, stopped=response.status != "ok",
-                                lift_off_time=response.lift_off_time,
-                                lift_off_count=response.lift_off_count,
-                                time_step=cfg.simulation.time_step,
-                                top_speed=2 * math.pi * cfg.operation.top_speed_hz)
+    status, reason = response_status(response, cfg, window)
     if status == "ok" and undefined is not None:
         status, reason = "measures-undefined", undefined
     if status == "ok" and measures is not None:
@@ -337,7 +328,7 @@ def _simulate_axial_torsional(cfg: Config, progress: bool, allow_implausible: bo
     model = AxialTorsionalString(cfg)
     critical_element(model, cfg.integrity.critical_point_x, cfg.integrity.critical_side)
     red = model.reduced_model
-    resolved = _resolved(cfg, red, 2 * red.size + 8, allow_implausible, notes, options)
+    resolved = _resolved(cfg, red, "axial-torsional", allow_implausible, notes, options)
     response = model.simulate(progress=progress)
     window = tuple(cfg.simulation.window)
     ds = response.dataset
@@ -381,8 +372,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
 
     model = FullString(cfg)
     red = model.reduced_model.reduced
-    per_sample = 2 * red.size + 7 + 12 * len(cfg.full_model.positions)
-    resolved = _resolved(cfg, red, per_sample, allow_implausible, notes, options)
+    resolved = _resolved(cfg, red, "full", allow_implausible, notes, options)
     response = _run_full(model, "the full 3D model", progress)
     ds = response.dataset
     window = tuple(cfg.simulation.window)

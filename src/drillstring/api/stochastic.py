@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from drillstring.api.preflight import check_runs, with_run_options
 from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
 from drillstring.config import Config, ConfigError, axial_torsional_config, with_overrides
@@ -118,7 +119,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
                 workers: int | None = None,
                 scheduler: str | None = None, client=None,
                 progress: Callable[[int, int, float], None] | None = None,
-                provenance: Provenance | None = None) -> MonteCarloResult:
+                provenance: Provenance | None = None,
+                allow_implausible: bool = False) -> MonteCarloResult:
     """Compute the missing realisations of the Monte Carlo store ``out`` (created if absent,
     resumed otherwise): random [G_b] (4-15, dispersion ``delta_bitrock``, 4-16) and random
     reduced matrices (4-7, ``delta_mass``, ``delta_damping``, ``delta_stiffness``), each
@@ -151,6 +153,10 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     progress : called as ``progress(done, samples, rate)`` (rate: realisations per second).
     provenance : the record of the call written into the store (default: this Python call;
         the command line passes its own).
+    allow_implausible : run a configuration outside the plausible ranges, or a time step
+        that cannot resolve the model, anyway (checked before the first realisation,
+        :mod:`drillstring.api.preflight`): ImplausibleWarnings instead of the error, recorded
+        in the store (its ``run`` record and ``warnings`` attribute).
 
     Returns
     -------
@@ -159,10 +165,10 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     from drillstring.stochastic.runner import run_montecarlo
 
     values, started = dict(locals()), time.time()
-    cfg = operating_point(default_config(model) if config is None else config, rpm, fc)
-    if bit_law is not None or top_drive is not None:
-        from drillstring.api.simulation import simulation_config
-        cfg = simulation_config(cfg, model=model, bit_law=bit_law, top_drive=top_drive)
+    cfg = with_run_options(operating_point(default_config(model) if config is None
+                                           else config, rpm, fc),
+                           model=model, bit_law=bit_law, top_drive=top_drive)
+    notes = check_runs(cfg, model=model, allow_implausible=allow_implausible)
     unc = Uncertainty(bitrock=delta_bitrock, mass=delta_mass, damping=delta_damping,
                       stiffness=delta_stiffness)
     from drillstring.stochastic.lock import Lock, store_lock_path
@@ -172,11 +178,11 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
         counts = run_montecarlo(cfg, unc, samples, seed, out, workers, scheduler, progress,
                                 client=client, model=model,
                                 flush_interval=FLUSH_INTERVAL if flush_interval is None
-                                else flush_interval)
+                                else flush_interval, warnings=tuple(notes))
         if provenance is None:
             provenance = Provenance.of_call(
                 "montecarlo", call_text(monte_carlo, config is not None, values), started)
-        _record_run(Path(out), provenance, model, seed, samples, unc)
+        _record_run(Path(out), provenance.with_warnings(notes), model, seed, samples, unc)
     return MonteCarloResult.from_dict(counts, store=Path(out), model=model, config=cfg,
                                       uncertainty=unc, seed=seed)
 
@@ -196,7 +202,8 @@ def _record_run(store: Path, provenance: Provenance, model: str, seed: int, samp
     rec = run_record(command=provenance.command, argv=provenance.argv, model=model,
                      defaults=DEFAULTS[model], started=provenance.started,
                      wall_time_s=provenance.wall_time_s, seed=seed,
-                     extra={"samples": samples, "uncertainty": dataclasses.asdict(unc)})
+                     extra={"samples": samples, "uncertainty": dataclasses.asdict(unc)},
+                     warnings=provenance.warnings)
     zarr.open_group(str(store), mode="r+").attrs["run"] = json.dumps(rec)
 
 

@@ -21,6 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from drillstring.api.preflight import check_runs, with_run_options
 from drillstring.api.records import Record, call_text, write_folder
 from drillstring.api.result import Provenance
 from drillstring.api.stochastic import default_config
@@ -144,7 +145,8 @@ def convergence(config: Config | None = None, *, elements: str | Sequence | None
                 modes: str | Sequence | None = None, t_end: float = 20.0,
                 quantity: str = "displacement", t_from: float = 0.0,
                 max_frequency: float = 2.5, workers: int = 2,
-                progress: Callable[[int, int], None] | None = None) -> ConvergenceResult:
+                progress: Callable[[int, int], None] | None = None,
+                bit_law: str | None = None) -> ConvergenceResult:
     """Mesh (``elements``) or reduced-basis (``modes``) convergence of the full model
     (Appendix E): H1 relative errors ER_r (E-3 to E-8) of the fields along the string,
     averaged over the stored instants of [t_from, t_end], against the finest case and (meshes)
@@ -165,11 +167,14 @@ def convergence(config: Config | None = None, *, elements: str | Sequence | None
         counts of ``simulation.modes`` on every mesh).
     workers : parallel worker processes (1: in this process).
     progress : called as ``progress(done, total)`` runs.
+    bit_law : the bit-rock law of every run (``bitrock.law``, default the configuration's;
+        docs/bit-rock-laws.md; not ``"rgd"``, which runs in the axial-torsional model only).
     """
     from drillstring.studies import convergence as cv
 
     values, started = dict(locals()), time.time()
-    cfg = thesis_config() if config is None else config
+    cfg = with_run_options(thesis_config() if config is None else config, model="full",
+                           bit_law=bit_law)
     if (elements is None) == (modes is None):
         raise ConfigError("convergence: give exactly one of elements (meshes) and modes "
                           "(reduced bases)")
@@ -339,7 +344,8 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
           combine: str = "product", model: str = "full", t_end: float | None = None,
           window: tuple[float, float] | None = None, workers: int = 2,
           top_drive: str | None = None,
-          progress: Callable[[int, int], None] | None = None) -> SweepResult:
+          progress: Callable[[int, int], None] | None = None,
+          bit_law: str | None = None, allow_implausible: bool = False) -> SweepResult:
     """A parameter study (Section 3.7.3, Figs 3.25-3.28): one simulation per variant, with
     the dimensionless mean ROP (3-53), the mean bit torque over the reference variant's and
     the spectrum of the dimensionless bit speed over the steady window.
@@ -361,17 +367,23 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
         ``"z-torque"``; docs/top-drive.md).  A variant whose top drive stalls or runs away
         from its set point fails, with the reason.
     progress : called as ``progress(done, total)`` runs.
+    bit_law : the bit-rock law of every variant (``bitrock.law``, default the
+        configuration's; docs/bit-rock-laws.md; ``"rgd"`` in the axial-torsional model only).
+    allow_implausible : run variants outside the plausible ranges, or a time step that
+        cannot resolve the model, anyway (every variant is checked before the first runs,
+        :mod:`drillstring.api.preflight`): ImplausibleWarnings instead of the error,
+        recorded in ``run.json``.
     """
     from drillstring.studies import sweep as sw
 
     values, started = dict(locals()), time.time()
-    base = default_config(model) if config is None else config
-    if top_drive is not None:
-        from drillstring.api.simulation import simulation_config
-        base = simulation_config(base, model=model, top_drive=top_drive)
+    base = with_run_options(default_config(model) if config is None else config, model=model,
+                            bit_law=bit_law, top_drive=top_drive)
     t_end = (60.0 if model == "full" else 100.0) if t_end is None else float(t_end)
     parsed = _sets(sets)
     variants = sw.build_variants(parsed, combine)
+    notes = check_runs(sw.variant_configs(base, variants), model=model,
+                       allow_implausible=allow_implausible, t_end=t_end)
     result = sw.run_sweep(base, variants, model=model, t_end=t_end, window=window,
                           workers=min(workers, len(variants)), progress=progress)
     key, label = sw.abscissa(parsed)
@@ -383,4 +395,4 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
         result, config=base, series=series,
         _run_extra={"sets": given, "combine": combine, "t_end_s": t_end},
         _provenance=Provenance.of_call("sweep", call_text(sweep, config is not None, values),
-                                       started))
+                                       started, notes))

@@ -16,13 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
+from drillstring.api.preflight import check_runs, with_run_options
 from drillstring.api.result import Provenance, Result, python_call, write_run_folder
 from drillstring.config import (
     TOP_DRIVE_CONTROLLERS,
     Config,
     ConfigError,
     axial_torsional_config,
-    check_plausible,
 )
 from drillstring.output.runfolder import locked
 
@@ -37,7 +37,8 @@ def top_drive_map(config: Config | None = None, *, rpm: Sequence[float] = DEFAUL
                   controllers: Sequence[str] = TOP_DRIVE_CONTROLLERS,
                   t_end: float | None = None,
                   progress: Callable[[int, int], None] | None = None,
-                  allow_implausible: bool = False) -> TopDriveMapResult:
+                  allow_implausible: bool = False,
+                  bit_law: str | None = None) -> TopDriveMapResult:
     """Run the axial-torsional model with each top-drive controller at the operating point of
     ``config`` (default Table 4.1: 100 RPM, 100 kN) and over the top speeds ``rpm``, and the
     reflection coefficient R(f) of each controller's top.
@@ -51,30 +52,43 @@ def top_drive_map(config: Config | None = None, *, rpm: Sequence[float] = DEFAUL
     t_end : simulated time, s (default ``simulation.t_end``); the window is the configured one,
         or [0.6 t_end, t_end] when the run is shorter.
     progress : called as ``progress(done, total)`` runs.
+    allow_implausible : run implausible values, or a time step that cannot resolve the model,
+        anyway (every run is checked before the first, :mod:`drillstring.api.preflight`):
+        ImplausibleWarnings instead of the error, recorded in ``run.json``.
+    bit_law : the bit-rock law of every run (``bitrock.law``, default the configuration's;
+        docs/bit-rock-laws.md); the regenerative ``"rgd"`` runs with the imposed top speed
+        only.
 
     Raises
     ------
     ConfigError
         an unknown controller, a top speed <= 0, or an invalid configuration.
     """
-    from drillstring.studies.top_drive_map import check_controllers, reflection_curves, run_map
+    from drillstring.studies.top_drive_map import (
+        check_controllers,
+        point_config,
+        reflection_curves,
+        run_map,
+    )
 
     started = time.time()
-    base = config if config is not None else axial_torsional_config()
+    base = with_run_options(config if config is not None else axial_torsional_config(),
+                            bit_law=bit_law)
     names = check_controllers(controllers)
     speeds = [float(r) for r in rpm]
     if not speeds or min(speeds) <= 0.0:
         raise ConfigError("rpm: give top speeds > 0 RPM", parameter="rpm")
-    notes = check_plausible(base, allow_implausible=allow_implausible)
     sim = base.simulation
     t_end = float(sim.t_end if t_end is None else t_end)
     window = (tuple(sim.window) if sim.window[1] <= t_end else (0.6 * t_end, t_end))
     point = base.operation.top_speed_hz * 60.0
     all_speeds = sorted({*speeds, round(point, 9)})
+    notes = check_runs([point_config(base, name, r, t_end, window) for name in names
+                        for r in all_speeds], allow_implausible=allow_implausible)
     records = run_map(base, names, all_speeds, t_end, window, progress)
     frequency, curves, gains = reflection_curves(base, names, FREQUENCIES_HZ)
     call = python_call("top_drive_map", config is not None, rpm=speeds, controllers=names,
-                       t_end=t_end)
+                       t_end=t_end, bit_law=bit_law)
     result = TopDriveMapResult(base, records, point, window, frequency, curves, gains, notes)
     result._provenance = Provenance.of_call("top-drive-map", call, started, notes)
     return result

@@ -196,10 +196,15 @@ def add_config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], dest="overrides",
                    help="override one setting, e.g. --set fluid.inlet_flow_velocity=10.0 "
                         "(SI units; repeatable)")
+    add_allow_implausible_arg(p)
+
+
+def add_allow_implausible_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--allow-implausible", action="store_true",
                    help="run values outside the plausible ranges of the configuration "
                         "reference, and time steps that cannot resolve the model, anyway: a "
-                        "warning on stderr and in run.json instead of the error")
+                        "warning on stderr and in run.json (and the stores) instead of the "
+                        "error")
 
 
 def add_operating_args(p: argparse.ArgumentParser) -> None:

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_bit_law_arg,
     add_config_args,
     add_report_arg,
     info,
@@ -43,6 +44,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("convergence", help="mesh / reduced-basis convergence of the full 3D "
                                            "model (Appendix E)", description=HELP)
     add_config_args(p)
+    add_bit_law_arg(p)
     what = p.add_mutually_exclusive_group(required=True)
     what.add_argument("--elements", metavar="SPEC",
                       help="meshes: START:STOP:STEP (inclusive), a list of totals such as "
@@ -121,7 +123,7 @@ def run(args) -> int:
     study = convergence(load(args), elements=args.elements, modes=args.modes,
                         t_end=args.t_end, quantity=args.quantity, t_from=args.t_from,
                         max_frequency=args.max_frequency, workers=args.workers,
-                        progress=report)
+                        progress=report, bit_law=args.bit_law)
     written = study.save(args.out, report=args.report, provenance=provenance(args))
     if args.json:
         sys.stdout.write(study.to_json() + "\n")

@@ -5,10 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_bit_law_arg,
     add_config_args,
     add_operating_args,
     add_report_arg,
     add_workers_args,
+    implausible_warnings,
     load,
     pair,
     positive_float,
@@ -28,6 +30,7 @@ def add_parser(sub) -> None:
                           "of Section 3.7.2 as in Section 4.6, ~40-90 s per 250 s realisation "
                           "on one core: use --scheduler for the full study)")
     add_operating_args(pid)
+    add_bit_law_arg(pid)
     what = pid.add_mutually_exclusive_group(required=True)
     what.add_argument("--synthetic-delta", type=float, metavar="D",
                       help="synthetic experiment(s): realisations of the model at delta_true = D"
@@ -100,7 +103,6 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillstring.api.identification import identify
     from drillstring.api.stochastic import default_config
 
     if any(o.split("=")[0].strip() in ("simulation.t_end", "simulation.window")
@@ -113,8 +115,24 @@ def run(args) -> int:
     def progress(name, k, n):
         bars.setdefault(name, progress_callback(args, f"monte carlo {name}", "realisation"))(k, n)
 
-    s = identify(
-        load(args, default_config(args.model)), ensembles=args.ensembles or args.out / "ensembles",
+    # identify() checks the configuration it runs (options applied) and the time step
+    cfg = load(args, default_config(args.model), check=False)
+    with implausible_warnings(args):
+        s = _identify(args, cfg, progress)
+    written = s.save(args.out, report=args.report, provenance=provenance(args))
+    saved(args, written)
+    if args.json:
+        print(s.to_json())
+        return 0
+    _print(args, s, written)
+    return 0
+
+
+def _identify(args, cfg, progress):
+    from drillstring.api.identification import identify
+
+    return identify(
+        cfg, ensembles=args.ensembles or args.out / "ensembles",
         model=args.model, rpm=args.rpm, fc=args.fc, synthetic_delta=args.synthetic_delta,
         observed=args.observed, observe=args.observe,
         observed_window=None if args.observed_window is None
@@ -126,12 +144,11 @@ def run(args) -> int:
         n_red=args.n_red, n_red_cap=args.n_red_cap, likelihood=args.likelihood,
         bootstrap=args.bootstrap, level=args.level, prior=args.prior, refine=args.refine,
         joint=args.joint,
-        workers=args.workers, scheduler=args.scheduler, progress=progress)
-    written = s.save(args.out, report=args.report, provenance=provenance(args))
-    saved(args, written)
-    if args.json:
-        print(s.to_json())
-        return 0
+        workers=args.workers, scheduler=args.scheduler, progress=progress,
+        bit_law=args.bit_law, allow_implausible=args.allow_implausible)
+
+
+def _print(args, s, written) -> None:
     print(f"{s.model} model; observed {s.observation.quantity}; candidates "
           f"{s.delta_grid.tolist()}; N_red = {s.n_red} (N_epsilon = "
           f"{s.n_red_epsilon} for epsilon = {s.epsilon:g}, cap {s.n_red_cap}); "
@@ -150,4 +167,3 @@ def run(args) -> int:
               f"{j.delta_opt:g}, {s.level:.0%} HPD [{lo:g}, {hi:g}]")
     print(f"identification.json and {sum(p.suffix == '.png' for p in written)} figures in "
           f"{args.out}/")
-    return 0

@@ -12,6 +12,7 @@ from drillstring.cli.common import (
     add_report_arg,
     add_top_drive_arg,
     add_workers_args,
+    implausible_warnings,
     info,
     load,
     positive_int,
@@ -81,14 +82,17 @@ def run_montecarlo(args) -> int:
         bar.set_postfix_str(f"{rate * 60:.1f}/min")
         bar.refresh()
 
-    result = monte_carlo(
-        load(args, default_config(args.model)), rpm=args.rpm, fc=args.fc,
-        samples=args.samples, out=args.out, model=args.model,
-        delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
-        delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness, seed=args.seed,
-        bit_law=args.bit_law, top_drive=args.top_drive,
-        flush_interval=args.flush_interval, workers=args.workers, scheduler=args.scheduler,
-        progress=progress, provenance=provenance(args))
+    # monte_carlo() checks the configuration it runs (options applied) and the time step
+    cfg = load(args, default_config(args.model), check=False)
+    with implausible_warnings(args):
+        result = monte_carlo(
+            cfg, rpm=args.rpm, fc=args.fc, samples=args.samples, out=args.out,
+            model=args.model, delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
+            delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness,
+            seed=args.seed, bit_law=args.bit_law, top_drive=args.top_drive,
+            flush_interval=args.flush_interval, workers=args.workers,
+            scheduler=args.scheduler, progress=progress, provenance=provenance(args),
+            allow_implausible=args.allow_implausible)
     if bar is not None:
         bar.close()
     print(result.to_json())

@@ -5,10 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_bit_law_arg,
     add_config_args,
     add_report_arg,
     add_top_drive_arg,
     add_workers_args,
+    implausible_warnings,
     load,
     positive_int,
     progress,
@@ -31,6 +33,7 @@ def add_parser(sub) -> None:
     po.add_argument("--fc", default="90e3:110e3:5e3", metavar="GRID",
                     help="static bit forces f_c, N (default 90e3:110e3:5e3)")
     add_top_drive_arg(po)
+    add_bit_law_arg(po)
     po.add_argument("--refine", action="store_true",
                     help="deterministic: evaluate a 3 x 3 grid of half spacing around the best "
                          "point")
@@ -66,13 +69,17 @@ def run(args) -> int:
     def report(stage, k, n):
         bars.setdefault(stage, progress(args, stage, "point"))(k, n)
 
-    out = optimize(load(args, axial_torsional_config()), robust=args.robust, rpm=args.rpm,
-                   fc=args.fc, refine=args.refine, samples=args.samples, p_risk=args.p_risk,
-                   delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
-                   delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness,
-                   seed=args.seed, top_drive=args.top_drive,
-                   store=args.store or args.out / "stores",
-                   workers=args.workers, scheduler=args.scheduler, progress=report)
+    # optimize() checks every grid point it runs (options applied) and the time step
+    cfg = load(args, axial_torsional_config(), check=False)
+    with implausible_warnings(args):
+        out = optimize(cfg, robust=args.robust, rpm=args.rpm, fc=args.fc, refine=args.refine,
+                       samples=args.samples, p_risk=args.p_risk,
+                       delta_bitrock=args.delta_bitrock, delta_mass=args.delta_mass,
+                       delta_damping=args.delta_damping, delta_stiffness=args.delta_stiffness,
+                       seed=args.seed, top_drive=args.top_drive, bit_law=args.bit_law,
+                       store=args.store or args.out / "stores",
+                       workers=args.workers, scheduler=args.scheduler, progress=report,
+                       allow_implausible=args.allow_implausible)
     saved(args, out.save(args.out, report=args.report, provenance=provenance(args)))
     if args.json:
         print(out.to_json())

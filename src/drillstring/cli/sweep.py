@@ -6,8 +6,11 @@ import sys
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_allow_implausible_arg,
+    add_bit_law_arg,
     add_report_arg,
     add_top_drive_arg,
+    implausible_warnings,
     info,
     pair,
     positive_float,
@@ -45,6 +48,8 @@ def add_parser(sub) -> None:
     p.add_argument("--t-end", type=positive_float, metavar="S",
                    help="simulated time, s (default 60 for full, 100 for axial-torsional)")
     add_top_drive_arg(p)
+    add_bit_law_arg(p)
+    add_allow_implausible_arg(p)
     p.add_argument("--window", metavar="T0:T1",
                    help="steady window of the measures, s (default the second half of the "
                         "run)")
@@ -81,7 +86,7 @@ def table(result) -> str:
 def run(args) -> int:
     from drillstring.api.stochastic import default_config
     from drillstring.api.studies import sweep
-    from drillstring.config import load_config
+    from drillstring.config import read_config
 
     full = args.model == "full"
     t_end = args.t_end if args.t_end is not None else (60.0 if full else 100.0)
@@ -93,11 +98,14 @@ def run(args) -> int:
                        f"{min(args.workers, n)} worker(s)")
         bar(k, n)
 
-    result = sweep(load_config(args.config) if args.config else default_config(args.model),
-                   sets=args.sets, combine=args.combine, model=args.model, t_end=t_end,
-                   top_drive=args.top_drive,
-                   window=pair(args.window, "window") if args.window else None,
-                   workers=args.workers, progress=report)
+    # sweep() checks every variant it runs (options applied) and the time step
+    with implausible_warnings(args):
+        result = sweep(read_config(args.config) if args.config else default_config(args.model),
+                       sets=args.sets, combine=args.combine, model=args.model, t_end=t_end,
+                       top_drive=args.top_drive, bit_law=args.bit_law,
+                       window=pair(args.window, "window") if args.window else None,
+                       workers=args.workers, progress=report,
+                       allow_implausible=args.allow_implausible)
     written = result.save(args.out, report=args.report, provenance=provenance(args))
     if args.json:
         sys.stdout.write(result.to_json() + "\n")

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from drillstring.cli.common import (
+    add_bit_law_arg,
     add_config_args,
     add_report_arg,
     implausible_warnings,
@@ -58,6 +59,7 @@ def add_parser(sub) -> None:
                                              "against top speed, reflection coefficient",
                        description=HELP)
     add_config_args(p)
+    add_bit_law_arg(p)
     p.add_argument("--rpm", type=_rpms, metavar="R1,R2,...",
                    default=[60.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0, 130.0, 140.0],
                    help="top speeds of the map, RPM (default 60,70,...,140)")
@@ -85,7 +87,8 @@ def run(args) -> int:
     with implausible_warnings(args):
         result = top_drive_map(cfg, rpm=args.rpm, controllers=args.controllers,
                                t_end=args.t_end, progress=bar,
-                               allow_implausible=args.allow_implausible)
+                               allow_implausible=args.allow_implausible,
+                               bit_law=args.bit_law)
     written = result.save(args.out, report=args.report, provenance=provenance(args))
     if args.json:
         sys.stdout.write(result.to_json() + "\n")

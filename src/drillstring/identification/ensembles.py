@@ -14,7 +14,7 @@ same bit rotation speed.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,7 +26,7 @@ from drillstring.identification.observation import (
     DEFAULT_QUANTITIES,
     stacked_observations,
 )
-from drillstring.stochastic.store import DONE, FAILED, MEASURES_UNDEFINED
+from drillstring.stochastic.store import DONE, FAILED, MEASURES_UNDEFINED, NOT_DRILLING
 
 __all__ = ["DEFAULT_DELTAS", "EXPERIMENT_SEED_OFFSET", "RUN_DEFAULTS", "Ensemble", "Experiment",
            "compute_stores", "ensemble_store", "experiment_store", "frequency_grid",
@@ -80,12 +80,14 @@ def experiment_store(directory: str | Path, delta: float, count: int, seed: int,
 def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
                    workers: int | None = None, scheduler: str | None = None,
                    progress: Callable[[str, int, int], None] | None = None,
-                   model: str = "axial-torsional") -> list[dict]:
+                   model: str = "axial-torsional",
+                   warnings: Sequence[str] = ()) -> list[dict]:
     """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask pool
     (Monte Carlo stores of ``model``, :func:`drillstring.stochastic.runner.run_stores`: the
     realisations of all the stores in one stream of tasks, so no worker waits for a store's
     tail).  They share one configuration, hence one deterministic response, computed once if
-    a store does not exist yet."""
+    a store does not exist yet; ``warnings`` are recorded in each store
+    (:class:`~drillstring.stochastic.runner.StoreJob`)."""
     from drillstring.stochastic.adapters import make_adapter
     from drillstring.stochastic.runner import StoreJob, run_stores
     from drillstring.stochastic.uncertainty import Uncertainty
@@ -95,16 +97,20 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
         det = make_adapter(model, cfg).simulate().dataset
     return run_stores([StoreJob(cfg, Uncertainty(bitrock=delta), samples, seed, Path(path),
                                 model, det, None if progress is None else
-                                (lambda k, n, _r, p=Path(path).name: progress(p, k, n)))
+                                (lambda k, n, _r, p=Path(path).name: progress(p, k, n)),
+                                tuple(warnings))
                        for delta, samples, seed, path in jobs], workers, scheduler)
 
 
 def _usable(ds) -> NDArray:
     """Realisations whose records are complete: done, or failed only because the measures
     were undefined (MEASURES_UNDEFINED: the bit does not advance; the random law can make
-    steady drilling stable and pull the bit back, the record itself is valid)."""
+    steady drilling stable and pull the bit back, the record itself is valid) or because the
+    bit does not drill in the window (NOT_DRILLING: off the rock, stuck; a realisation of the
+    model all the same; non-finite records are left out where they are read)."""
     status, code = ds["status"].values, ds["failure"].values
-    return (status == DONE) | ((status == FAILED) & (code == MEASURES_UNDEFINED))
+    return (status == DONE) | ((status == FAILED) & np.isin(code, (MEASURES_UNDEFINED,
+                                                                  NOT_DRILLING)))
 
 
 @dataclass
@@ -120,7 +126,7 @@ class Ensemble:
     time: NDArray  # the model's output times in the window, s
     conv: NDArray  # conv(n_s) (4-19)
     n_requested: int
-    n_not_advancing: int  # failed with MEASURES_UNDEFINED but used
+    n_not_advancing: int  # failed with MEASURES_UNDEFINED or NOT_DRILLING but used
     quantities: tuple[str, ...] = DEFAULT_QUANTITIES
     scales: NDArray = field(default_factory=lambda: np.ones(1))
     #: the first realisations of the bit speed over the window, rad/s (n <= 4, n_t)

@@ -253,7 +253,7 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
         n_omega: int = N_OMEGA, workers: int | None = None, scheduler: str | None = None,
         progress: Callable[[str, int, int], None] | None = None,
         model: str = "axial-torsional", observe: tuple[str, ...] = DEFAULT_QUANTITIES,
-        **options) -> Identification:
+        warnings: Sequence[str] = (), **options) -> Identification:
     """End to end: the ensembles' stores under ``directory`` (created or resumed), the
     experiment(s), and :func:`identify` (``options``: its keyword arguments).  ``cfg`` already
     holds the run length and window (:func:`identification_config`; ``RUN_DEFAULTS[model]``
@@ -262,7 +262,9 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
     on one core, see docs/identification.md).  ``observe``: the observed quantities
     (:mod:`drillstring.identification.observation`; default the bit speed alone, the thesis'
     choice).  ``observed``: one record or several (independent realisations of the random
-    bit-rock law: their joint estimate, ``options["joint"]`` implied)."""
+    bit-rock law: their joint estimate, ``options["joint"]`` implied).  ``warnings``: the
+    warnings of the checks before the run, recorded in every store (its ``warnings``
+    attribute)."""
     observe = tuple(observe)
     paths = [] if observed is None else [observed] if isinstance(observed, str | Path) \
         else list(observed)
@@ -305,7 +307,7 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
         jobs.append((float(synthetic_delta), experiments, es,
                      experiment_store(directory, synthetic_delta, experiments, es, model)))
     start = time.perf_counter()
-    compute_stores(cfg, jobs, workers, scheduler, progress, model)
+    compute_stores(cfg, jobs, workers, scheduler, progress, model, warnings)
     simulated = time.perf_counter() - start
     ens = [load_ensemble(p, d, f, observe) for d, _, _, p in jobs[: len(grid)]]
     if synthetic_delta is not None:

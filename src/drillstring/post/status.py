@@ -23,7 +23,8 @@ import numpy as np
 
 from drillstring.post.top_drive import top_drive_status
 
-__all__ = ["INFINITE_ALLOWED", "STATUSES", "STUCK_FRACTION", "measures_status", "run_status"]
+__all__ = ["INFINITE_ALLOWED", "STATUSES", "STUCK_FRACTION", "measures_status", "response_status",
+           "run_status"]
 
 #: status -> what it means
 STATUSES = {
@@ -118,3 +119,18 @@ def measures_status(measures: Mapping[str, Any]) -> tuple[str, str | None]:
     if bad:
         return "non-finite", f"NaN or infinite measures: {', '.join(bad)}"
     return "ok", None
+
+
+def response_status(response, cfg, window: tuple[float, float] | None = None,
+                    ) -> tuple[str, str | None]:
+    """:func:`run_status` of a model's response (``Response`` of the axial-torsional or full
+    model: ``dataset``, ``status``, ``lift_off_time``, ``lift_off_count``) run with the
+    configuration ``cfg`` (its time step, its top speed and, unless ``window`` is given, its
+    steady window): what a simulation, a Monte Carlo realisation and a study's run all call
+    ``ok``."""
+    return run_status(response.dataset,
+                      tuple(cfg.simulation.window) if window is None else tuple(window),
+                      stopped=response.status != "ok", lift_off_time=response.lift_off_time,
+                      lift_off_count=response.lift_off_count,
+                      time_step=cfg.simulation.time_step,
+                      top_speed=2 * math.pi * cfg.operation.top_speed_hz)

@@ -67,7 +67,9 @@ FLUSH_INTERVAL = 2.0
 class StoreJob:
     """One Monte Carlo store of a study (:func:`run_stores`): what :func:`run_montecarlo`
     takes, for one store.  ``progress`` is called as ``progress(done, samples, rate)``
-    (this store's rows)."""
+    (this store's rows); ``warnings`` (the implausible inputs run anyway and the resolution
+    warnings of the checks before the study, :mod:`drillstring.api.preflight`) are recorded
+    in the store's ``warnings`` attribute (a JSON list, added to those of earlier runs)."""
 
     cfg: Config
     unc: Uncertainty
@@ -77,6 +79,7 @@ class StoreJob:
     model: str = "axial-torsional"
     deterministic: xr.Dataset | None = None
     progress: Callable[[int, int, float], None] | None = None
+    warnings: tuple[str, ...] = ()
 
 
 def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store: str | Path,
@@ -84,7 +87,8 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
                    progress: Callable[[int, int, float], None] | None = None,
                    client=None, model: str = "axial-torsional",
                    flush_interval: float = FLUSH_INTERVAL,
-                   deterministic: xr.Dataset | None = None) -> dict:
+                   deterministic: xr.Dataset | None = None,
+                   warnings: tuple[str, ...] = ()) -> dict:
     """Compute the missing realisations of ``store`` (created if absent): the one-store case
     of :func:`run_stores`.
 
@@ -105,9 +109,11 @@ def run_montecarlo(cfg: Config, unc: Uncertainty, samples: int, seed: int, store
         of the adapter's ``simulate()``), if already computed: stores of the same
         configuration that differ only in their dispersions (an identification's candidates)
         share it instead of each recomputing it (21 s for the full model).
+    warnings : recorded in the store (:class:`StoreJob`).
     Returns counts: requested, done, failed, computed now.
     """
-    job = StoreJob(cfg, unc, samples, seed, Path(store), model, deterministic, progress)
+    job = StoreJob(cfg, unc, samples, seed, Path(store), model, deterministic, progress,
+                   tuple(warnings))
     return run_stores([job], workers, scheduler, client, flush_interval)[0]
 
 
@@ -256,10 +262,25 @@ def _prepare(job: StoreJob, lock: Lock):
             repair(path, scan, det)
     else:
         _create_atomically(path, cfg, unc, seed, samples, det(), adapter.spec)
+    if job.warnings:
+        _record_warnings(path, job.warnings)
     ds = open_store(path)
     status = ds["status"].values
     missing = [int(i) for i in np.flatnonzero(status == PENDING)]
     return adapter, ds.sizes["time"], missing, int((status != PENDING).sum())
+
+
+def _record_warnings(path: Path, messages: tuple[str, ...]) -> None:
+    """Add ``messages`` to the store's ``warnings`` attribute (each once, in order)."""
+    import json
+
+    import zarr
+
+    attrs = zarr.open_group(str(path), mode="r+").attrs
+    old = json.loads(attrs.get("warnings", "[]"))
+    merged = list(dict.fromkeys([*old, *messages]))
+    if merged != old:
+        attrs["warnings"] = json.dumps(merged)
 
 
 def _create_atomically(path: Path, cfg, unc, seed, samples, deterministic, spec) -> None:

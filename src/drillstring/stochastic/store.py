@@ -30,9 +30,9 @@ from drillstring.stochastic.adapters import AXIAL_TORSIONAL, StoreSpec
 from drillstring.stochastic.lock import StoreError
 
 __all__ = ["DONE", "FAILED", "FAILURES", "FORMATS", "FORMAT_VERSION", "INTEGRATION_FAILED",
-           "LIFTED_OFF", "MEASURES_UNDEFINED", "NO_FAILURE", "PENDING", "QUANTITIES", "SUMMARY",
-           "TOP_DRIVE_OFF", "DamagedStoreError", "StoreFormatError", "format_version",
-           "is_store", "open_store"]
+           "LIFTED_OFF", "MEASURES_UNDEFINED", "NOT_DRILLING", "NO_FAILURE", "PENDING",
+           "QUANTITIES", "SUMMARY", "TOP_DRIVE_OFF", "DamagedStoreError", "StoreFormatError",
+           "format_version", "is_store", "open_store"]
 
 QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
 SUMMARY = AXIAL_TORSIONAL.summary
@@ -41,11 +41,15 @@ PENDING, DONE, FAILED = 0, 1, 2
 #: ``failure`` code of a FAILED realisation, and its meaning; NO_FAILURE (0, Zarr's fill value)
 #: for the others.
 NO_FAILURE, LIFTED_OFF, INTEGRATION_FAILED, MEASURES_UNDEFINED, TOP_DRIVE_OFF = 0, 1, 2, 3, 4
+NOT_DRILLING = 5
 FAILURES = {LIFTED_OFF: "bit lifted off (simulation.lift_off = 'stop')",
             INTEGRATION_FAILED: "integration failed",
             MEASURES_UNDEFINED: "measures undefined in the window (e.g. the bit does not advance)",
             TOP_DRIVE_OFF: "the top drive stalled or ran away from its set point "
-                           "(post.top_drive.top_drive_status)"}
+                           "(post.top_drive.top_drive_status)",
+            NOT_DRILLING: "the bit does not drill in the window: it lifted off at the first "
+                          "step, left the rock, stayed stuck, or the response is not finite "
+                          "(post.status.run_status)"}
 SAMPLE_CHUNK = 1024   # samples per chunk of the per-sample arrays (measures, germ, flags)
 ROW_CHUNK_BYTES = 2**20   # about this many bytes of whole rows per chunk of a series
 #: The format of the stores this version writes (attribute ``format_version``), and what each

@@ -18,6 +18,7 @@ from threadpoolctl import threadpool_limits
 
 from drillstring.config import ConfigError
 from drillstring.dynamics.integrate import IntegrationError
+from drillstring.post.status import response_status
 from drillstring.post.top_drive import top_drive_status
 from drillstring.stochastic.adapters import adapter_for
 from drillstring.stochastic.random_matrices import (
@@ -33,6 +34,7 @@ from drillstring.stochastic.store import (
     LIFTED_OFF,
     MEASURES_UNDEFINED,
     NO_FAILURE,
+    NOT_DRILLING,
     TOP_DRIVE_OFF,
 )
 
@@ -106,5 +108,10 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
         out["summary"] = adapter.summarize(response)
     except ValueError as err:
         return {**out, "status": FAILED, "failure": MEASURES_UNDEFINED, "reason": str(err)}
+    # measures that exist may still not describe drilling: a bit that lifted off at the
+    # first step and bounces, one off the rock, a stuck one, a non-finite response
+    status, reason = response_status(response, cfg)
+    if status != "ok":
+        return {**out, "status": FAILED, "failure": NOT_DRILLING, "reason": f"{status}: {reason}"}
     out["wall_time_s"] = time.perf_counter() - start
     return out

@@ -12,7 +12,6 @@ optional refined grid around it follows.
 from __future__ import annotations
 
 import itertools
-import math
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -24,7 +23,7 @@ from drillstring.config import Config, ConfigError, Integrity, with_overrides
 from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.dynamics.integrate import IntegrationError
 from drillstring.post.measures import CYCLE_CHOICES, summarize
-from drillstring.post.top_drive import top_drive_status
+from drillstring.post.status import response_status
 from drillstring.stochastic.store import DONE, FAILED
 
 __all__ = [
@@ -35,6 +34,7 @@ __all__ = [
     "is_feasible",
     "optima_by_choice",
     "parse_grid",
+    "point_config",
     "refined_axes",
     "robust_study",
     "run_grid",
@@ -63,11 +63,15 @@ def parse_grid(text: str, name: str) -> list[float]:
     return values
 
 
+def point_config(cfg: Config, rpm: float, fc: float) -> Config:
+    """``cfg`` at the grid point: top speed ``rpm`` (RPM) and static bit force ``fc`` (N)."""
+    return with_overrides(cfg, [f"operation.top_speed_hz={rpm / 60.0!r}",
+                                f"operation.static_bit_force={float(fc)!r}"])
+
+
 def evaluate_point(config_toml: str, rpm: float, fc: float) -> dict:
     """Simulate one operating point and return its measures (one grid task)."""
-    cfg = with_overrides(Config.from_toml(config_toml),
-                         [f"operation.top_speed_hz={rpm / 60.0!r}",
-                          f"operation.static_bit_force={float(fc)!r}"])
+    cfg = point_config(Config.from_toml(config_toml), rpm, fc)
     rec = {"rpm": float(rpm), "fc_n": float(fc)}
     model = AxialTorsionalString(cfg)
     try:
@@ -75,9 +79,9 @@ def evaluate_point(config_toml: str, rpm: float, fc: float) -> dict:
         s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
     except (IntegrationError, ValueError) as err:
         return {**rec, "error": str(err)}
-    ds = response.dataset       # a top drive off its set point is no operating point
-    status, reason = top_drive_status(ds["time"].values, ds.get("top_drive_speed"),
-                                      tuple(cfg.simulation.window), 2 * math.pi * rpm / 60.0)
+    # a bit that does not drill (lifted off at the first step, off the rock, stuck) or a top
+    # drive off its set point is no operating point
+    status, reason = response_status(response, cfg)
     if reason is not None:
         return {**rec, "error": f"{status}: {reason}"}
     return {**rec, "J_m_s": s["mean_rop_m_s"], "stick_slip": s["stick_slip_factor"],
@@ -254,18 +258,19 @@ def point_store(store_dir: Path, rpm: float, fc: float) -> Path:
 def run_robust_grid(cfg: Config, unc, rpms: list[float], fcs: list[float], samples: int,
                     seed: int, store_dir: Path, p_risk: float, workers: int | None = None,
                     scheduler: str | None = None,
-                    progress: Callable[[int, int], None] | None = None) -> list[dict]:
+                    progress: Callable[[int, int], None] | None = None,
+                    warnings: tuple[str, ...] = ()) -> list[dict]:
     """Robust trial method (4.7.4): one resumable Monte Carlo store per grid point, all with
-    the same seed (common random numbers: the same germs at every point), on one Dask client."""
+    the same seed (common random numbers: the same germs at every point), on one Dask client;
+    ``warnings`` (of the checks before the study) are recorded in every store."""
     from drillstring.stochastic.runner import StoreJob, run_stores
     from drillstring.stochastic.store import open_store
 
     pairs = list(itertools.product(rpms, fcs))
     stores = [point_store(store_dir, rpm, fc) for rpm, fc in pairs]
-    jobs = [StoreJob(with_overrides(cfg, [f"operation.top_speed_hz={rpm / 60.0!r}",
-                                          f"operation.static_bit_force={float(fc)!r}"]),
-                     unc, samples, seed, store) for (rpm, fc), store in zip(pairs, stores,
-                                                                              strict=True)]
+    jobs = [StoreJob(point_config(cfg, rpm, fc), unc, samples, seed, store,
+                     warnings=tuple(warnings))
+            for (rpm, fc), store in zip(pairs, stores, strict=True)]
     finished = 0
 
     def point_done(_k: int, _counts: dict) -> None:
@@ -310,7 +315,8 @@ def check_p_risk(p_risk: float) -> None:
 def robust_study(cfg: Config, unc, rpms: list[float], fcs: list[float], samples: int,
                  seed: int, store_dir: Path, p_risk: float, deterministic: dict,
                  workers: int | None = None, scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> dict:
+                 progress: Callable[[int, int], None] | None = None,
+                 warnings: tuple[str, ...] = ()) -> dict:
     """The robust trial method (4-60) on the grid (:func:`run_robust_grid`), as ``grid.json``:
     every point's J = E{R} and chance constraints, the robust optimum, the optima under every
     choice, and beside them the deterministic study ``deterministic``
@@ -319,7 +325,7 @@ def robust_study(cfg: Config, unc, rpms: list[float], fcs: list[float], samples:
 
     check_p_risk(p_risk)
     records = run_robust_grid(cfg, unc, rpms, fcs, samples, seed, store_dir, p_risk, workers,
-                              scheduler, progress)
+                              scheduler, progress, warnings)
     ok = [r for r in records if r["feasible"]]
     best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
     return {"mode": "robust", "p_risk": p_risk, "samples": samples, "seed": seed,

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import itertools
-import math
 import time
 from dataclasses import dataclass
 
@@ -139,7 +138,7 @@ def _simulate(cfg: Config, model: str, t_end: float, window: tuple[float, float]
     from drillstring.dynamics.integrate import IntegrationError
     from drillstring.post.measures import fundamental_frequency
     from drillstring.post.spectra import fourier_modulus, time_window
-    from drillstring.post.top_drive import top_drive_status
+    from drillstring.post.status import response_status
 
     try:
         with threadpool_limits(limits=1):
@@ -161,9 +160,10 @@ def _simulate(cfg: Config, model: str, t_end: float, window: tuple[float, float]
         out["status"] = "failed"
         return out
     t0, t1 = window
-    status, reason = top_drive_status(t, ds.get("top_drive_speed"), window,
-                                      2 * math.pi * cfg.operation.top_speed_hz)
-    if reason is not None:          # no operating point: the controller does not hold it
+    # no operating point: a bit that does not drill (lifted off at the first step, off the
+    # rock, stuck) or a top drive that does not hold its set point
+    status, reason = response_status(resp, cfg, window)
+    if reason is not None:
         return {**out, "status": "failed", "error": f"{status}: {reason}"}
     mean = {k: float(np.mean(time_window(t, ds[k].values, t0, t1, interpolate_ends=False)[1]))
             for k in ("rop", "bit_speed", "torque_on_bit", "weight_on_bit")}

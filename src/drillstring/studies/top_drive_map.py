@@ -23,7 +23,8 @@ from drillstring.post.integrity import mean_rate_of_penetration, stick_slip_fact
 from drillstring.post.measures import fundamental_frequency
 from drillstring.post.top_drive import top_drive_status, top_of_string
 
-__all__ = ["MAP_KEYS", "check_controllers", "map_point", "reflection_curves", "run_map"]
+__all__ = ["MAP_KEYS", "check_controllers", "map_point", "point_config", "reflection_curves",
+           "run_map"]
 
 #: the measures of one point of the map
 MAP_KEYS = ("stick_slip_factor", "mean_rop_m_s", "fundamental_frequency_hz",
@@ -43,6 +44,16 @@ def check_controllers(controllers: Sequence[str]) -> list[str]:
     return names
 
 
+def point_config(base: Config, controller: str, rpm: float, t_end: float,
+                 window: tuple[float, float]) -> Config:
+    """``base`` with the top drive ``controller`` at the set point ``rpm`` (RPM), run over
+    [0, ``t_end``] s with the steady ``window``: the configuration of one point of the map."""
+    return with_overrides(base, [f'top_drive.controller="{controller}"',
+                                 f"operation.top_speed_hz={rpm / 60.0!r}",
+                                 f"simulation.t_end={t_end!r}",
+                                 f"simulation.window=[{window[0]!r}, {window[1]!r}]"])
+
+
 def map_point(base: Config, controller: str, rpm: float, t_end: float,
               window: tuple[float, float]) -> dict:
     """The measures of one run (``MAP_KEYS``, ``status``; ``error`` when the run failed or
@@ -50,10 +61,7 @@ def map_point(base: Config, controller: str, rpm: float, t_end: float,
     ``fundamental_frequency_hz`` None for a steady rotation, as in ``simulate``'s summary)
     and, with a top drive, the share of the window at a torque limit
     (``motor_saturated_fraction``)."""
-    cfg = with_overrides(base, [f'top_drive.controller="{controller}"',
-                                f"operation.top_speed_hz={rpm / 60.0!r}",
-                                f"simulation.t_end={t_end!r}",
-                                f"simulation.window=[{window[0]!r}, {window[1]!r}]"])
+    cfg = point_config(base, controller, rpm, t_end, window)
     model = AxialTorsionalString(cfg)
     record: dict = {"controller": controller, "rpm": float(rpm)}
     try:
