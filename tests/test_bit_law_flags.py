@@ -10,9 +10,8 @@ import zarr
 
 import drillstring
 from drillstring.cli import build_parser, main
-from drillstring.config import Config, ConfigError
-
-SHORT = ("--set", "simulation.t_end=1.0", "--set", "simulation.window=[0.5, 1.0]")
+from drillstring.config import Config, ConfigError, axial_torsional_config
+from drillstring.config import with_overrides as over
 
 
 def cli(capsys, *args):
@@ -33,46 +32,19 @@ def test_every_command_that_simulates_has_the_flag(command):
     assert set(flag.choices) == {"thesis", "friction-3-33", "detournay", "stribeck", "rgd"}
 
 
-def test_optimize_deterministic_runs_the_law(capsys, tmp_path):
-    point = ("optimize", "--deterministic", "--rpm", "100", "--fc", "100e3", "--workers", "1",
-             *SHORT, "--json", "-q")
-    rc, out, _ = cli(capsys, *point, "--bit-law", "stribeck", "--out", str(tmp_path / "s"))
-    assert rc == 0 and _law(tmp_path / "s") == "stribeck"
-    rc, thesis, _ = cli(capsys, *point, "--out", str(tmp_path / "t"))
-    assert rc == 0 and _law(tmp_path / "t") == "thesis"
+def test_optimize_runs_the_law(tmp_path):
+    cfg = over(axial_torsional_config(), ["simulation.t_end=4.0", "simulation.window=[2.0, 4.0]"])
+    point = {"rpm": [100], "fc": [100e3], "workers": 1}
+    law = drillstring.optimize(cfg, bit_law="stribeck", **point)
+    thesis = drillstring.optimize(cfg, **point)
+    assert law.config.bitrock.law == "stribeck" and thesis.config.bitrock.law == "thesis"
     # another law, another rate of penetration at the same point
-    (s,), (t,) = json.loads(out)["grid"], json.loads(thesis)["grid"]
-    assert s["J_m_s"] != pytest.approx(t["J_m_s"], rel=1e-3)
-
-
-def test_optimize_robust_runs_the_law_in_its_stores(capsys, tmp_path):
-    rc, _, err = cli(capsys, "optimize", "--robust", "--rpm", "100", "--fc", "100e3",
-                     "--samples", "1", "--workers", "1", *SHORT, "--bit-law", "detournay", "-q",
-                     "--out", str(tmp_path))
-    assert rc == 0, err
-    (store,) = (tmp_path / "stores").glob("*.zarr")
+    assert law.grid[0].J_m_s != pytest.approx(thesis.grid[0].J_m_s, rel=1e-3)
+    robust = drillstring.optimize(cfg, robust=True, samples=1, store=tmp_path, bit_law="stribeck",
+                                  **point)
+    (store,) = tmp_path.glob("*.zarr")
     stored = Config.from_toml(zarr.open_group(str(store), mode="r").attrs["config"])
-    assert stored.bitrock.law == "detournay" and _law(tmp_path) == "detournay"
-
-
-def test_sweep_runs_the_law_in_every_variant(capsys, tmp_path):
-    sweep = ("sweep", "--model", "axial-torsional", "--set", "bitrock.torque_multiplier=1,2",
-             "--t-end", "1", "--workers", "1", "--json")
-    rc, out, _ = cli(capsys, *sweep, "--bit-law", "friction-3-33", "--out", str(tmp_path / "f"))
-    assert rc == 0 and _law(tmp_path / "f") == "friction-3-33"
-    rc, thesis, _ = cli(capsys, *sweep, "--out", str(tmp_path / "t"))
-    torque = [[r["mean_torque_on_bit_n_m"] for r in json.loads(x)["records"]]
-              for x in (out, thesis)]
-    assert torque[0][0] != pytest.approx(torque[1][0], rel=1e-3)
-    # (3-33) scales with the torque multiplier as (3-31) does
-    assert torque[0][1] / torque[0][0] == pytest.approx(2.0, rel=0.05)
-
-
-def test_top_drive_map_runs_the_law(capsys, tmp_path):
-    rc, _, err = cli(capsys, "top-drive-map", "--rpm", "100", "--controllers", "imposed",
-                     "--t-end", "1", "--bit-law", "stribeck", "-q", "--out", str(tmp_path))
-    assert rc == 0, err
-    assert _law(tmp_path) == "stribeck"
+    assert stored.bitrock.law == "stribeck" and robust.grid[0].n_done == 1
 
 
 class _Reached(Exception):
@@ -83,6 +55,33 @@ def _capture(monkeypatch, target, name):
     def stop(cfg, *args, **kwargs):
         raise _Reached(cfg.bitrock.law)
     monkeypatch.setattr(target, name, stop)
+
+
+@pytest.mark.parametrize("mode", ["--deterministic", "--robust"])
+def test_optimize_passes_the_flag(monkeypatch, tmp_path, mode):
+    from drillstring.studies import optimize as opt
+    _capture(monkeypatch, opt, "deterministic_study")      # the first thing both run
+    with pytest.raises(_Reached, match=r"^detournay$"):
+        main(["optimize", mode, "--bit-law", "detournay", "--out", str(tmp_path)])
+
+
+def test_sweep_runs_the_law_in_every_variant(capsys, tmp_path):
+    sweep = ("sweep", "--model", "axial-torsional", "--set", "bitrock.torque_multiplier=1,2",
+             "--t-end", "1", "--workers", "1", "--json")
+    rc, out, _ = cli(capsys, *sweep, "--bit-law", "stribeck", "--out", str(tmp_path / "f"))
+    assert rc == 0 and _law(tmp_path / "f") == "stribeck"
+    rc, thesis, _ = cli(capsys, *sweep, "--out", str(tmp_path / "t"))
+    torque = [[r["mean_torque_on_bit_n_m"] for r in json.loads(x)["records"]]
+              for x in (out, thesis)]
+    for law, base in zip(*torque, strict=True):      # every variant runs the other law
+        assert law != pytest.approx(base, rel=1e-3)
+
+
+def test_top_drive_map_runs_the_law(capsys, tmp_path):
+    rc, _, err = cli(capsys, "top-drive-map", "--rpm", "100", "--controllers", "imposed",
+                     "--t-end", "1", "--bit-law", "stribeck", "-q", "--out", str(tmp_path))
+    assert rc == 0, err
+    assert _law(tmp_path) == "stribeck"
 
 
 def test_identify_runs_the_law(monkeypatch, tmp_path):

@@ -10,8 +10,9 @@ def add_parser(sub) -> None:
                                       "figures, configuration) from a run folder or a Monte "
                                       "Carlo store")
     p.add_argument("run_dir", type=Path, metavar="RUN_DIR",
-                   help="folder written by modes, simulate, optimize, stats or identify (with "
-                        "run.json), or a Monte Carlo store (STORE.zarr)")
+                   help="folder written by an analysis command (modes, simulate, optimize, "
+                        "stats, identify, analyze, calibrate, torque-drag, top-drive-map, "
+                        "sweep...; with run.json), or a Monte Carlo store (STORE.zarr)")
     p.add_argument("--out", type=Path, metavar="FILE",
                    help="HTML file to write (default RUN_DIR/report.html; for a store, "
                         "STORE-report.html beside it)")

@@ -4,7 +4,10 @@ The page has four sections: provenance (``run.json``), results (the run's JSON t
 figures (every PNG of the folder, embedded as base64) and the configuration
 (``config.toml``, the values that differ from the run's default case highlighted).  It
 needs no network and no JavaScript.  Known kinds of run (``modes``, ``simulate``,
-``optimize``, ``montecarlo``, ``stats``, ``identify``) get a headline table; any other kind
+``optimize``, ``montecarlo``, ``stats``, ``identify``, and beyond the thesis ``analyze``,
+``calibrate``, ``torque-drag``, ``top-drive-map``: :mod:`drillstring.output.report_analyses`)
+get a headline table, a ``simulate`` run with a top drive or another bit-rock law a section
+for each; any other kind
 (a new command) is shown generically: every JSON file as tables, every figure.  A Monte
 Carlo Zarr store can be given directly: its statistics and figures are computed on the fly.
 See :mod:`drillstring.output.runfolder` for the convention.
@@ -19,6 +22,9 @@ from typing import Any
 
 from drillstring.config import ConfigError
 from drillstring.output.html_tables import _e, _generic, _page
+from drillstring.output.report_analyses import HEADLINES as ANALYSIS_HEADLINES
+from drillstring.output.report_analyses import RESULT_FILES as ANALYSIS_RESULT_FILES
+from drillstring.output.report_analyses import simulate_sections
 from drillstring.output.report_sections import (
     HEADLINES,
     _config_section,
@@ -33,7 +39,9 @@ __all__ = ["build_report", "default_output", "render"]
 
 # main JSON result of each known command, and the kind guessed from it when run.json is absent
 RESULT_FILES = {"simulate": "summary.json", "optimize": "grid.json", "stats": "statistics.json",
-                "identify": "identification.json", "modes": "modes.json"}
+                "identify": "identification.json", "modes": "modes.json",
+                **ANALYSIS_RESULT_FILES}
+HEADLINE_OF = {**HEADLINES, **ANALYSIS_HEADLINES}
 
 
 def _load_json(path: Path) -> Any:
@@ -84,13 +92,17 @@ def render(run_dir: str | Path) -> str:
         kind = run.get("command") or next(
             (k for k, f in RESULT_FILES.items() if f in jsons), "unknown")
         main_file = RESULT_FILES.get(kind)
+        cfg = root / CONFIG_FILE
+        config_text = cfg.read_text() if cfg.is_file() else None
         parts = []
         if main_file in jsons and isinstance(jsons[main_file], dict):
-            parts.append(HEADLINES[kind](jsons[main_file]))
+            parts.append(HEADLINE_OF[kind](jsons[main_file]))
+            if kind == "simulate":       # a top drive, another bit-rock law
+                parts.append(simulate_sections(jsons[main_file], config_text))
         for name, obj in jsons.items():
             if obj is None:
                 continue
-            if name == main_file and kind in HEADLINES:
+            if name == main_file and kind in HEADLINE_OF:
                 parts.append(f"<details><summary>all values of {_e(name)}</summary>"
                              f"{_generic(obj)}</details>")
             else:
@@ -98,8 +110,6 @@ def render(run_dir: str | Path) -> str:
         if not parts:
             parts.append("<p class='muted'>no JSON results in this folder</p>")
         results.append(("results", "Results", "".join(parts)))
-        cfg = root / CONFIG_FILE
-        config_text = cfg.read_text() if cfg.is_file() else None
         pngs = _pngs(root)
         figures = (len(pngs), _figures(pngs))
     title = f"drillstring {kind} — {root.name}"

@@ -14,6 +14,7 @@ from typing import Any
 from drillstring import __version__
 from drillstring.output.config_reference import unit_of
 from drillstring.output.html_tables import _e, _generic, _kv, _table
+from drillstring.output.report_analyses import CAPTIONS as ANALYSIS_CAPTIONS
 from drillstring.output.runfolder import default_config_for
 
 CAPTIONS = {
@@ -37,6 +38,7 @@ CAPTIONS = {
                       "(Figs 3.22-3.24)",
     "bit.png": "Rate of penetration, bit speed, weight and torque on bit",
     "rop_spectrum.png": "Rate of penetration and its spectrum (Fig. 3.24)",
+    **ANALYSIS_CAPTIONS,        # the analyses beyond the thesis (top drive, records...)
 }
 
 
