@@ -74,7 +74,8 @@ def _store_warnings(path):
 LAX_LIMIT = ("--set", "integrity.stick_slip_limit=20.0")
 
 
-@pytest.mark.parametrize("name", COMMANDS)
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "identify"
+                                  else n for n in COMMANDS])      # identify: ~20 s
 def test_allow_implausible_runs_and_records_the_warning(capsys, tmp_path, name):
     out = _out(name, tmp_path)
     rc, _, err = cli(capsys, *COMMANDS[name], *LAX_LIMIT, "--allow-implausible", "-q",
