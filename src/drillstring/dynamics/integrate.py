@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import itertools
 import time as _time
+import warnings
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 import xarray as xr
+from numba.core.errors import NumbaIRAssumptionWarning
 from tqdm.auto import tqdm
 
 from drillstring.config import BitRock, Simulation
@@ -151,9 +153,13 @@ def integrate(model: ReducedModel, sim: Simulation, bitrock: BitRock,
     # without a progress bar, a compiled call per million steps (~0.4 s): every return needs
     # the GIL back, which a busy thread (the Monte Carlo writer) may hold for a switch interval
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
-    stored, status, event, wall = run_chunks(newmark.advance, (kernel, state, trial, out), st,
-                                             stepping, bounds,
-                                             progress_bar(t_end, progress, "simulating"))
+    with warnings.catch_warnings():
+        # the step is inlined into the loop (kernels/newmark.py: a call costs a third of the
+        # run); numba's pedantic SSA check then warns about loop variables at compile time
+        warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
+        stored, status, event, wall = run_chunks(newmark.advance, (kernel, state, trial, out),
+                                                 st, stepping, bounds,
+                                                 progress_bar(t_end, progress, "simulating"))
     t = output_times(status, event, stored, out_every, sim,
                      "simulation.time_step or scheme = 'newton'")
     qs, vs, fs, ts, cs = (x[:stored] for x in out)

@@ -77,8 +77,8 @@ class Output(NamedTuple):
 class Plan(NamedTuple):
     """What a step of size h needs (:func:`_step_matrices`)."""
 
-    km: np.ndarray         # K_eff^-1 M
-    kc: np.ndarray         # K_eff^-1 C
+    km_t: np.ndarray       # (K_eff^-1 M)^T, C-contiguous
+    kc_t: np.ndarray       # (K_eff^-1 C)^T
     c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
     ku: np.ndarray         # K_eff^-1 U
     S: np.ndarray          # b1 U^T K_eff^-1 U
@@ -136,8 +136,8 @@ def _step_matrices(M, C, K, g, U, f_c, h):
     return kinv @ M, kinv @ C, kinv @ (g + U[:, 0] * f_c), ku, b1 * (U.T @ ku)
 
 
-@njit(cache=True)
-def _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton, contact,
+@njit(cache=True, inline="always")
+def _step(km_t, kc_t, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton, contact,
           q1, v1, a1):
     """One implicit average-acceleration Newmark step of size h (Appendix D), from (q, v, a)
     into the buffers (q1, v1, a1).
@@ -158,11 +158,14 @@ def _step(km, kc, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton,
         q1[i] = b0 * q[i] + b2 * v[i] + b3 * a[i]      # M-part of f_eff, then C-part
         a1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
     xl0 = xl1 = x0 = x1 = 0.0
+    # column by column (km_t, kc_t: the transposes): each v1[i] takes the same sums in the
+    # same order as a row-by-row product, but the loop over i is independent, so it vectorises
     for i in range(n):
-        s = c0[i]
-        for j in range(n):
-            s += km[i, j] * q1[j] + kc[i, j] * a1[j]
-        v1[i] = s
+        v1[i] = c0[i]
+    for j in range(n):
+        qj, aj = q1[j], a1[j]
+        for i in range(n):
+            v1[i] += km_t[j, i] * qj + kc_t[j, i] * aj
     for i in range(n):
         q1[i] = v1[i]
         # v1_lin = v + b6 a + b7 (b0 (q_lin - q) - b2 v - b3 a); x_lin = U^T v1_lin
@@ -218,15 +221,23 @@ def initial_state(model, q, v):
     return Start(a, st, f, t)
 
 
+@njit(cache=True)
+def _plan(M, C, K, g, U, f_c, h):
+    """:func:`_step_matrices` with K_eff^-1 M and K_eff^-1 C transposed (the order in which
+    :func:`_step` reads them)."""
+    km, kc, c0, ku, S = _step_matrices(M, C, K, g, U, f_c, h)
+    return np.ascontiguousarray(km.T), np.ascontiguousarray(kc.T), c0, ku, S
+
+
 def prepare(model, h):
     """The :class:`Plan` of a step of size h."""
-    return Plan(*_step_matrices(model.M, model.C, model.K, model.g, model.U, model.f_c, h))
+    return Plan(*_plan(model.M, model.C, model.K, model.g, model.U, model.f_c, h))
 
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`); counts its
     iterations in st.  Returns :class:`~drillstring.dynamics.kernels.driver.StepResult`."""
-    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
+    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, model.U,
                                 model.omega_top, model.p, state.q, state.v, state.a, h,
                                 stepping.tolerance, stepping.max_iterations, stepping.newton,
                                 contact, trial.q, trial.v, trial.a)
@@ -279,7 +290,7 @@ def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
     """:func:`step` (the same call of :func:`_step`), with h stored for the law: it integrates
     the bit's position and angle over the step from its end speeds."""
     model.p[rgd.H] = h
-    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, model.U,
+    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, model.U,
                                 model.omega_top, model.p, state.q, state.v, state.a, h,
                                 stepping.tolerance, stepping.max_iterations, stepping.newton,
                                 contact, trial.q, trial.v, trial.a)
