@@ -52,6 +52,7 @@ try:
     from drillstring.dynamics.kernels import blocks, remainder
 except ImportError:      # an earlier checkout, the other side of --ab (step_cost only)
     blocks = remainder = None
+from drillstring.interactions.bit.laws import law_parameters  # noqa: E402
 from drillstring.post.spectra import dominant_frequency  # noqa: E402
 
 
@@ -143,7 +144,7 @@ def profile(fs: FullString, n: int = 2000) -> dict:
         M=red.mass, C=red.damping, K=red.stiffness, W=W, Wt=fr.interface,
         basis=fr.basis_blocks, lateral=fr.lateral_blocks, groups=groups, group_ptr=ptr,
         lift_rows=fr.lift_rows, g=red.source, omega_top=5.2, f_c=0.0,
-        p=np.array([3.429e-3, 5.672e-8, 1.374e-4, 9.537e6, 1.475e3, 2.0, 1.0, 0.0, 1.0]),
+        p=law_parameters(fs.config.bitrock),   # the law's constants and code (laws.py)
         clearance=fr.clearance, r_out=fr.outer_radius, k_ip=1e8, mu_ip=5e-4, bit_on=True,
         wall_on=True, nonlinear_on=True, nl_data=fr.nl_data)
     n_dof = red.basis.shape[0]

@@ -164,8 +164,8 @@ def _step_loop(n, plan, model, state, trial, h, tol, max_iter):
 @njit
 def _law_loop(n, u_dot, omega, p):
     s = 0.0
-    for _ in range(n):
-        s += newmark._law(u_dot, omega, True, p)[0]
+    for k in range(n):   # the speed moves by round-off, so the call is not hoisted
+        s += newmark._law(u_dot, omega + 1e-15 * k, True, p)[0]
     return s
 
 
