@@ -67,6 +67,7 @@ nav:
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md
+  - Performance: performance.md
   - Reliability: reliability.md
   - Examples: examples.md
   - Configuration reference: configuration.md
