@@ -68,8 +68,8 @@ nav:
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md
+  - Performance: performance.md
   - Reliability: reliability.md
-  - Start-up and timings: performance.md
   - Examples: examples.md
   - Configuration reference: configuration.md
   - API reference: api.md
