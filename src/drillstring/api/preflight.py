@@ -37,7 +37,7 @@ def with_run_options(cfg: Config, *, model: str = "axial-torsional",
     regenerative law of the full model are refused, naming the option)."""
     if bit_law is None and top_drive is None:
         return cfg
-    from drillstring.api.simulation import simulation_config
+    from drillstring.api.simulation_options import simulation_config
 
     return simulation_config(cfg, model=model, bit_law=bit_law, top_drive=top_drive)
 
