@@ -33,8 +33,8 @@ def with_run_options(cfg: Config, *, model: str = "axial-torsional",
                      bit_law: str | None = None, top_drive: str | None = None) -> Config:
     """``cfg`` with the bit-rock law ``bit_law`` (``bitrock.law``) and the top boundary
     ``top_drive`` (``top_drive.controller``) where given, as ``simulate`` applies them
-    (:func:`drillstring.api.simulation_options.simulation_config`: an unknown law, a top drive or the
-    regenerative law of the full model are refused, naming the option)."""
+    (:func:`drillstring.api.simulation_options.simulation_config`: an unknown law or
+    controller, or the regenerative law with a top drive, are refused, naming the option)."""
     if bit_law is None and top_drive is None:
         return cfg
     from drillstring.api.simulation_options import simulation_config
