@@ -65,7 +65,9 @@ _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "fundamental_frequency_reason", "bit_lift_off", "lift_off_time_s",
                               "n_steps", "wall_time_s"),
-          "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",
+          "full": ("status", "status_reason", "controller", "mean_rop_m_s",
+                   "surface_torque_mean_n_m", "motor_saturated_fraction",
+                   "top_drive_stalled", "fundamental_frequency_hz",
                    "first_torsional_frequency_hz", "stick_slip_field_index",
                    "max_nodes_on_wall", "bit_lift_off", "n_steps", "wall_time_s")}
 _SHOWN_AT_POSITION = ("axial_speed_frequency_hz", "rotation_speed_frequency_hz",
@@ -162,10 +164,6 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
                               f"{', '.join(BIT_LAWS)}", parameter="bit_law")
         over.append(f'bitrock.law="{bit_law}"')
     cfg = with_overrides(cfg, over)
-    if full and cfg.top_drive.controller != "imposed":
-        raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
-                          "implemented for the full model yet (only 'imposed')",
-                          parameter="top_drive.controller")
     if full and cfg.bitrock.law == "rgd":
         raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional model "
                           "only", parameter="bit_law" if bit_law else "bitrock.law")
@@ -218,10 +216,10 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         Figs 3.22-3.24); their responses are ``SimulationResult.comparisons`` and their
         measures ``summary["compare_<name>"]``.
     top_drive : str, optional
-        Axial-torsional model: the top boundary (``top_drive.controller``; docs/top-drive.md):
+        The top boundary (``top_drive.controller``; docs/top-drive.md), in both models:
         ``"imposed"`` (the thesis' imposed top speed), or a top drive turned by a speed
         controller, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"``, with the set point
-        the top speed.  The full model runs ``"imposed"`` only.
+        the top speed.
     bit_law : str, optional
         The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
         ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative; axial-torsional model
@@ -378,6 +376,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
                    notes: list[str], options: list[str]) -> SimulationResult:
     from drillstring.dynamics.full import FullString
     from drillstring.post.full_summary import summarize_full
+    from drillstring.post.top_drive import top_of_string
 
     model = FullString(cfg)
     red = model.reduced_model.reduced
@@ -393,6 +392,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
     if torsional.size == 0:
         torsional = model.string.modes(fluid_terms=model.fluid_terms).frequencies_of("torsional")
     measures = summarize_full(ds, window, float(torsional[0]))
+    top = top_of_string(model, ds, window)
     status, reason = _status(ds, window, response, cfg, resolved, measures, None)
     summary = {"status": status, "status_reason": reason, "model": "full",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
@@ -403,7 +403,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
                "lift_off_time_s": response.lift_off_time,
                "lift_off_count": response.lift_off_count,
                "n_steps": response.n_steps, "wall_time_s": response.wall_time_s,
-               "n_modes": int(red.size)}
+               "n_modes": int(red.size), **top}
     ds.attrs.update({"drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
     comparisons = {}
@@ -509,17 +509,21 @@ class SimulationResult(Result):
             if self.comparisons:
                 written += plot_full_comparison({"reference": self.dataset, **self.comparisons},
                                                 self.window, out)
-            return written
+            return written + self._plot_top(out, self.window)
         from drillstring.output.plots.simulation import plot_simulation
 
         window = self.window if self.status == "ok" else None
         written = plot_simulation(self.dataset, self.dataset["von_mises"].values, window, out,
                                   {"stress_limit": self.config.integrity.stress_limit})
-        if "top_drive_speed" in self.dataset:
-            from drillstring.output.plots.top_drive import plot_top_of_string
+        return written + self._plot_top(out, window)
 
-            written += plot_top_of_string(self.dataset, window, out)
-        return written
+    def _plot_top(self, out: Path, window) -> list[Path]:
+        """With a top drive: ``top_and_bit_speed.png`` and ``surface_torque.png``."""
+        if "top_drive_speed" not in self.dataset:
+            return []
+        from drillstring.output.plots.top_drive import plot_top_of_string
+
+        return plot_top_of_string(self.dataset, window, out)
 
     @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,

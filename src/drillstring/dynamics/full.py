@@ -35,15 +35,22 @@ from drillstring.dynamics.integrate import (
     step_chunks,
     stepping_of,
 )
-from drillstring.dynamics.kernels import blocks, driver, nonlinear
+from drillstring.dynamics.kernels import blocks, driver, nonlinear, topdrive
 from drillstring.dynamics.kernels import full as kernel
 from drillstring.dynamics.kernels.remainder import remainder_data
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
+from drillstring.dynamics.top_drive import (
+    TopDriveModel,
+    add_top_drive_outputs,
+    with_string_matrices,
+    with_top_drive,
+)
 from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.timoshenko import shape_functions
 from drillstring.interactions.bit.laws import law_parameters
+from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
 __all__ = ["FullReduced", "FullString"]
 
@@ -65,6 +72,11 @@ class FullReduced:
     (:func:`drillstring.dynamics.kernels.full.structural_force`)
     basis_blocks : [Phi] by DOF groups; lateral_blocks : the (v, w) rows of the interface,
         interleaved (:func:`drillstring.dynamics.kernels.blocks.block_operator`)
+    top_drive : with a speed controller (``top_drive.controller``), the model on
+        B = [Phi r] (:func:`drillstring.dynamics.top_drive.with_top_drive`); the interface,
+        probes, initial q and blocks are then over B, and the interface has two more rows,
+        e_r (the top drive's q_r) and b_top (tau_top = b_top . q).  ``reduced`` stays the
+        string's model on [Phi] (the stochastic layer randomises its matrices)
     """
 
     reduced: ReducedModel
@@ -80,6 +92,12 @@ class FullReduced:
     nl_data: tuple
     basis_blocks: blocks.BlockOperator
     lateral_blocks: blocks.BlockOperator
+    top_drive: TopDriveModel | None = None
+
+    @property
+    def integrated(self) -> ReducedModel:
+        """The reduced model the integrator runs: on [Phi], or on [Phi r] with a top drive."""
+        return self.reduced if self.top_drive is None else self.top_drive.reduced
 
 
 class FullString:
@@ -87,10 +105,6 @@ class FullString:
 
     def __init__(self, config: Config | None = None):
         self.config = config if config is not None else Config()
-        if self.config.top_drive.controller != "imposed":   # issue 15: the AT model only
-            raise ConfigError(f"config: top_drive.controller: {self.config.top_drive.controller!r}"
-                              " is not implemented for the full model yet (only 'imposed')",
-                              parameter="top_drive.controller")
         length = self.config.length
         positions = self.config.full_model.positions
         for i, x in enumerate(positions):
@@ -135,22 +149,37 @@ class FullString:
                      initial_axial_speed=cfg.operation.initial_axial_speed,
                      axial_dofs=assembly.dof(nodes, "u"))
         phi = red.basis
+        cf_r = None
         if terms.any and terms.damping:  # C_f of (3-43), which (3-46) omits (NOTES.md)
             cf = mats.fluid_damping
+            cf_r = cf @ lifting
             red = dataclasses.replace(red, damping=red.damping + phi.T @ (cf @ phi),
-                                      source=red.source - omega * (phi.T @ (cf @ lifting)))
+                                      source=red.source - omega * (phi.T @ cf_r))
+        top_drive = None
+        ext = red
+        if self.has_top_drive:    # the basis [Phi r] (docs/top-drive.md, the full model)
+            d, k0 = cfg.damping, mesh.shear_modulus * float(mesh.polar_inertia[0]) / float(
+                mesh.length[0])
+            top_drive = with_top_drive(red, mats.total_mass, mats.total_stiffness, d.alpha,
+                                       d.beta, d.model == "modal", int(assembly.dof(0, "theta_x")),
+                                       int(assembly.dof(1, "theta_x")), k0,
+                                       self._gains(red), rotation_damping=cf_r)
+            ext = top_drive.reduced
+            phi = ext.basis
         contact_nodes = nodes[1:-1]
-        cols = [red.bit_axial, red.bit_rotation]
+        cols = [ext.bit_axial, ext.bit_rotation]
         for k in contact_nodes:
             cols += [phi[assembly.dof(k, "v")], phi[assembly.dof(k, "w")],
                      phi[assembly.dof(k, "theta_x")]]
+        if top_drive is not None:     # the interface rows of the motor (kernels/interface.py)
+            cols += [np.eye(ext.size)[-1], top_drive.top_torque_row]
         W = np.ascontiguousarray(np.vstack(cols))
         r_node = _node_outer_radius(mesh)
         hole = 0.5 * cfg.borehole_diameter
         positions = np.asarray(cfg.full_model.positions, dtype=float)
         probe = _probes(mesh, phi, positions)
         pos_radius = np.array([0.5 * mesh.outer_diameter[mesh.locate(x)[0]] for x in positions])
-        q0 = np.zeros(red.size)
+        q0 = np.zeros(ext.size)
         amp = cfg.full_model.initial_deflection
         if amp > 0:
             lateral = [i for i, t in enumerate(red.modes.types) if t == "lateral"]
@@ -182,7 +211,38 @@ class FullString:
                            outer_radius=r_node[contact_nodes], lift_rows=lift_rows,
                            initial_q=q0, positions=positions,
                            position_clearance=hole - pos_radius, probe=probe, nl_data=nl_data,
-                           basis_blocks=basis_blocks, lateral_blocks=lateral_blocks)
+                           basis_blocks=basis_blocks, lateral_blocks=lateral_blocks,
+                           top_drive=top_drive)
+
+    # --- the top drive (issue 15; docs/top-drive.md) --------------------------------------
+    @property
+    def has_top_drive(self) -> bool:
+        """A speed controller turns the top (``top_drive.controller`` is not ``imposed``)."""
+        return self.config.top_drive.controller != "imposed"
+
+    def _gains(self, red: ReducedModel) -> Gains:
+        """The controller's constants: zeta = J sqrt(G rho) of the top element, f_c = the
+        first torsional frequency of ``red`` (the string's model, top rotation fixed)."""
+        m = self.mesh
+        zeta = torsional_impedance(float(m.polar_inertia[0]), m.shear_modulus, m.density)
+        return controller_gains(self.config.top_drive, zeta,
+                                float(red.modes.frequencies_of("torsional")[0]))
+
+    @property
+    def top_drive_gains(self) -> Gains | None:
+        """The controller's constants (None for the imposed top speed)."""
+        td = self.reduced_model.top_drive
+        return None if td is None else td.gains
+
+    @property
+    def response_basis(self) -> np.ndarray:
+        """The basis of the response's coordinates q: [Phi], or [Phi r] with a top drive."""
+        return self.reduced_model.integrated.basis
+
+    @staticmethod
+    def dof(node: int | np.ndarray, name: str):
+        """Global index of DOF ``name`` at ``node`` (:func:`drillstring.fem.assembly.dof`)."""
+        return assembly.dof(node, name)
 
     # --- time response ------------------------------------------------------------------
     def simulate(self, t_end: float | None = None, progress: bool = False,
@@ -213,6 +273,15 @@ class FullString:
         p = law_parameters(br, bitrock_germ)
         mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
             else (np.ascontiguousarray(m, dtype=float) for m in matrices)
+        td = fr.top_drive
+        ctl = np.zeros(7)
+        if td is not None:      # the string's matrices (maybe random) within [Phi r]
+            red = with_string_matrices(td, mass, damping, stiffness)
+            mass, damping, stiffness = red.mass, red.damping, red.stiffness
+            g = td.gains
+            ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
+                                                g.highpass_time, g.lowpass_time, g.max_torque,
+                                                g.min_torque)
         groups, group_ptr = blocks.coupled_groups((mass, damping, stiffness))
         model = kernel.Model(
             M=mass, C=damping, K=stiffness, W=np.ascontiguousarray(fr.interface.T),
@@ -222,23 +291,26 @@ class FullString:
             p=p, clearance=fr.clearance, r_out=fr.outer_radius,
             k_ip=cfg.contact.impact_stiffness, mu_ip=cfg.contact.rubbing_friction,
             bit_on=fm.bit_rock, wall_on=fm.wall_contact, nonlinear_on=fm.geometric_nonlinearity,
-            nl_data=fr.nl_data)
+            nl_data=fr.nl_data, top_drive=td is not None, ctl=ctl)
         n = red.size
         q = fr.initial_q.copy()
         v = red.initial_velocity.copy()
         n_out = n_steps // out_every + 1
         out = kernel.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)), f=np.zeros(n_out),
                             t=np.zeros(n_out), contact=np.zeros(n_out, np.int8),
-                            nodes_on_wall=np.zeros(n_out, np.int64), wall_force=np.zeros(n_out))
+                            nodes_on_wall=np.zeros(n_out, np.int64), wall_force=np.zeros(n_out),
+                            tau_m=np.zeros(n_out), tau_top=np.zeros(n_out))
         try:
             init = kernel.initial_state(model, q, v)
         except np.linalg.LinAlgError:
             raise diverged(0.0) from None
         state = kernel.State(q=q, v=v, a=init.a, fnl=init.fnl, fnl_rate=np.zeros(n),
-                             wall=np.zeros(2))
-        trial = kernel.State(*(np.empty(n) for _ in range(5)), wall=np.zeros(2))
+                             wall=np.zeros(2), c=init.c)
+        trial = kernel.State(*(np.empty(n) for _ in range(5)), wall=np.zeros(2),
+                             c=init.c.copy())
         st = init.st
         out.q[0], out.v[0], out.contact[0] = q, v, 1
+        out.tau_m[0], out.tau_top[0] = init.c[topdrive.TAU_M], init.c[topdrive.TAU_TOP]
         bounds = step_chunks(n_steps, out_every, most=200)
         stored, status, event, wall = run_chunks(
             kernel.advance, (model, state, trial, out), st, stepping, bounds,
@@ -247,9 +319,9 @@ class FullString:
         return finished(self._dataset(t, *(x[:stored] for x in out), st), status, st,
                         n_steps, wall)
 
-    def _dataset(self, t, qs, vs, fs, ts, cs, ws, fw, st) -> xr.Dataset:
+    def _dataset(self, t, qs, vs, fs, ts, cs, ws, fw, tm, tt, st) -> xr.Dataset:
         cfg, fr = self.config, self.reduced_model
-        red, P = fr.reduced, fr.probe
+        red, P = fr.integrated, fr.probe
         omega = red.top_speed
         pos = ("time", "position")
         v, w = qs @ P["v"].T, qs @ P["w"].T
@@ -303,7 +375,10 @@ class FullString:
                  "top_speed_rad_s": omega, "static_bit_force_n": red.static_bit_force,
                  "lift_off": sim.lift_off, "config": cfg.to_toml(),
                  **{f"full_model_{k}": str(v) for k, v in cfg.full_model.model_dump().items()}}
-        return xr.Dataset(data, coords=coords, attrs=attrs)
+        ds = xr.Dataset(data, coords=coords, attrs=attrs)
+        if fr.top_drive is not None:
+            add_top_drive_outputs(ds, fr.top_drive.gains, omega + vs[:, -1], tm, tt)
+        return ds
 
 
 def _node_outer_radius(mesh) -> np.ndarray:

@@ -48,7 +48,8 @@ from drillstring.fem.modes import Modes
 from drillstring.interactions.bit.laws import law_parameters
 from drillstring.interactions.top.tuning import Gains
 
-__all__ = ["TopDriveModel", "integrate_top_drive", "with_top_drive"]
+__all__ = ["TopDriveModel", "add_top_drive_outputs", "integrate_top_drive", "with_string_matrices",
+           "with_top_drive"]
 
 
 @dataclass(frozen=True)
@@ -68,7 +69,7 @@ class TopDriveModel:
 def with_top_drive(red: ReducedModel, mass, stiffness, damping_alpha: float,
                    damping_beta: float, modal: bool, top_rotation_dof: int,
                    below_top_rotation_dof: int, top_element_stiffness: float,
-                   gains: Gains) -> TopDriveModel:
+                   gains: Gains, rotation_damping: np.ndarray | None = None) -> TopDriveModel:
     """The model on B = [Phi r] of the imposed-speed reduced model ``red`` (module docstring).
 
     Parameters
@@ -79,6 +80,8 @@ def with_top_drive(red: ReducedModel, mass, stiffness, damping_alpha: float,
         rotation is then undamped, as in the imposed case)
     top_rotation_dof, below_top_rotation_dof : theta_x of the top node and of the next one
     top_element_stiffness : k_0 = G J / l_0 of the top element, N m/rad
+    rotation_damping : [C_x] r of a damping [C_x] beyond Rayleigh's that ``red`` holds
+        (the full model's fluid damping C_f), global; its source is already in ``red``
     """
     r = red.lifting
     phi = red.basis
@@ -96,6 +99,10 @@ def with_top_drive(red: ReducedModel, mass, stiffness, damping_alpha: float,
         c_col = phi.T @ (damping_alpha * mr + damping_beta * kr)
         c_b[:n, n] = c_b[n, :n] = c_col
         c_b[n, n] = r @ (damping_alpha * mr + damping_beta * kr)
+    if rotation_damping is not None:
+        c_b[:n, n] += phi.T @ rotation_damping
+        c_b[n, :n] = c_b[:n, n]
+        c_b[n, n] += r @ rotation_damping
     source = -red.top_speed * c_b[:, n]
     if modal:
         source[:n] = red.source
@@ -113,6 +120,38 @@ def with_top_drive(red: ReducedModel, mass, stiffness, damping_alpha: float,
         bit_axial=np.append(red.bit_axial, 0.0), bit_rotation=np.append(red.bit_rotation, 1.0),
         initial_velocity=np.append(red.initial_velocity, 0.0), modes=modes)
     return TopDriveModel(reduced=ext, top_torque_row=top_row, gains=gains)
+
+
+def with_string_matrices(model: TopDriveModel, mass: np.ndarray, damping: np.ndarray,
+                         stiffness: np.ndarray) -> ReducedModel:
+    """The reduced model on B of ``model`` with the string's (M_r, C_r, K_r) (n, n) replaced
+    by ``mass``, ``damping``, ``stiffness`` (random ones, 4-2): the top drive's inertia and
+    the couplings of the rigid rotation stay those of the deterministic model, as
+    :func:`with_top_drive` builds them from a random ``red``."""
+    red = model.reduced
+    n = red.size - 1
+    m_b, c_b, k_b = red.mass.copy(), red.damping.copy(), red.stiffness.copy()
+    m_b[:n, :n], c_b[:n, :n], k_b[:n, :n] = mass, damping, stiffness
+    return dataclasses.replace(red, mass=m_b, damping=c_b, stiffness=k_b)
+
+
+def add_top_drive_outputs(ds, gains: Gains, top_speed: np.ndarray, motor_torque: np.ndarray,
+                          surface_torque: np.ndarray) -> None:
+    """Add ``top_drive_speed``, ``motor_torque`` and ``surface_torque`` (rad/s, N m; on the
+    dimension ``time``) and the controller's constants (attrs) to the response ``ds``."""
+    ds["top_drive_speed"] = ("time", top_speed,
+                             {"units": "rad/s", "long_name": "top-drive speed omega_td"})
+    ds["motor_torque"] = ("time", motor_torque, {"units": "N m",
+                                                 "long_name": "motor torque tau_m"})
+    ds["surface_torque"] = ("time", surface_torque, {"units": "N m", "long_name": "torque at "
+                                                     "the top of the string tau_top (top "
+                                                     "element)"})
+    g = gains
+    ds.attrs.update({"top_drive_controller": g.controller, "top_drive_inertia_kg_m2": g.inertia,
+                     "top_drive_kp_n_m_s": g.proportional, "top_drive_ki_n_m": g.integral,
+                     "top_drive_z_rad_n_m_s": g.torque_feedback,
+                     "top_drive_max_torque_n_m": g.max_torque,
+                     "torsional_impedance_n_m_s": g.impedance})
 
 
 def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
@@ -165,14 +204,5 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
                      "simulation.time_step or scheme = 'newton'")
     qs, vs, fs, ts, tm, tt, cs = (x[:stored] for x in out)
     ds = response_dataset(red, sim, st, t, qs, vs, fs, ts, cs)
-    ds["top_drive_speed"] = ("time", red.top_speed + vs[:, -1],
-                             {"units": "rad/s", "long_name": "top-drive speed omega_td"})
-    ds["motor_torque"] = ("time", tm, {"units": "N m", "long_name": "motor torque tau_m"})
-    ds["surface_torque"] = ("time", tt, {"units": "N m", "long_name": "torque at the top of "
-                                         "the string tau_top (top element)"})
-    ds.attrs.update({"top_drive_controller": g.controller, "top_drive_inertia_kg_m2": g.inertia,
-                     "top_drive_kp_n_m_s": g.proportional, "top_drive_ki_n_m": g.integral,
-                     "top_drive_z_rad_n_m_s": g.torque_feedback,
-                     "top_drive_max_torque_n_m": g.max_torque,
-                     "torsional_impedance_n_m_s": g.impedance})
+    add_top_drive_outputs(ds, g, red.top_speed + vs[:, -1], tm, tt)
     return finished(ds, status, st, n_steps, wall)

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring.dynamics.kernels import blocks, driver, interface
+from drillstring.dynamics.kernels import blocks, driver, interface, topdrive
 from drillstring.dynamics.kernels.driver import (
     CONTACT,
     FIRST_LIFT,
@@ -45,6 +45,7 @@ from drillstring.dynamics.kernels.driver import (
 from drillstring.dynamics.kernels.newmark import _constants as coefficients
 from drillstring.dynamics.kernels.nonlinear import kinetic_force_kernel
 from drillstring.dynamics.kernels.remainder import remainder_force_kernel
+from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 from drillstring.interactions.wall.contact import wall_contact
 
 __all__ = ["OUTER", "WALL_STEPS", "Model", "Output", "Plan", "Start", "State", "accept",
@@ -83,6 +84,11 @@ class Model(NamedTuple):
     wall_on: bool            # wall contact (3-27, 3-28)
     nonlinear_on: bool       # f_NL = f_se + f_ke (3-11, 3-26)
     nl_data: tuple           # the arrays of :func:`structural_force`
+    # a top drive (issue 15; dynamics/full.py): the last coordinate is the rigid rotation
+    # q_r, Wt's last two rows e_r and b_top (tau_top = b_top . q), ``ctl`` the controller
+    # constants of :func:`drillstring.dynamics.kernels.topdrive.controller_constants`
+    top_drive: bool = False
+    ctl: np.ndarray = np.zeros(7)
 
 
 class State(NamedTuple):
@@ -96,6 +102,7 @@ class State(NamedTuple):
     fnl: np.ndarray          # reduced -Phi^T f_NL
     fnl_rate: np.ndarray     # its rate over the last step (unused in a trial)
     wall: np.ndarray
+    c: np.ndarray = np.zeros(topdrive.CTL_SIZE)   # the controller state (a top drive)
 
 
 class Output(NamedTuple):
@@ -109,6 +116,8 @@ class Output(NamedTuple):
     contact: np.ndarray
     nodes_on_wall: np.ndarray
     wall_force: np.ndarray
+    tau_m: np.ndarray = np.zeros(0)     # motor torque, N m (a top drive; rows)
+    tau_top: np.ndarray = np.zeros(0)   # torque at the top of the string, N m
 
 
 class Plan(NamedTuple):
@@ -129,6 +138,7 @@ class Start(NamedTuple):
     a: np.ndarray            # q''(0)
     fnl: np.ndarray          # reduced -Phi^T f_NL at t = 0
     st: np.ndarray           # the driver's scalar state with this model's counters
+    c: np.ndarray            # the controller state (a top drive; zeros without)
 
 
 @njit(cache=True)
@@ -227,18 +237,30 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
         active = np.zeros(0, dtype=np.int64)
     v_est = v + h * a
     iters = 0
+    motor = np.zeros(interface.MOTOR)
+    coef = np.zeros(4)
+    ly0 = 0.0
+    if model.top_drive:     # the motor torque of the step, affine in q_r'1 and tau_top1
+        coef = np.empty(4)
+        coef[0], coef[1] = lowpass_coefficients(h, model.ctl[topdrive.T_LP])
+        coef[2], coef[3] = highpass_coefficients(h, model.ctl[topdrive.T_HP])
+        g_, ly0, w_, pc = topdrive.motor_terms(state.c, coef, model.ctl, h)
+        motor = interface.motor_row(Wt.shape[0] - 2, pc, g_, w_, model.ctl[topdrive.TAU_MIN],
+                                    model.ctl[topdrive.TAU_MAX])
     f_now = fnl + h * fnl_rate       # f_NL extrapolated to the end of the step
     q_nl = np.zeros(n)
     if nonlinear_on:
         blocks.apply(kinv, f_now, q_nl)
     f = t = 0.0
+    F = np.zeros(1)
     for outer in range(1, MAX_OUTER + 1):
         q_lin = q_base + q_nl
         v_lin = v + b6 * a + b7 * (b0 * (q_lin - q) - b2 * v - b3 * a)
         while True:
             ok, it, cols, F, f, t = interface.solve(kwt, G, Wt, q_lin, v_lin, v_est, active,
                                                     bit_on, omega_top, p, clearance, r_out,
-                                                    k_ip, mu_ip, b1, tol, max_iter, newton)
+                                                    k_ip, mu_ip, b1, tol, max_iter, newton,
+                                                    motor)
             iters += it
             if not ok:
                 st[ITERATIONS] += iters
@@ -284,6 +306,9 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
                 f_max = max(f_max, k_ip * (r[k] - clearance[k]))
     trial.fnl[:] = f_now
     trial.wall[0], trial.wall[1] = n_wall, f_max
+    if model.top_drive:
+        topdrive.controller_update(state.c, trial.c, coef, model.ctl, h, ly0, F[F.size - 1],
+                                   Wt[Wt.shape[0] - 1] @ q1, v1[n - 1])
     st[ITERATIONS] += iters
     st[OUTER] += outer
     return StepResult(True, f, t, Wt[0] @ q1)
@@ -306,6 +331,11 @@ def initial_state(model, q, v):
             res = wall_contact(Wt[c] @ q, Wt[c + 1] @ q, clearance[k], model.k_ip, model.mu_ip,
                                model.r_out[k], spin)
             rhs += Wt[c] * res[0] + Wt[c + 1] * res[1] + Wt[c + 2] * res[2]
+    c = np.zeros(topdrive.CTL_SIZE)
+    if model.top_drive:     # the motor holds the torque on the rigid rotation at the start
+        n = q.size
+        c = topdrive.initial_controller(-rhs[n - 1], model.ctl, Wt[Wt.shape[0] - 1] @ q)
+        rhs[n - 1] += c[topdrive.TAU_M]
     a = np.linalg.solve(model.M, rhs)
     fnl = np.zeros(q.size)
     if model.nonlinear_on:
@@ -315,7 +345,7 @@ def initial_state(model, q, v):
             a = np.linalg.solve(model.M, rhs + fnl)
     st = np.zeros(STATE_SIZE)
     st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, Wt[0] @ q, -1.0
-    return Start(a, fnl, st)
+    return Start(a, fnl, st, c)
 
 
 def prepare(model, h):
@@ -335,6 +365,7 @@ def accept(model, state, trial, h, st):
     state.fnl_rate[:] = (trial.fnl - state.fnl) / h
     state.q[:], state.v[:], state.a[:], state.fnl[:] = trial.q, trial.v, trial.a, trial.fnl
     st[WALL_STEPS] += trial.wall[0] > 0.0        # one more step with a node on the wall
+    state.c[:] = trial.c
     state.wall[0] = max(state.wall[0], trial.wall[0])
     state.wall[1] = max(state.wall[1], trial.wall[1])
 
@@ -345,6 +376,8 @@ def record(model, out, row, src, f_bit, t_bit, contact):
     out.q[row], out.v[row], out.f[row], out.t[row] = src.q, src.v, f_bit, t_bit
     out.contact[row] = contact
     out.nodes_on_wall[row], out.wall_force[row] = src.wall[0], src.wall[1]
+    if model.top_drive:
+        out.tau_m[row], out.tau_top[row] = src.c[topdrive.TAU_M], src.c[topdrive.TAU_TOP]
     src.wall[0] = src.wall[1] = 0.0
 
 

@@ -20,7 +20,7 @@ from drillstring.interactions.bit.laws import bit_law
 from drillstring.interactions.bit.thesis import random_bit_force_torque
 from drillstring.interactions.wall.contact import wall_contact
 
-__all__ = ["law", "radial", "solve"]
+__all__ = ["MOTOR", "law", "motor_row", "motor_torque", "radial", "solve"]
 
 
 @njit(cache=True)
@@ -47,17 +47,51 @@ def radial(lateral, q, nc):
     return r
 
 
+#: layout of the ``motor`` array of :func:`solve` (:func:`motor_row`): on (1/0), the row of
+#: e_r in Wt (tau_top's is the next), pc, g_, w_ of
+#: :func:`drillstring.dynamics.kernels.topdrive.motor_terms`, tau_min, tau_max, N m, and
+#: the scale of tau_top's convergence test, N m
+M_ON, M_ROW, M_PC, M_G, M_W, M_MIN, M_MAX, M_SCALE, MOTOR = range(9)
+
+
+@njit(cache=True)
+def motor_row(row, pc, g_, w_, tau_min, tau_max):
+    """The ``motor`` array of :func:`solve` for a top drive whose speed q_r' is row ``row``
+    of Wt (e_r) and the torque at the top tau_top row ``row + 1``."""
+    m = np.empty(MOTOR)
+    m[M_ON], m[M_ROW], m[M_PC], m[M_G], m[M_W] = 1.0, row, pc, g_, w_
+    m[M_MIN], m[M_MAX], m[M_SCALE] = tau_min, tau_max, max(abs(tau_min), abs(tau_max))
+    return m
+
+
+@njit(cache=True)
+def motor_torque(speed, tau_top, motor):
+    """The motor torque tau_m1 = sat(pc - g_ q_r'1 - w_ tau_top1) of the step
+    (:mod:`drillstring.dynamics.kernels.topdrive`) and its derivatives by q_r'1 and
+    tau_top1 (zero where it is clamped to [tau_min, tau_max])."""
+    tau = motor[M_PC] - motor[M_G] * speed - motor[M_W] * tau_top
+    if tau > motor[M_MAX]:
+        return motor[M_MAX], 0.0, 0.0
+    if tau < motor[M_MIN]:
+        return motor[M_MIN], 0.0, 0.0
+    return tau, -motor[M_G], -motor[M_W]
+
+
 @njit(cache=True)
 def solve(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, clearance,
-          r_out, k_ip, mu_ip, b1, tol, max_iter, newton):
+          r_out, k_ip, mu_ip, b1, tol, max_iter, newton, motor):
     """Solve the condensed interface system Y = Y_lin + D S F(Y) for the bit (if ``bit_on``)
     and the nodes in ``active``; D = b1 on the bit speeds (velocities: v1 - v_lin =
-    b1 K_eff^-1 W F), 1 on the nodes' (v, w).  Returns (converged, iterations, force columns,
-    forces F, f_bit, t_bit)."""
+    b1 K_eff^-1 W F), 1 on the nodes' (v, w).  With a top drive (``motor``: :func:`motor_row`;
+    without, MOTOR zeros) Y also holds the top drive's speed q_r' (D = b1) and the
+    torque at the top tau_top (D = 1), F the motor torque.  Returns (converged, iterations,
+    force columns, forces F, f_bit, t_bit); the motor torque is the last force."""
     n_act = active.size
     nb = 2 if bit_on else 0
-    ny = nb + 2 * n_act
-    nf = nb + 3 * n_act
+    on = motor[M_ON] > 0.0
+    ny = nb + 2 * n_act + (2 if on else 0)
+    nf = nb + 3 * n_act + (1 if on else 0)
+    iw = nb + 2 * n_act if on else -1          # Y index of q_r' (then tau_top)
     cols_f = np.empty(nf, dtype=np.int64)
     cols_y = np.empty(ny, dtype=np.int64)
     if bit_on:
@@ -67,9 +101,12 @@ def solve(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, clearan
         c = 2 + 3 * active[j]
         cols_f[nb + 3 * j], cols_f[nb + 3 * j + 1], cols_f[nb + 3 * j + 2] = c, c + 1, c + 2
         cols_y[nb + 2 * j], cols_y[nb + 2 * j + 1] = c, c + 1
+    if on:
+        row = int(motor[M_ROW])      # e_r, then the row of tau_top
+        cols_f[nf - 1], cols_y[iw], cols_y[iw + 1] = row, row, row + 1
     S = np.empty((ny, nf))
     for i in range(ny):
-        d = b1 if i < nb else 1.0
+        d = b1 if i < nb or i == iw else 1.0
         for j in range(nf):
             S[i, j] = d * G[cols_y[i], cols_f[j]]
     y_lin = np.empty(ny)
@@ -90,6 +127,11 @@ def solve(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, clearan
         y[i], y[i + 1] = y_lin[i], y_lin[i + 1]
         scale[i] = scale[i + 1] = clearance[active[j]]
         spin[j] = 1.0 if omega_top + Wt[c + 2] @ v_est >= 0.0 else -1.0
+    if on:
+        row = int(motor[M_ROW])
+        y_lin[iw], y[iw] = Wt[row] @ v_lin, Wt[row] @ v_est
+        y_lin[iw + 1] = y[iw + 1] = Wt[row + 1] @ q_lin
+        scale[iw], scale[iw + 1] = abs(omega_top) + p[5], motor[M_SCALE]
     F = np.zeros(nf)
     J = np.zeros((nf, ny))
     jac = np.empty((ny, ny))
@@ -109,6 +151,8 @@ def solve(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, clearan
             J[i0, c0], J[i0, c0 + 1] = dyv, dyw
             J[i0 + 1, c0], J[i0 + 1, c0 + 1] = dzv, dzw
             J[i0 + 2, c0], J[i0 + 2, c0 + 1] = dtv, dtw2
+        if on:
+            F[nf - 1], J[nf - 1, iw], J[nf - 1, iw + 1] = motor_torque(y[iw], y[iw + 1], motor)
         for i in range(ny):
             acc = y[i] - y_lin[i]
             for j in range(nf):
@@ -147,5 +191,7 @@ def solve(kwt, G, Wt, q_lin, v_lin, v_est, active, bit_on, omega_top, p, clearan
                 res = wall_contact(y[c0], y[c0 + 1], clearance[k], k_ip, mu_ip, r_out[k],
                                    spin[j])
                 F[nb + 3 * j], F[nb + 3 * j + 1], F[nb + 3 * j + 2] = res[0], res[1], res[2]
+            if on:
+                F[nf - 1] = motor_torque(y[iw], y[iw + 1], motor)[0]
             return True, it, cols_f, F, f, t
     return False, max_iter, cols_f, F, f, t

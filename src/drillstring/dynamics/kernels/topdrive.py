@@ -56,7 +56,8 @@ from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
-           "controller_constants", "initial_state", "prepare", "record", "step"]
+           "controller_constants", "controller_update", "initial_controller", "initial_state",
+           "motor_terms", "prepare", "record", "step"]
 
 # layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
 # high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
@@ -141,6 +142,57 @@ def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
 
 
 @njit(cache=True, inline="always")
+def motor_terms(c, coef, ctl, h):
+    """The motor torque of a step of size h from the controller state c at its start,
+    before the clamp (module docstring): tau_m1 = pc - g_ q_r'1 - w_ tau_top1.  Returns
+    (g_, ly0, w_, pc): g_ = K_p + h/2 K_i, ly0 the low-passed torque y1 less lb tau_top1,
+    w_ = g_ Z hd lb (the Z-Torque feedback of tau_top1) and pc the constant part."""
+    kp, ki, zf = ctl[KP], ctl[KI], ctl[ZF]
+    la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
+    g_ = kp + 0.5 * h * ki
+    ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
+    cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
+    w_ = g_ * zf * hd * lb
+    return g_, ly0, w_, ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz
+
+
+@njit(cache=True, inline="always")
+def controller_update(c, c1, coef, ctl, h, ly0, tau, tau_top, speed):
+    """c1 <- the controller state at the end of a converged step: the filters, the error
+    e1 = -q_r'1 - Z z1 (``speed`` = q_r'1), the integral (clamping anti-windup: it stops
+    while the motor is at a limit and the error pushes further into it), tau_m1 = ``tau``
+    and tau_top1; ``ly0`` of :func:`motor_terms`."""
+    zf, tau_max, tau_min = ctl[ZF], ctl[TAU_MAX], ctl[TAU_MIN]
+    lb, hc, hd = coef[1], coef[2], coef[3]
+    y1 = ly0 + lb * tau_top
+    z1 = hc * c[HP] + hd * (y1 - c[LP])
+    e1 = -speed - zf * z1
+    saturated = (tau >= tau_max and e1 > 0.0) or (tau <= tau_min and e1 < 0.0)
+    c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
+    c1[ERR], c1[LP], c1[HP] = e1, y1, z1
+    c1[TAU_M], c1[TAU_TOP] = tau, tau_top
+    c1[SAT] = 1.0 if (tau >= tau_max or tau <= tau_min) else 0.0
+
+
+@njit(cache=True)
+def initial_controller(demand, ctl, tau_top):
+    """The controller state at t = 0, the top drive at the set point: the motor gives the
+    torque ``demand`` of the steady rotation, clamped to [tau_min, tau_max], held by the
+    integral (xi = tau_m / K_i) when K_i > 0 (else tau_m = 0); ``tau_top`` the torque at
+    the top of the string (the low-pass starts there)."""
+    tau = min(max(demand, ctl[TAU_MIN]), ctl[TAU_MAX])
+    c = np.zeros(CTL_SIZE)
+    if ctl[KI] > 0.0:
+        c[XI] = tau / ctl[KI]
+    else:
+        tau = 0.0
+    c[TAU_M] = tau
+    c[TAU_TOP] = tau_top
+    c[LP] = c[TAU_TOP]
+    return c
+
+
+@njit(cache=True, inline="always")
 def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max,
            tau_min):
     """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m;
@@ -187,13 +239,9 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     xl1 += omega_top
     x1 += omega_top
     # the motor torque: u = P - G x2 - W tau_top1 before the clamp (module docstring)
-    kp, ki, zf, tau_max, tau_min = ctl[KP], ctl[KI], ctl[ZF], ctl[TAU_MAX], ctl[TAU_MIN]
-    la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
-    g_ = kp + 0.5 * h * ki
-    ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
-    cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
-    w_ = g_ * zf * hd * lb
-    pc = ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz - w_ * tl
+    tau_max, tau_min = ctl[TAU_MAX], ctl[TAU_MIN]
+    g_, ly0, w_, pc = motor_terms(c, coef, ctl, h)
+    pc = pc - w_ * tl
     den = 1.0 / (1.0 + w_ * T[2])
     t0, t1 = T[0], T[1]
     scale2 = abs(omega_top) + p[5]
@@ -251,14 +299,7 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
                 u_bit += U[i, 0] * q1[i]
                 tau_top += btop[i] * q1[i]
-            y1 = ly0 + lb * tau_top
-            z1 = hc * c[HP] + hd * (y1 - c[LP])
-            e1 = -v1[n - 1] - zf * z1
-            saturated = (tau >= tau_max and e1 > 0.0) or (tau <= tau_min and e1 < 0.0)
-            c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
-            c1[ERR], c1[LP], c1[HP] = e1, y1, z1
-            c1[TAU_M], c1[TAU_TOP] = tau, tau_top
-            c1[SAT] = 1.0 if (tau >= tau_max or tau <= tau_min) else 0.0
+            controller_update(c, c1, coef, ctl, h, ly0, tau, tau_top, v1[n - 1])
             return True, f, t, it, u_bit
     return False, 0.0, 0.0, max_iter, 0.0
 
@@ -272,17 +313,9 @@ def initial_state(model, q, v):
     bu, bt, ctl = model.bu, model.bt, model.ctl
     n = bu.size
     f, t, _, _, _, _ = _law(bu @ v, model.omega_top + bt @ v, True, model.p)
-    tau = min(max(-t - model.g[n - 1], ctl[TAU_MIN]), ctl[TAU_MAX])
-    c = np.zeros(CTL_SIZE)
-    if ctl[KI] > 0.0:
-        c[XI] = tau / ctl[KI]
-    else:
-        tau = 0.0
-    c[TAU_M] = tau
-    c[TAU_TOP] = model.btop @ q
-    c[LP] = c[TAU_TOP]
+    c = initial_controller(-t - model.g[n - 1], ctl, model.btop @ q)
     rhs = model.g + bu * (f + model.f_c) + bt * t - model.C @ v - model.K @ q
-    rhs[n - 1] += tau
+    rhs[n - 1] += c[TAU_M]
     a = np.linalg.solve(model.M, rhs)
     st = np.zeros(ST_SIZE)
     st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, bu @ q, -1.0
