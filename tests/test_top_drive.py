@@ -204,15 +204,6 @@ def test_bad_top_drive_input_is_one_line_exit_2(setting, capsys, tmp_path):
     assert len(err.splitlines()) == 1 and "top_drive." in err
 
 
-def test_the_full_model_refuses_a_controller_in_one_line(capsys, tmp_path):
-    assert main(["simulate", "--model", "full", "--top-drive", "z-torque", "--t-end", "1",
-                 "--out", str(tmp_path)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "not implemented for the full model" in err
-    with pytest.raises(ConfigError, match=r"top_drive\.controller"):
-        drillstring.simulate(model="full", top_drive="stiff-pi")
-
-
 def test_simulate_writes_the_top_of_the_string(tmp_path, capsys):
     assert main(["simulate", "--top-drive", "soft-torque", "--t-end", "10", "--out",
                  str(tmp_path)]) == 0

@@ -138,8 +138,8 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
         diagonal gives random factors on the law's force and torque, F = G11 f, T = G22 t
         (docs/bit-rock-laws.md).
     top_drive : the top boundary (``top_drive.controller``, default the configuration's):
-        axial-torsional model, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"`` add a top
-        drive to every realisation (docs/top-drive.md); a realisation whose top drive stalls
+        ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"`` add a top drive to every
+        realisation, of either model (docs/top-drive.md); a realisation whose top drive stalls
         or runs away from its set point fails (``TOP_DRIVE_OFF``, with the reason).
     flush_interval : seconds (>= 0) a finished realisation may wait to be written with the
         others finished meanwhile (a kill loses at most these); default the runner's
