@@ -226,7 +226,7 @@ TOP_DRIVES = ("imposed", "stiff-pi", "soft-torque", "z-torque")
 
 def add_top_drive_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--top-drive", choices=TOP_DRIVES,
-                   help="top boundary (axial-torsional model): the imposed top speed of the "
+                   help="top boundary: the imposed top speed of the "
                         "thesis (default) or a top drive with that speed controller "
                         "(top_drive.controller; docs/top-drive.md)")
 
