@@ -68,6 +68,7 @@ _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop
           "full": ("status", "status_reason", "controller", "mean_rop_m_s",
                    "surface_torque_mean_n_m", "motor_saturated_fraction",
                    "top_drive_stalled", "fundamental_frequency_hz",
+                   "fundamental_frequency_reason",
                    "first_torsional_frequency_hz", "stick_slip_field_index",
                    "max_nodes_on_wall", "bit_lift_off", "n_steps", "wall_time_s")}
 _SHOWN_AT_POSITION = ("axial_speed_frequency_hz", "rotation_speed_frequency_hz",

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from drillstring.post.measures import steady_rotation
 from drillstring.post.spectra import dominant_frequency
 
 __all__ = ["summarize_full"]
@@ -36,6 +37,9 @@ def summarize_full(ds: xr.Dataset, window: tuple[float, float],
     t0, t1 = window
     steady = (t >= t0) & (t <= t1)
     bit = ds.bit_speed.values[steady]
+    # a steady rotation (e.g. under a top drive that removed the stick-slip) has no
+    # fundamental: what oscillates is a decaying transient (post.measures.STEADY_AMPLITUDE)
+    steady_reason = steady_rotation(t, ds.bit_speed.values, t0, t1)
     out: dict = {
         "window_s": [float(t0), float(t1)],
         "mean_rop_m_s": float(np.mean(ds.rop.values[steady])),
@@ -43,7 +47,9 @@ def summarize_full(ds: xr.Dataset, window: tuple[float, float],
         "mean_torque_on_bit_n_m": float(np.mean(ds.torque_on_bit.values[steady])),
         "bit_speed_min_rad_s": float(bit.min()), "bit_speed_max_rad_s": float(bit.max()),
         "stick_slip_field_index": float((bit.max() - bit.min()) / (2.0 * bit.mean())),
-        "fundamental_frequency_hz": _peak(t, ds.bit_speed.values, window),
+        "fundamental_frequency_hz": None if steady_reason else _peak(t, ds.bit_speed.values,
+                                                                     window),
+        "fundamental_frequency_reason": steady_reason,
         "first_torsional_frequency_hz": first_torsional_hz,
         "steps_with_wall_contact": int(ds.attrs.get("steps_with_wall_contact", 0)),
         "max_nodes_on_wall": int(ds.nodes_on_wall.max()),

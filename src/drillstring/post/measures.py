@@ -19,7 +19,7 @@ from drillstring.dynamics.integrate import Response
 from drillstring.post import integrity, spectra
 
 __all__ = ["CYCLE_CHOICES", "F_MIN_HZ", "STEADY_AMPLITUDE", "critical_element",
-           "critical_stress", "fundamental_frequency", "summarize"]
+           "critical_stress", "fundamental_frequency", "steady_rotation", "summarize"]
 
 CYCLE_CHOICES = ("rainflow", "revolutions", "oscillations")
 
@@ -44,13 +44,22 @@ def fundamental_frequency(t: np.ndarray, bit_speed: np.ndarray, t0: float, t1: f
     ValueError
         when an oscillating bit speed has no clear spectral peak (measures undefined).
     """
+    steady = steady_rotation(t, bit_speed, t0, t1)
+    if steady is not None:
+        return None, steady
+    return spectra.dominant_frequency(t, bit_speed, t0, t1, f_min=F_MIN_HZ, f_max=f_max), None
+
+
+def steady_rotation(t: np.ndarray, bit_speed: np.ndarray, t0: float, t1: float) -> str | None:
+    """Why the bit speed (rad/s) over the window (t0, t1), s, is a steady rotation (its
+    amplitude below ``STEADY_AMPLITUDE`` of its mean: no fundamental frequency), or None."""
     _, w = spectra.time_window(t, bit_speed, t0, t1, interpolate_ends=False)
     mean, amplitude = float(w.mean()), float(w.max() - w.min()) / 2.0
     if mean > 0.0 and amplitude <= STEADY_AMPLITUDE * mean:
-        return None, (f"steady rotation: the bit speed varies by +-{amplitude / mean:.2g} of "
-                      f"its mean {mean:.4g} rad/s in the window (below {STEADY_AMPLITUDE:g}): "
-                      "no oscillation, no fundamental frequency")
-    return spectra.dominant_frequency(t, bit_speed, t0, t1, f_min=F_MIN_HZ, f_max=f_max), None
+        return (f"steady rotation: the bit speed varies by +-{amplitude / mean:.2g} of "
+                f"its mean {mean:.4g} rad/s in the window (below {STEADY_AMPLITUDE:g}): "
+                "no oscillation, no fundamental frequency")
+    return None
 
 
 def critical_element(model: AxialTorsionalString, x: float, side: str) -> int:
