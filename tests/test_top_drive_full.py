@@ -87,7 +87,9 @@ def test_energy_balance_of_the_full_model_with_a_top_drive(controller):
     motor_work = np.trapezoid(np.abs(motor), tw)
     balance = (np.trapezoid(motor + bit - dissipation, tw) - (stored[-1] - stored[0]))
     assert motor_work > 1e3                       # the motor does work in the window
-    assert abs(balance) < 1e-4 * motor_work
+    # the trapezoidal rule against the scheme's own balance at dt = 1e-3 s: measured 1e-7
+    # (SoftTorque) and 1e-6 (Z-Torque) of the motor work
+    assert abs(balance) < 1e-5 * motor_work
 
 
 def test_a_torque_limit_below_the_bit_torque_stalls_the_top_drive():
