@@ -9,6 +9,12 @@ rotation is the lifting of :mod:`drillstring.dynamics.reduced`), integrated by
 against the borehole (3-27, 3-28) and the geometric and gyroscopic forces f_se, f_ke
 (3-11, 3-26; :mod:`drillstring.dynamics.kernels.nonlinear`).
 
+With a top drive (``top_drive.controller`` not ``imposed``; issue 15, docs/top-drive.md) the
+basis is [Phi r], the rigid rotation r of the string about its axis added to the modes with
+the top rotation fixed (:func:`drillstring.dynamics.top_drive.with_top_drive`), and the
+motor torque of the speed controller is one more interface force of the step
+(:mod:`drillstring.dynamics.kernels.interface`).
+
 >>> fs = FullString(Config())
 >>> resp = fs.simulate(t_end=20.0)
 >>> resp.dataset.radial.sel(position=700.0)

@@ -1,4 +1,5 @@
-"""The axial-torsional model with a top drive: its reduced basis, and its time integration.
+"""The top drive: the reduced basis [Phi r] of both models, and the time integration of the
+axial-torsional model with it (the full model's is :mod:`drillstring.dynamics.full`).
 
 With a speed controller instead of the imposed top speed (``top_drive.controller``; issue 15,
 docs/top-drive.md) the top rotation is free, the top drive's inertia I_td lumped on it.  The

@@ -21,6 +21,14 @@ The forces split in two by how stiff they are:
 The contact set is the nodes whose radial displacement exceeds the clearance; it is updated
 within the step until no new node penetrates.
 
+With a top drive (``Model.top_drive``; issue 15) the last coordinate is the rigid rotation
+q_r, the PI loop's motor torque tau_m acts on it, and the interface holds two more rows, e_r
+(the unknown q_r') and b_top (the torque at the top tau_top): the motor torque of
+:func:`drillstring.dynamics.kernels.topdrive.motor_terms` is affine in both within a step, so
+the interface Newton solves it with the bit and the wall with its exact Jacobian, and the
+controller's state moves on once the step has converged
+(:func:`~drillstring.dynamics.kernels.topdrive.controller_update`).
+
 This module supplies the model's part of the time stepping (:func:`step`, :func:`prepare`,
 :func:`accept`, :func:`record`); the loop (step halving, lift-off and bounce, output sampling)
 is :func:`drillstring.dynamics.kernels.driver.advance`, compiled here into :func:`advance`.
