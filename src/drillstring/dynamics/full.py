@@ -55,7 +55,7 @@ from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.timoshenko import shape_functions
-from drillstring.interactions.bit.laws import law_parameters
+from drillstring.interactions.bit.laws import law_parameters, with_history
 from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
 __all__ = ["FullReduced", "FullString"]
@@ -270,15 +270,17 @@ class FullString:
         cfg = self.config
         sim, fm, br = cfg.simulation, cfg.full_model, cfg.bitrock
         fr = self.reduced_model
-        red = fr.reduced
+        red = fr.integrated        # on [Phi], or [Phi r] with a top drive
         t_end, n_steps, stepping = stepping_of(sim, t_end, bit_rock=fm.bit_rock)
         out_every = stepping.out_every
-        if br.law == "rgd":   # its hole-bottom history is kept by the axial-torsional step
-            raise ConfigError("bitrock.law = 'rgd' (regenerative) runs in the axial-torsional "
-                              "model only", parameter="bitrock.law")
-        p = law_parameters(br, bitrock_germ)
-        mass, damping, stiffness = (red.mass, red.damping, red.stiffness) if matrices is None \
-            else (np.ascontiguousarray(m, dtype=float) for m in matrices)
+        q = fr.initial_q.copy()
+        v = red.initial_velocity.copy()
+        # rgd: the hole-bottom profile of steady drilling at the bit node's initial speeds
+        p = with_history(law_parameters(br, bitrock_germ), br, float(red.bit_axial @ q),
+                         float(red.bit_axial @ v), float(red.top_speed + red.bit_rotation @ v))
+        string = fr.reduced
+        mass, damping, stiffness = (string.mass, string.damping, string.stiffness) \
+            if matrices is None else (np.ascontiguousarray(m, dtype=float) for m in matrices)
         td = fr.top_drive
         ctl = np.zeros(7)
         if td is not None:      # the string's matrices (maybe random) within [Phi r]
@@ -298,9 +300,9 @@ class FullString:
             k_ip=cfg.contact.impact_stiffness, mu_ip=cfg.contact.rubbing_friction,
             bit_on=fm.bit_rock, wall_on=fm.wall_contact, nonlinear_on=fm.geometric_nonlinearity,
             nl_data=fr.nl_data, top_drive=td is not None, ctl=ctl)
+        if br.law == "rgd":   # a law with a state: the step that keeps it
+            model = kernel.Regenerative(*model)
         n = red.size
-        q = fr.initial_q.copy()
-        v = red.initial_velocity.copy()
         n_out = n_steps // out_every + 1
         out = kernel.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)), f=np.zeros(n_out),
                             t=np.zeros(n_out), contact=np.zeros(n_out, np.int8),
