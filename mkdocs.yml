@@ -64,10 +64,12 @@ nav:
       - Measured records: measured-records.md
       - Robust optimisation: robust-optimization.md
       - Torque and drag (deviated wells): torque-drag.md
+      - Deviated-well dynamics (friction along the string): deviated-dynamics.md
   - Python API: python-api.md
   - Reports and run folders: report.md
   - Monte Carlo on a cluster: cluster.md
   - Reliability: reliability.md
+  - Start-up and timings: performance.md
   - Examples: examples.md
   - Configuration reference: configuration.md
   - API reference: api.md

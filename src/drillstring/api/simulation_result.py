@@ -9,6 +9,7 @@ import xarray as xr
 
 from drillstring.api.result import Provenance, Result, write_run_folder
 from drillstring.config import Config
+from drillstring.output.netcdf import write_netcdf
 from drillstring.output.runfolder import locked
 
 __all__ = ["SimulationResult"]
@@ -16,6 +17,7 @@ __all__ = ["SimulationResult"]
 # summary keys shown by SimulationResult.text()
 _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop_m_s",
                               "stick_slip_factor", "surface_torque_mean_n_m",
+                              "hook_load_n", "torque_drag_surface_torque_n_m",
                               "motor_saturated_fraction", "top_drive_stalled",
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "fundamental_frequency_reason", "bit_lift_off", "lift_off_time_s",
@@ -154,10 +156,10 @@ class SimulationResult(Result):
         """
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        self.dataset.to_netcdf(out / "response.nc")
+        write_netcdf(self.dataset, out / "response.nc")
         written = [out / "response.nc"]
         for name, ds in self.comparisons.items():
-            ds.to_netcdf(out / f"response_{name}.nc")
+            write_netcdf(ds, out / f"response_{name}.nc")
             written.append(out / f"response_{name}.nc")
         (out / "summary.json").write_text(self.to_json() + "\n")
         written.append(out / "summary.json")

@@ -24,7 +24,7 @@ within the step until no new node penetrates.
 With a top drive (``Model.top_drive``; issue 15) the last coordinate is the rigid rotation
 q_r, the PI loop's motor torque tau_m acts on it, and the interface holds two more rows, e_r
 (the unknown q_r') and b_top (the torque at the top tau_top): the motor torque of
-:func:`drillstring.dynamics.kernels.topdrive.motor_terms` is affine in both within a step, so
+:func:`drillstring.dynamics.kernels.topdrive.motor_affine` is affine in both within a step, so
 the interface Newton solves it with the bit and the wall with its exact Jacobian, and the
 controller's state moves on once the step has converged
 (:func:`~drillstring.dynamics.kernels.topdrive.controller_update`).
@@ -253,7 +253,7 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
         coef = np.empty(4)
         coef[0], coef[1] = lowpass_coefficients(h, model.ctl[topdrive.T_LP])
         coef[2], coef[3] = highpass_coefficients(h, model.ctl[topdrive.T_HP])
-        g_, ly0, w_, pc = topdrive.motor_terms(state.c, coef, model.ctl, h)
+        g_, w_, pc, ly0, _ = topdrive.motor_affine(model.ctl, coef, state.c, h)
         motor = interface.motor_row(Wt.shape[0] - 2, pc, g_, w_, model.ctl[topdrive.TAU_MIN],
                                     model.ctl[topdrive.TAU_MAX])
     f_now = fnl + h * fnl_rate       # f_NL extrapolated to the end of the step
@@ -316,8 +316,8 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     trial.fnl[:] = f_now
     trial.wall[0], trial.wall[1] = n_wall, f_max
     if model.top_drive:
-        topdrive.controller_update(state.c, trial.c, coef, model.ctl, h, ly0, F[F.size - 1],
-                                   Wt[Wt.shape[0] - 1] @ q1, v1[n - 1])
+        topdrive.controller_update(model.ctl, coef, state.c, trial.c, F[F.size - 1],
+                                   Wt[Wt.shape[0] - 1] @ q1, v1[n - 1], ly0, h)
     st[ITERATIONS] += iters
     st[OUTER] += outer
     return StepResult(True, f, t, Wt[0] @ q1)

@@ -57,7 +57,7 @@ from drillstring.interactions.top.filters import highpass_coefficients, lowpass_
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
            "controller_constants", "controller_update", "initial_controller", "initial_state",
-           "motor_terms", "prepare", "record", "step"]
+           "motor_affine", "prepare", "record", "step"]
 
 # layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
 # high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
@@ -142,31 +142,44 @@ def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
 
 
 @njit(cache=True, inline="always")
-def motor_terms(c, coef, ctl, h):
-    """The motor torque of a step of size h from the controller state c at its start,
-    before the clamp (module docstring): tau_m1 = pc - g_ q_r'1 - w_ tau_top1.  Returns
-    (g_, ly0, w_, pc): g_ = K_p + h/2 K_i, ly0 the low-passed torque y1 less lb tau_top1,
-    w_ = g_ Z hd lb (the Z-Torque feedback of tau_top1) and pc the constant part."""
+def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max,
+           tau_min):
+    """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m;
+    den = 1 / (1 + W T2)) clamped to [tau_min, tau_max], and its derivatives by (x0, x1,
+    x2)."""
+    tau = (pc - g_ * x2 - w_ * (t0 * f + t1 * t)) * den
+    if tau > tau_max:
+        return tau_max, 0.0, 0.0, 0.0
+    if tau < tau_min:
+        return tau_min, 0.0, 0.0, 0.0
+    return tau, -w_ * (t0 * dfu + t1 * dtu) * den, -w_ * (t0 * dfw + t1 * dtw) * den, -g_ * den
+
+
+@njit(cache=True, inline="always")
+def motor_affine(ctl, coef, c, h):
+    """The PI law of a step of size h from the controller state c, before its clamp:
+    tau_m1 = P - G q_r'1 - W tau_top1 with P = p0 (p0 - W tl once tau_top1 = tl + ... is
+    written through the step's loads).  Returns (G, W, p0, ly0, cz): the low-passed torque
+    y1 = ly0 + lb tau_top1 and the high-passed z1 = cz + hd lb tau_top1."""
     kp, ki, zf = ctl[KP], ctl[KI], ctl[ZF]
     la, lb, hc, hd = coef[0], coef[1], coef[2], coef[3]
     g_ = kp + 0.5 * h * ki
     ly0 = la * c[LP] + lb * c[TAU_TOP]           # y1 = ly0 + lb tau_top1
     cz = hc * c[HP] + hd * (ly0 - c[LP])         # z1 = cz + hd lb tau_top1
     w_ = g_ * zf * hd * lb
-    return g_, ly0, w_, ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz
+    return g_, w_, ki * (c[XI] + 0.5 * h * c[ERR]) - g_ * zf * cz, ly0, cz
 
 
 @njit(cache=True, inline="always")
-def controller_update(c, c1, coef, ctl, h, ly0, tau, tau_top, speed):
-    """c1 <- the controller state at the end of a converged step: the filters, the error
-    e1 = -q_r'1 - Z z1 (``speed`` = q_r'1), the integral (clamping anti-windup: it stops
-    while the motor is at a limit and the error pushes further into it), tau_m1 = ``tau``
-    and tau_top1; ``ly0`` of :func:`motor_terms`."""
+def controller_update(ctl, coef, c, c1, tau, tau_top, v_r, ly0, h):
+    """The controller state c1 at the end of a step of size h (the motor torque tau, the
+    surface torque tau_top, the speed q_r'1 = v_r in the turning frame; ly0 of
+    :func:`motor_affine`), anti-windup by clamping."""
     zf, tau_max, tau_min = ctl[ZF], ctl[TAU_MAX], ctl[TAU_MIN]
     lb, hc, hd = coef[1], coef[2], coef[3]
     y1 = ly0 + lb * tau_top
     z1 = hc * c[HP] + hd * (y1 - c[LP])
-    e1 = -speed - zf * z1
+    e1 = -v_r - zf * z1
     saturated = (tau >= tau_max and e1 > 0.0) or (tau <= tau_min and e1 < 0.0)
     c1[XI] = c[XI] if saturated else c[XI] + 0.5 * h * (c[ERR] + e1)
     c1[ERR], c1[LP], c1[HP] = e1, y1, z1
@@ -190,20 +203,6 @@ def initial_controller(demand, ctl, tau_top):
     c[TAU_TOP] = tau_top
     c[LP] = c[TAU_TOP]
     return c
-
-
-@njit(cache=True, inline="always")
-def _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1, den, tau_max,
-           tau_min):
-    """tau_m1 (affine in x2 and in tau_top1 = tl + T0 f + T1 t + T2 tau_m, solved for tau_m;
-    den = 1 / (1 + W T2)) clamped to [tau_min, tau_max], and its derivatives by (x0, x1,
-    x2)."""
-    tau = (pc - g_ * x2 - w_ * (t0 * f + t1 * t)) * den
-    if tau > tau_max:
-        return tau_max, 0.0, 0.0, 0.0
-    if tau < tau_min:
-        return tau_min, 0.0, 0.0, 0.0
-    return tau, -w_ * (t0 * dfu + t1 * dtu) * den, -w_ * (t0 * dfw + t1 * dtw) * den, -g_ * den
 
 
 @njit(cache=True, inline="always")
@@ -240,8 +239,8 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     x1 += omega_top
     # the motor torque: u = P - G x2 - W tau_top1 before the clamp (module docstring)
     tau_max, tau_min = ctl[TAU_MAX], ctl[TAU_MIN]
-    g_, ly0, w_, pc = motor_terms(c, coef, ctl, h)
-    pc = pc - w_ * tl
+    g_, w_, p0, ly0, _ = motor_affine(ctl, coef, c, h)
+    pc = p0 - w_ * tl
     den = 1.0 / (1.0 + w_ * T[2])
     t0, t1 = T[0], T[1]
     scale2 = abs(omega_top) + p[5]
@@ -299,7 +298,7 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
                 u_bit += U[i, 0] * q1[i]
                 tau_top += btop[i] * q1[i]
-            controller_update(c, c1, coef, ctl, h, ly0, tau, tau_top, v1[n - 1])
+            controller_update(ctl, coef, c, c1, tau, tau_top, v1[n - 1], ly0, h)
             return True, f, t, it, u_bit
     return False, 0.0, 0.0, max_iter, 0.0
 
