@@ -94,10 +94,10 @@ def simulate(config: Config | None = None, *, model: Model = "axial-torsional",
         Figs 3.22-3.24); their responses are ``SimulationResult.comparisons`` and their
         measures ``summary["compare_<name>"]``.
     top_drive : str, optional
-        Axial-torsional model: the top boundary (``top_drive.controller``; docs/top-drive.md):
+        The top boundary (``top_drive.controller``; docs/top-drive.md), in both models:
         ``"imposed"`` (the thesis' imposed top speed), or a top drive turned by a speed
         controller, ``"stiff-pi"``, ``"soft-torque"`` or ``"z-torque"``, with the set point
-        the top speed.  The full model runs ``"imposed"`` only.
+        the top speed.
     bit_law : str, optional
         The bit-rock law (``bitrock.law``): ``"thesis"`` (3-31), ``"friction-3-33"``,
         ``"detournay"``, ``"stribeck"`` or ``"rgd"`` (regenerative), in either model, with
@@ -278,6 +278,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
                    notes: list[str], options: list[str]) -> SimulationResult:
     from drillstring.dynamics.full import FullString
     from drillstring.post.full_summary import summarize_full
+    from drillstring.post.top_drive import top_of_string
 
     model = FullString(cfg)
     red = model.reduced_model.reduced
@@ -292,6 +293,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
     if torsional.size == 0:
         torsional = model.string.modes(fluid_terms=model.fluid_terms).frequencies_of("torsional")
     measures = summarize_full(ds, window, float(torsional[0]))
+    top = top_of_string(model, ds, window)
     status, reason = _status(ds, window, response, cfg, resolved, measures, None)
     summary = {"status": status, "status_reason": reason, "model": "full",
                "rpm": cfg.operation.top_speed_hz * 60.0, "fc_n": cfg.operation.static_bit_force,
@@ -302,7 +304,7 @@ def _simulate_full(cfg: Config, variants: list[str], progress: bool, allow_impla
                "lift_off_time_s": response.lift_off_time,
                "lift_off_count": response.lift_off_count,
                "n_steps": response.n_steps, "wall_time_s": response.wall_time_s,
-               "n_modes": int(red.size)}
+               "n_modes": int(red.size), **top}
     ds.attrs.update({"drillstring_version": __version__,
                      "summary": json.dumps(jsonable(summary))})
     comparisons = {}

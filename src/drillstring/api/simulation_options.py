@@ -123,8 +123,4 @@ def _with_options(config: Config | None, *, model: str, t_end, rpm, fc, dt, sche
                               f"{', '.join(BIT_LAWS)}", parameter="bit_law")
         over.append(f'bitrock.law="{bit_law}"')
     cfg = with_overrides(cfg, over)
-    if full and cfg.top_drive.controller != "imposed":
-        raise ConfigError(f"config: top_drive.controller: {cfg.top_drive.controller!r} is not "
-                          "implemented for the full model yet (only 'imposed')",
-                          parameter="top_drive.controller")
     return cfg, notes

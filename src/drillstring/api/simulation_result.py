@@ -22,7 +22,10 @@ _SHOWN = {"axial-torsional": ("status", "status_reason", "controller", "mean_rop
                               "max_von_mises_pa", "fatigue_damage", "fundamental_frequency_hz",
                               "fundamental_frequency_reason", "bit_lift_off", "lift_off_time_s",
                               "n_steps", "wall_time_s"),
-          "full": ("status", "status_reason", "mean_rop_m_s", "fundamental_frequency_hz",
+          "full": ("status", "status_reason", "controller", "mean_rop_m_s",
+                   "surface_torque_mean_n_m", "motor_saturated_fraction",
+                   "top_drive_stalled", "fundamental_frequency_hz",
+                   "fundamental_frequency_reason",
                    "first_torsional_frequency_hz", "stick_slip_field_index",
                    "max_nodes_on_wall", "bit_lift_off", "n_steps", "wall_time_s")}
 _SHOWN_AT_POSITION = ("axial_speed_frequency_hz", "rotation_speed_frequency_hz",
@@ -124,17 +127,21 @@ class SimulationResult(Result):
             if self.comparisons:
                 written += plot_full_comparison({"reference": self.dataset, **self.comparisons},
                                                 self.window, out)
-            return written
+            return written + self._plot_top(out, self.window)
         from drillstring.output.plots.simulation import plot_simulation
 
         window = self.window if self.status == "ok" else None
         written = plot_simulation(self.dataset, self.dataset["von_mises"].values, window, out,
                                   {"stress_limit": self.config.integrity.stress_limit})
-        if "top_drive_speed" in self.dataset:
-            from drillstring.output.plots.top_drive import plot_top_of_string
+        return written + self._plot_top(out, window)
 
-            written += plot_top_of_string(self.dataset, window, out)
-        return written
+    def _plot_top(self, out: Path, window) -> list[Path]:
+        """With a top drive: ``top_and_bit_speed.png`` and ``surface_torque.png``."""
+        if "top_drive_speed" not in self.dataset:
+            return []
+        from drillstring.output.plots.top_drive import plot_top_of_string
+
+        return plot_top_of_string(self.dataset, window, out)
 
     @locked
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,

@@ -56,8 +56,8 @@ from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
-           "controller_constants", "controller_update", "initial_state", "motor_affine",
-           "prepare", "record", "step"]
+           "controller_constants", "controller_update", "initial_controller", "initial_state",
+           "motor_affine", "prepare", "record", "step"]
 
 # layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
 # high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
@@ -187,6 +187,24 @@ def controller_update(ctl, coef, c, c1, tau, tau_top, v_r, ly0, h):
     c1[SAT] = 1.0 if (tau >= tau_max or tau <= tau_min) else 0.0
 
 
+@njit(cache=True)
+def initial_controller(demand, ctl, tau_top):
+    """The controller state at t = 0, the top drive at the set point: the motor gives the
+    torque ``demand`` of the steady rotation, clamped to [tau_min, tau_max], held by the
+    integral (xi = tau_m / K_i) when K_i > 0 (else tau_m = 0); ``tau_top`` the torque at
+    the top of the string (the low-pass starts there)."""
+    tau = min(max(demand, ctl[TAU_MIN]), ctl[TAU_MAX])
+    c = np.zeros(CTL_SIZE)
+    if ctl[KI] > 0.0:
+        c[XI] = tau / ctl[KI]
+    else:
+        tau = 0.0
+    c[TAU_M] = tau
+    c[TAU_TOP] = tau_top
+    c[LP] = c[TAU_TOP]
+    return c
+
+
 @njit(cache=True, inline="always")
 def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
           max_iter, newton, contact, q1, v1, a1, c1):
@@ -294,17 +312,9 @@ def initial_state(model, q, v):
     bu, bt, ctl = model.bu, model.bt, model.ctl
     n = bu.size
     f, t, _, _, _, _ = _law(bu @ v, model.omega_top + bt @ v, True, model.p)
-    tau = min(max(-t - model.g[n - 1], ctl[TAU_MIN]), ctl[TAU_MAX])
-    c = np.zeros(CTL_SIZE)
-    if ctl[KI] > 0.0:
-        c[XI] = tau / ctl[KI]
-    else:
-        tau = 0.0
-    c[TAU_M] = tau
-    c[TAU_TOP] = model.btop @ q
-    c[LP] = c[TAU_TOP]
+    c = initial_controller(-t - model.g[n - 1], ctl, model.btop @ q)
     rhs = model.g + bu * (f + model.f_c) + bt * t - model.C @ v - model.K @ q
-    rhs[n - 1] += tau
+    rhs[n - 1] += c[TAU_M]
     a = np.linalg.solve(model.M, rhs)
     st = np.zeros(ST_SIZE)
     st[CONTACT], st[HOLE], st[FIRST_LIFT] = 1.0, bu @ q, -1.0
