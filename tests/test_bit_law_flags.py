@@ -105,13 +105,13 @@ def test_convergence_runs_the_law(monkeypatch, tmp_path):
               str(tmp_path)])
 
 
+# the regenerative law runs in both models, with the imposed top speed only
 @pytest.mark.parametrize("argv", [
-    ("convergence", "--modes", "4,8"),
-    ("identify", "--synthetic-delta", "0.06", "--model", "full"),
-    ("sweep", "--set", "bitrock.torque_multiplier=1"),                 # full model
+    ("simulate", "--model", "full", "--top-drive", "stiff-pi"),
+    ("sweep", "--set", "bitrock.torque_multiplier=1", "--top-drive", "z-torque"),  # full model
     ("top-drive-map", "--controllers", "imposed,stiff-pi"),            # a top drive
     ("optimize", "--deterministic", "--top-drive", "soft-torque"),
-], ids=["convergence", "identify-full", "sweep-full", "top-drive-map", "optimize"])
+], ids=["simulate-full", "sweep-full", "top-drive-map", "optimize"])
 def test_rgd_is_refused_where_it_cannot_run_in_one_line(capsys, tmp_path, argv):
     rc, out, err = cli(capsys, *argv, "--bit-law", "rgd", "--out", str(tmp_path / "x"))
     assert rc == 2 and out == "" and len(err) == 1, err

@@ -107,8 +107,8 @@ class Output(NamedTuple):
 class Plan(NamedTuple):
     """What a step of size h needs (:func:`_step_matrices`)."""
 
-    km: np.ndarray         # K_eff^-1 M
-    kc: np.ndarray         # K_eff^-1 C
+    km_t: np.ndarray       # (K_eff^-1 M)^T, C-contiguous (the order _step reads it)
+    kc_t: np.ndarray       # (K_eff^-1 C)^T
     c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
     ku: np.ndarray         # K_eff^-1 U (n, 3)
     S: np.ndarray          # b1 U^T K_eff^-1 U (3, 3)
@@ -133,12 +133,14 @@ def bundle(M, C, K, g, bu, bt, btop, omega_top: float, f_c: float, p, ctl) -> Mo
 
 @njit(cache=True)
 def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
-    """K_eff^-1 M, K_eff^-1 C, K_eff^-1 (g + b_u f_c), K_eff^-1 U, S = b1 U^T K_eff^-1 U,
-    T = btop^T K_eff^-1 U and the filters' coefficients, once per step size."""
+    """(K_eff^-1 M)^T, (K_eff^-1 C)^T, K_eff^-1 (g + b_u f_c), K_eff^-1 U,
+    S = b1 U^T K_eff^-1 U, T = btop^T K_eff^-1 U and the filters' coefficients, once per step
+    size (the transposes as in :func:`.newmark._plan`)."""
     km, kc, c0, ku, S = _imposed_step_matrices(M, C, K, g, U, f_c, h)
     la, lb = lowpass_coefficients(h, ctl[T_LP])
     hc, hd = highpass_coefficients(h, ctl[T_HP])
-    return km, kc, c0, ku, S, btop @ ku, np.array([la, lb, hc, hd])
+    return (np.ascontiguousarray(km.T), np.ascontiguousarray(kc.T), c0, ku, S, btop @ ku,
+            np.array([la, lb, hc, hd]))
 
 
 @njit(cache=True, inline="always")
@@ -206,7 +208,7 @@ def initial_controller(demand, ctl, tau_top):
 
 
 @njit(cache=True, inline="always")
-def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
+def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
           max_iter, newton, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h with the controller (module
     docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Convergence: |dx_k| <= tol
@@ -217,11 +219,13 @@ def _step(km, kc, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h,
     for i in range(n):
         q1[i] = b0 * q[i] + b2 * v[i] + b3 * a[i]
         a1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
+    # column by column, as newmark._step: the same sums in the same order, vectorised over i
     for i in range(n):
-        s = c0[i]
-        for j in range(n):
-            s += km[i, j] * q1[j] + kc[i, j] * a1[j]
-        v1[i] = s
+        v1[i] = c0[i]
+    for j in range(n):
+        qj, aj = q1[j], a1[j]
+        for i in range(n):
+            v1[i] += km_t[j, i] * qj + kc_t[j, i] * aj
     xl0 = xl1 = x0 = x1 = tl = 0.0
     for i in range(n):
         q1[i] = v1[i]
@@ -329,7 +333,7 @@ def prepare(model, h):
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
-    ok, f, t, it, u_bit = _step(plan.km, plan.kc, plan.c0, plan.ku, plan.S, plan.T, plan.coef,
+    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, plan.T, plan.coef,
                                 model.U, model.btop, model.omega_top, model.p, model.ctl,
                                 state.q, state.v, state.a, state.c, h, stepping.tolerance,
                                 stepping.max_iterations, stepping.newton, contact, trial.q,
