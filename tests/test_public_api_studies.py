@@ -156,7 +156,7 @@ def test_robust_optimisation_on_two_points(cfg, tmp_path):
         assert len(g.confidence_95.stress) == 2 and len(g.by_choice) == 6
     data = json.loads(res.to_json())
     assert data["uncertainty"] == {"bitrock": 0.005, "mass": 0.001, "damping": 0.001,
-                                   "stiffness": 0.001}
+                                   "stiffness": 0.001, "friction": 0.0}
     assert list(data)[:5] == ["mode", "p_risk", "samples", "seed", "uncertainty"]
     with pytest.raises(dst.ConfigError, match="store"):
         dst.optimize(cfg, robust=True)
