@@ -30,8 +30,10 @@ compiles the loop (NumbaIRAssumptionWarning, silenced by
 :func:`drillstring.dynamics.top_drive.integrate_top_drive`); the inlined and the called
 step give the same response to the last digit.
 
-The bit law is called through :func:`drillstring.dynamics.kernels.newmark._law`, the same as
-the imposed-speed step.
+The bit law is :func:`drillstring.dynamics.kernels.newmark._law`, the same function as in the
+imposed-speed step, inlined into the step (``_law``): called, it left the run with the
+controller 30-40 % slower than the imposed-speed one (bench/top_drive.py); inlined, the
+response is the same to the last digit.
 """
 
 from __future__ import annotations
@@ -51,9 +53,15 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
-from drillstring.dynamics.kernels.newmark import _constants, _law
+from drillstring.dynamics.kernels.newmark import _constants
+from drillstring.dynamics.kernels.newmark import _law as _called_law
 from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step_matrices
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
+
+# the bit law of the imposed-speed step, the same function inlined into the step: called,
+# each evaluation spilled the step's ~30 live scalars (x86-64 keeps no float register across
+# a call) and passed p, which made the run about 30 % slower than the imposed-speed one
+_law = njit(inline="always")(_called_law.py_func)
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
            "controller_constants", "controller_update", "initial_controller", "initial_state",
