@@ -59,8 +59,8 @@ from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
 # the bit law of the imposed-speed step, the same function inlined into the step: called,
-# each evaluation spilled the step's ~30 live scalars (x86-64 keeps no float register across
-# a call) and passed p, which made the run about 30 % slower than the imposed-speed one
+# each evaluation stored and reloaded the step's ~30 live scalars around the call (x86-64
+# keeps no float register across a call; the assembly shows it) and counted a reference to p
 _law = njit(inline="always")(_called_law.py_func)
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
