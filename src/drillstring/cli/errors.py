@@ -27,6 +27,7 @@ PARAMETER_DESTS = {
     "uncertainty.mass": "delta_mass",
     "uncertainty.damping": "delta_damping",
     "uncertainty.stiffness": "delta_stiffness",
+    "uncertainty.friction": "delta_friction",
     # identification.likelihood: kind='density' | 'thesis' (identify --likelihood)
     "kind": "likelihood",
     # studies.convergence.mesh_variants / mode_variants (convergence --elements / --modes)
