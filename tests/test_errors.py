@@ -280,6 +280,9 @@ def test_every_table_entry_names_a_flag_of_some_command():
 CLI_CASES = [
     (["montecarlo", "--samples", "2", "--delta-bitrock", "0.9"], "--delta-bitrock: 0.9 is"),
     (["montecarlo", "--samples", "2", "--delta-stiffness", "0.9"], "--delta-stiffness: 0.9 is"),
+    (["montecarlo", "--config", str(Path(__file__).resolve().parent.parent / "examples"
+                                    / "s_shaped_well.toml"), "--samples", "2",
+      "--delta-friction", "-0.5"], "--delta-friction: -0.5 must be"),
     (["montecarlo", "--samples", "2", "--flush-interval", "-1"], "--flush-interval: -1.0 is"),
     (["identify", "--synthetic-delta", "0.7"], "--synthetic-delta: 0.7 lies outside"),
     (["identify", "--synthetic-delta", "0.06", "--deltas", "0.02,0.9"], "--deltas: [0.9] lie"),
