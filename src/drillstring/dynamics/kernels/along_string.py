@@ -52,8 +52,10 @@ from drillstring.dynamics.kernels.topdrive import (
     TAU_MIN,
     TAU_TOP,
     XI,
+    accept,  # the top drive's: the same state and output fields
     controller_update,
     motor_affine,
+    record,
 )
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 from drillstring.interactions.wall.along_string import wall_friction
@@ -300,23 +302,6 @@ def step(model, plan, stepping, state, trial, h, contact, st):
                                 contact, trial.q, trial.v, trial.a, trial.c)
     st[ITERATIONS] += it
     return StepResult(ok, f, t, u_bit)
-
-
-def accept(model, state, trial, h, st):
-    """state <- trial (the controller's state with it)."""
-    q, v, a, q1, v1, a1 = state.q, state.v, state.a, trial.q, trial.v, trial.a
-    for i in range(q.size):
-        q[i], v[i], a[i] = q1[i], v1[i], a1[i]
-    c, c1 = state.c, trial.c
-    for i in range(c.size):
-        c[i] = c1[i]
-
-
-def record(model, out, row, src, f_bit, t_bit, contact):
-    """Output row ``row``: q, q', f_bit, t_bit, tau_m, tau_top and the contact flag."""
-    out.q[row], out.v[row], out.f[row], out.t[row] = src.q, src.v, f_bit, t_bit
-    out.tau_m[row], out.tau_top[row] = src.c[TAU_M], src.c[TAU_TOP]
-    out.contact[row] = contact
 
 
 @njit(cache=True, nogil=True)
