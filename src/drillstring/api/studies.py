@@ -170,7 +170,7 @@ def convergence(config: Config | None = None, *, elements: str | Sequence | None
     workers : parallel worker processes (1: in this process).
     progress : called as ``progress(done, total)`` runs.
     bit_law : the bit-rock law of every run (``bitrock.law``, default the configuration's;
-        docs/bit-rock-laws.md; not ``"rgd"``, which runs in the axial-torsional model only).
+        docs/bit-rock-laws.md; ``"rgd"`` with the imposed top speed only).
     """
     from drillstring.studies import convergence as cv
 
@@ -370,7 +370,7 @@ def sweep(config: Config | None = None, *, sets: Sequence[str] | Mapping[str, Se
         from its set point fails, with the reason.
     progress : called as ``progress(done, total)`` runs.
     bit_law : the bit-rock law of every variant (``bitrock.law``, default the
-        configuration's; docs/bit-rock-laws.md; ``"rgd"`` in the axial-torsional model only).
+        configuration's; docs/bit-rock-laws.md; ``"rgd"`` with the imposed top speed only).
     allow_implausible : run variants outside the plausible ranges, or a time step that
         cannot resolve the model, anyway (every variant is checked before the first runs,
         :mod:`drillstring.api.preflight`): ImplausibleWarnings instead of the error,
