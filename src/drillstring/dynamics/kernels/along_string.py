@@ -52,7 +52,9 @@ from drillstring.dynamics.kernels.topdrive import (
     TAU_MIN,
     TAU_TOP,
     XI,
-    accept,  # the top drive's: the same state and output fields
+    Output,  # the top drive's state, output rows, accept and record: the same fields
+    State,
+    accept,
     controller_update,
     motor_affine,
     record,
@@ -88,27 +90,6 @@ class Model(NamedTuple):
     p: np.ndarray          # bit-law constants (kernels/newmark.py)
     ctl: np.ndarray        # controller constants (kernels/topdrive.py)
     controlled: bool       # a top drive turns the top: the last coordinate is q_r
-
-
-class State(NamedTuple):
-    """Newmark state q, q', q'' (n,) and the controller state c (CTL_SIZE,)."""
-
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    c: np.ndarray
-
-
-class Output(NamedTuple):
-    """Stored rows: q, q' (rows, n), f_bit, t_bit, tau_m, tau_top (rows,), bit on the rock."""
-
-    q: np.ndarray
-    v: np.ndarray
-    f: np.ndarray
-    t: np.ndarray
-    tau_m: np.ndarray
-    tau_top: np.ndarray
-    contact: np.ndarray
 
 
 class Plan(NamedTuple):
