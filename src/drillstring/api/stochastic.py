@@ -246,6 +246,8 @@ class StatisticsResult(Record):
     Attributes
     ----------
     model : the model of the store.
+    operation : "drilling", or "off-bottom" (a rotation with no bit contact: its own
+        measures, :mod:`drillstring.stochastic.adapters`).
     n_requested, n_done, n_failed, n_pending : realisations by status.
     excluded : failure reason -> realisations left out of the statistics for it.
     failure_reasons : index of a failed realisation -> its message.
@@ -254,7 +256,7 @@ class StatisticsResult(Record):
     seed : its root seed.
     conv : conv(n_s), n_s = 1 .. n_done (4-19), rad^2/s.
     measures : name -> :class:`Measure` of each summary measure (full model: per position,
-        ``name@<x>m``).
+        ``name@<x>m``); with random friction along the string also of ``friction_factor``.
     store : the store (None when given as a Dataset); ``level``: probability level of the
         envelopes; ``config``: the configuration of the ensemble; ``run``: the provenance of
         the run that filled it (``run.json`` content; empty if none was recorded).
@@ -265,6 +267,7 @@ class StatisticsResult(Record):
     """
 
     model: str
+    operation: str
     n_requested: int
     n_done: int
     n_failed: int

@@ -43,6 +43,10 @@ def add_parser(sub) -> None:
                             "Gamma factor of mean 1")):
         pm.add_argument(f"--delta-{name}", type=float, default=0.0, metavar="D",
                         help=f"dispersion of {what} ({eq}; default 0)")
+    pm.add_argument("--off-bottom", action="store_true",
+                    help="rotate off bottom: no bit-rock law, the bit hanging free "
+                         "(operation.off_bottom; axial-torsional model): the store holds the "
+                         "off-bottom measures (surface torque, bit speed, stick-slip)")
     pm.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     pm.add_argument("--out", type=Path, required=True, metavar="STORE.zarr",
                     help="Zarr store; rerunning the same command resumes it")
@@ -86,6 +90,12 @@ def run_montecarlo(args) -> int:
 
     # monte_carlo() checks the configuration it runs (options applied) and the time step
     cfg = load(args, default_config(args.model), check=False)
+    if args.off_bottom:
+        from drillstring.config import ConfigError, with_overrides
+
+        if args.model != "axial-torsional":
+            raise ConfigError("--off-bottom: an option of the axial-torsional model")
+        cfg = with_overrides(cfg, ["operation.off_bottom=true"])
     with implausible_warnings(args):
         result = monte_carlo(
             cfg, rpm=args.rpm, fc=args.fc, samples=args.samples, out=args.out,
@@ -113,11 +123,13 @@ def run_stats(args) -> int:
     if args.json:
         print(out.to_json())
     else:
-        print(f"{args.store} ({out.model} model): {out.n_done} done, "
+        what = f"{out.model} model" + (", off bottom" if out.operation == "off-bottom" else "")
+        print(f"{args.store} ({what}): {out.n_done} done, "
               f"{out.n_failed} failed, {out.n_pending} pending of {out.n_requested}; "
               f"uncertainty {dataclasses.asdict(out.uncertainty)}, seed {out.seed}")
-        print(f"  n_lifted_off_kept: {out.n_lifted_off_kept} (the bit lifted off and came "
-              "back; kept in the statistics)")
+        if out.operation != "off-bottom":   # no bit contact off bottom: nothing lifts off
+            print(f"  n_lifted_off_kept: {out.n_lifted_off_kept} (the bit lifted off and "
+                  "came back; kept in the statistics)")
         for reason, n in out.excluded.items():
             print(f"  excluded from the statistics: {n} ({reason})")
         width = max([26, *map(len, out.measures)])

@@ -210,8 +210,11 @@ class AxialTorsionalString:
         once normalised)."""
         other = copy.copy(self)
         wall = self.wall_contact
+        # the rotating case's tension does not depend on mu (all friction goes to torque):
+        # the normal forces stay, the soft string's torque int mu_k N r ds scales with mu
         other.__dict__["wall_contact"] = dataclasses.replace(
-            wall, mu_k=wall.mu_k * factor, mu_s=wall.mu_s * factor)
+            wall, mu_k=wall.mu_k * factor, mu_s=wall.mu_s * factor,
+            surface_torque=wall.surface_torque * factor)
         return other
 
     def _integrate_along_string(self, red: ReducedModel, t_end, progress, bitrock_germ

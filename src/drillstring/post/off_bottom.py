@@ -1,6 +1,9 @@
 """Measures of a rotation off bottom (``operation.off_bottom``; docs/deviated-dynamics.md):
 no bit-rock law, so no rate of penetration nor fatigue per metre drilled; the stick-slip of
-the bit speed, its fundamental frequency and the stress are what the run tells.
+the bit speed, its fundamental frequency, the time the bit spends stuck, the surface torque
+(mean, range and swing: what the rig reads) and the stress are what the run tells.  The same
+keys are a simulation's summary and a Monte Carlo realisation's row
+(:mod:`drillstring.stochastic.adapters`).
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ import numpy as np
 
 from drillstring.post import integrity
 from drillstring.post.measures import fundamental_frequency
-from drillstring.post.status import run_status
+from drillstring.post.status import STUCK_FRACTION, run_status
 
 __all__ = ["off_bottom_measures", "off_bottom_status"]
 
@@ -24,19 +27,35 @@ def off_bottom_status(ds, window: tuple[float, float], *, time_step: float,
 
 
 def off_bottom_measures(ds, von_mises: np.ndarray, window: tuple[float, float],
-                        definition: str, n_steps: int, wall_time_s: float) -> dict:
+                        definition: str, n_steps: int, wall_time_s: float, *,
+                        top_speed: float | None = None) -> dict:
     """The summary keys of an off-bottom run over the window (t0, t1), s: the stick-slip
-    factor of the bit speed (``definition`` and both), its fundamental frequency, the mean
-    bit speed and the largest von Mises stress at the critical point."""
+    factor of the bit speed (``definition`` and both, 4-57), its fundamental frequency, the
+    mean, least and largest bit speed (rad/s), the largest von Mises stress at the critical
+    point (Pa), and where ``ds`` holds ``surface_torque`` its least and the swing
+    max - min (N m; the torque swing of Aarsnes & Shor 2018, about
+    2 tau_max (1 - mu_k / mu_s) in stick-slip).  With the top speed Omega (``top_speed``,
+    rad/s) also ``stuck_fraction``: the share of the window's samples where the bit turns
+    below ``STUCK_FRACTION`` Omega (the threshold of a stuck run,
+    :func:`drillstring.post.status.run_status`)."""
     t, omega = ds["time"].values, ds["bit_speed"].values
     t0, t1 = window
     w = (t >= t0) & (t <= t1)
     ss = {d: integrity.stick_slip_factor(t, omega, t0, t1, definition=d)
           for d in ("thesis", "field")}
     fundamental, why = fundamental_frequency(t, omega, t0, t1)
-    return {"off_bottom": True, "stick_slip_factor": ss[definition],
-            "stick_slip_definition": definition, "stick_slip_by_definition": ss,
-            "fundamental_frequency_hz": fundamental, "fundamental_frequency_reason": why,
-            "mean_bit_speed_rad_s": float(omega[w].mean()),
-            "max_von_mises_pa": float(von_mises[w].max()), "n_steps": n_steps,
-            "wall_time_s": wall_time_s}
+    out = {"off_bottom": True, "stick_slip_factor": ss[definition],
+           "stick_slip_definition": definition, "stick_slip_by_definition": ss,
+           "fundamental_frequency_hz": fundamental, "fundamental_frequency_reason": why,
+           "mean_bit_speed_rad_s": float(omega[w].mean()),
+           "bit_speed_min_rad_s": float(omega[w].min()),
+           "bit_speed_max_rad_s": float(omega[w].max()),
+           "max_von_mises_pa": float(von_mises[w].max()), "n_steps": n_steps,
+           "wall_time_s": wall_time_s}
+    if top_speed is not None:
+        out["stuck_fraction"] = float(np.mean(omega[w] < STUCK_FRACTION * abs(top_speed)))
+    if "surface_torque" in ds:
+        torque = ds["surface_torque"].values[w]
+        out["surface_torque_min_n_m"] = float(torque.min())
+        out["surface_torque_swing_n_m"] = float(torque.max() - torque.min())
+    return out

@@ -4,7 +4,9 @@ Only realisations with status 'done' enter the statistics; every result says how
 excluded and why (the failure reasons recorded in the store).  Works on the stores of both
 models (:mod:`drillstring.stochastic.adapters`): the (time, position) fields of the full model
 (radial displacement) get envelopes at every position, its per-position measures are reported
-as ``name@<x>m``.
+as ``name@<x>m``.  An off-bottom store (attribute ``operation``) has its own measures and no
+lift-off; a store with random friction along the string reports the statistics of its
+``friction_factor`` with the measures (an input, for comparison with its distribution).
 """
 
 from __future__ import annotations
@@ -86,7 +88,8 @@ def _finite_or_none(x) -> float | None:
 
 
 def summary_statistics(ds: xr.Dataset) -> dict:
-    """Counts, exclusions with reasons, conv(n_s), and mean / CoV of each summary measure."""
+    """Counts, exclusions with reasons, conv(n_s), and mean / CoV of each summary measure
+    (and of the friction factor, where the store holds it)."""
     status = ds["status"].values
     done = _done(ds)
     failures = json.loads(ds.attrs.get("failures", "{}"))
@@ -94,16 +97,20 @@ def summary_statistics(ds: xr.Dataset) -> dict:
     codes = ds["failure"].values
     excluded = {FAILURES[c]: int((codes[status == FAILED] == c).sum())
                 for c in FAILURES if (codes[status == FAILED] == c).any()}
-    out = {"model": spec.name, "n_requested": int(status.size), "n_done": int(done.size),
+    out = {"model": spec.name, "operation": spec.operation, "n_requested": int(status.size),
+           "n_done": int(done.size),
            "n_failed": int((status == FAILED).sum()),
            "n_pending": int((status == PENDING).sum()), "excluded": excluded,
            "failure_reasons": failures,
            # kept, not excluded: with lift_off = 'bounce' a bit that leaves the rock and comes
            # back is a valid realisation (dropping those would bias the statistics)
-           "n_lifted_off_kept": int((ds["lift_off_count"].values[done] > 0).sum()),
+           "n_lifted_off_kept": (int((ds["lift_off_count"].values[done] > 0).sum())
+                                 if "lift_off_count" in ds else 0),
            "uncertainty": json.loads(ds.attrs["uncertainty"]), "seed": ds.attrs["seed"],
            "conv": convergence(ds).tolist() if done.size else [], "measures": {}}
     columns = [(key, unit, ds[key].values[done]) for key, unit in spec.summary.items()]
+    if "friction_factor" in ds:
+        columns.append(("friction_factor", "1", ds["friction_factor"].values[done]))
     for key, unit in spec.summary_fields.items():
         v = ds[key].values[done]
         columns += [(f"{key}@{x:g}m", unit, v[:, j])

@@ -2,11 +2,13 @@
 
 One store holds an ensemble: the configuration, uncertainty levels and seed that define it
 (attributes), the deterministic response, and per realisation (``sample``) the stored series,
-the scalar summary measures (one ``measures`` (sample, measure) array), the germ [G_b] and two
-flags: ``status`` (:data:`PENDING`, :data:`DONE`, :data:`FAILED`) and, for a failed one,
-``failure`` (a key of :data:`FAILURES`; :data:`NO_FAILURE` otherwise).  These constants are
-the one definition of both flags: compare with them, never with bare numbers.  The layout of
-each model is its :class:`~drillstring.stochastic.adapters.StoreSpec`.
+the scalar summary measures (one ``measures`` (sample, measure) array), the germ [G_b], with
+random friction along the string the factor ``friction_factor`` (sample), and two flags:
+``status`` (:data:`PENDING`, :data:`DONE`, :data:`FAILED`) and, for a failed one, ``failure``
+(a key of :data:`FAILURES`; :data:`NO_FAILURE` otherwise).  These constants are the one
+definition of both flags: compare with them, never with bare numbers.  The layout of each
+model is its :class:`~drillstring.stochastic.adapters.StoreSpec` (off bottom another one, and
+the attribute ``operation = "off-bottom"``).
 
 Every chunk of every array of a store of format :data:`FORMAT_VERSION` (the ``format_version``
 attribute; stores without it are format 1) ends with a CRC-32C checksum (Zarr's
@@ -177,6 +179,16 @@ def _remove_partial_files(path: Path) -> None:
             f.unlink(missing_ok=True)
 
 
+def friction_factor_attrs(dispersion: float) -> dict:
+    """The attributes of a store's ``friction_factor`` (sample): its units and distribution
+    (:func:`drillstring.stochastic.uncertainty.friction_factor`)."""
+    return {"units": "1", "long_name": "random factor on the friction coefficients along the "
+                                       "string (mu_k and mu_s of every node and interval)",
+            "distribution": f"Gamma(shape = 1/delta_f^2, scale = delta_f^2): mean 1, "
+                            f"coefficient of variation delta_f = {dispersion!r}",
+            "delta_f": float(dispersion)}
+
+
 def _identity(cfg: Config, unc, seed: int, samples: int) -> dict:
     return {"config": cfg.to_toml(), "uncertainty": json.dumps(dataclasses.asdict(unc)),
             "seed": int(seed), "samples": int(samples)}
@@ -255,6 +267,9 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
         coords["position"] = ("position", pos, {"units": "m", "long_name": "depth from the top"})
         if "clearance" in deterministic.coords:   # R_ch - R_o at each position
             coords["clearance"] = ("position", deterministic["clearance"].values, {"units": "m"})
+    if unc.friction > 0.0:   # the random friction factor of each realisation (absent: 1)
+        data["friction_factor"] = ("sample", dask.array.full(n, np.nan, chunks=n),
+                                   friction_factor_attrs(unc.friction))
     data["bitrock_germ"] = (("sample", "row", "col"),
                             dask.array.full((n, 2, 2), np.nan, chunks=(n, 2, 2)),
                             {"long_name": "[G_b] of the random bit-rock law (4-15)"})
@@ -266,6 +281,8 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
              "format_version": FORMAT_VERSION,
              "window": json.dumps(list(cfg.simulation.window)), "failures": "{}",
              "seed_rule": "numpy SeedSequence(seed, spawn_key=(index,))", "model": spec.name}
+    if spec.operation != "drilling":   # absent: drilling (the stores written before it)
+        attrs["operation"] = spec.operation
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     # Zarr's cost is per chunk file: the series in chunks of ~ROW_CHUNK_BYTES (whole rows),
     # the per-sample arrays in chunks of SAMPLE_CHUNK samples (a store of 10^4 samples would
@@ -280,7 +297,7 @@ def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
         return (min(n, SAMPLE_CHUNK), *shape[1:])
 
     nan_filled = (*spec.series, *spec.fields, "measures", *spec.summary_fields,
-                  "bitrock_germ")
+                  "bitrock_germ", *(["friction_factor"] if "friction_factor" in data else []))
     crc = _checksums()
     encoding = {v: {"chunks": chunks(v), "_FillValue": np.nan, "compressors": crc}
                 for v in nan_filled}

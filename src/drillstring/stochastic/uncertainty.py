@@ -18,7 +18,6 @@ from threadpoolctl import threadpool_limits
 
 from drillstring.config import ConfigError
 from drillstring.dynamics.integrate import IntegrationError
-from drillstring.post.status import response_status
 from drillstring.post.top_drive import top_drive_status
 from drillstring.stochastic.adapters import adapter_for
 from drillstring.stochastic.random_matrices import (
@@ -89,7 +88,7 @@ def friction_factor(dispersion: float, rng: np.random.Generator) -> float:
 def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     """Simulate realisation ``index``: random [G_b] (4-15), random M_r, C_r, K_r (4-2) and
     the friction factor (:func:`friction_factor`), drawn in that order from the index's own
-    generator.
+    generator; the factor is in the row (``friction_factor``, stored where it is random).
 
     ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
     :class:`~drillstring.dynamics.full.FullString` or their adapter
@@ -106,7 +105,8 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
                                           (uncertainty.mass, uncertainty.damping,
                                            uncertainty.stiffness), rng)
     friction = friction_factor(uncertainty.friction, rng)
-    out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ}
+    out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ,
+           "friction_factor": friction}
     start = time.perf_counter()
     try:
         response = adapter.simulate(germ, (m, c, k), friction_factor=friction)
@@ -128,8 +128,9 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     except ValueError as err:
         return {**out, "status": FAILED, "failure": MEASURES_UNDEFINED, "reason": str(err)}
     # measures that exist may still not describe drilling: a bit that lifted off at the
-    # first step and bounces, one off the rock, a stuck one, a non-finite response
-    status, reason = response_status(response, cfg)
+    # first step and bounces, one off the rock, a stuck one, a non-finite response (off
+    # bottom: a stuck or non-finite one)
+    status, reason = adapter.status(response)
     if status != "ok":
         return {**out, "status": FAILED, "failure": NOT_DRILLING, "reason": f"{status}: {reason}"}
     out["wall_time_s"] = time.perf_counter() - start

@@ -43,7 +43,8 @@ class _RowWriter:
         self.measures = ([str(m) for m in self.group["measure"][:]]
                          if "measures" in self.group else None)
         names = (*spec.series, *spec.fields, *spec.summary_fields, "bitrock_germ", "failure",
-                 *(["measures"] if self.measures else spec.summary), "status")
+                 *(["measures"] if self.measures else spec.summary),
+                 *(["friction_factor"] if "friction_factor" in self.group else []), "status")
         self.arrays = {name: self.group[name].async_array for name in names}
         self.cache: dict[tuple[str, int], np.ndarray] = {}   # (array, chunk) -> its values
         self.pending = self.group["status"][:] == PENDING   # rows not yet on disk
@@ -81,6 +82,8 @@ class _RowWriter:
             out["measures"] = [summary.get(s, np.nan) for s in self.measures]
         else:
             out |= {s: summary.get(s, np.nan) for s in self.spec.summary}
+        if "friction_factor" in self.arrays:
+            out["friction_factor"] = res.get("friction_factor", np.nan)
         return out | {"bitrock_germ": res["germ"], "failure": res["failure"],
                       "status": res["status"]}
 

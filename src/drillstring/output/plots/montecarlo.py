@@ -10,7 +10,8 @@ from drillstring.output.plots.common import _save, plt
 
 _LABELS = {"rop": ("ROP (m/h)", 3600.0), "bit_speed": ("bit speed (RPM)", 60 / (2 * np.pi)),
            "weight_on_bit": ("weight on bit (kN)", 1e-3),
-           "torque_on_bit": ("torque on bit (kN m)", 1e-3)}
+           "torque_on_bit": ("torque on bit (kN m)", 1e-3),
+           "surface_torque": ("surface torque (kN m)", 1e-3)}
 
 
 def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
@@ -19,9 +20,11 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
     the envelope, mean and deterministic response of every stored quantity over the window, a
     few realisations of the bit speed, and the envelope of the bit-speed spectrum; for a
     full-model store also the radial displacement at each position
-    (:func:`drillstring.output.plots.full.plot_radial_envelopes`)."""
+    (:func:`drillstring.output.plots.full.plot_radial_envelopes`).  The quantities are the
+    store's series (an off-bottom store: bit speed and surface torque, no ROP)."""
     import json
 
+    from drillstring.stochastic.adapters import spec_of
     from drillstring.stochastic.statistics import convergence, envelopes, spectrum_envelopes
     from drillstring.stochastic.store import DONE
 
@@ -38,7 +41,8 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
     paths.append(_save(fig, out_dir / "convergence.png"))
     t = ds["time"].values
     w = (t >= t0) & (t <= t1)
-    for q, (label, scale) in _LABELS.items():
+    for q in spec_of(ds).series:
+        label, scale = _LABELS[q]
         env = envelopes(ds, q, level)
         fig, ax = plt.subplots(figsize=(8, 3.8))
         ax.fill_between(t[w], env["lower"].values[w] * scale, env["upper"].values[w] * scale,
