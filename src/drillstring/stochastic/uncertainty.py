@@ -37,7 +37,7 @@ from drillstring.stochastic.store import (
     TOP_DRIVE_OFF,
 )
 
-__all__ = ["Uncertainty", "friction_factor", "realisation"]
+__all__ = ["Uncertainty", "draws", "friction_factor", "realisation"]
 
 
 @dataclass(frozen=True)
@@ -85,26 +85,36 @@ def friction_factor(dispersion: float, rng: np.random.Generator) -> float:
     return float(rng.gamma(1.0 / dispersion**2, dispersion**2))
 
 
-def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
-    """Simulate realisation ``index``: random [G_b] (4-15), random M_r, C_r, K_r (4-2) and
-    the friction factor (:func:`friction_factor`), drawn in that order from the index's own
-    generator; the factor is in the row (``friction_factor``, stored where it is random).
-
-    ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
-    :class:`~drillstring.dynamics.full.FullString` or their adapter
-    (:mod:`drillstring.stochastic.adapters`), which runs the solver and gives the rows."""
-    adapter = adapter_for(model)
-    spec = adapter.spec
+def draws(adapter, uncertainty: Uncertainty, seed: int, index: int
+          ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray], float]:
+    """The random inputs of realisation ``index`` of the model of ``adapter``
+    (:mod:`drillstring.stochastic.adapters`): [G_b] (4-15), (M_r, C_r, K_r) (4-2) and the
+    friction factor (:func:`friction_factor`), drawn in that order from
+    ``SeedSequence(seed, spawn_key=(index,))``; nothing is integrated."""
     mass, damping, stiffness = adapter.matrices()
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
     # the eigen-decompositions of large reduced matrices (full model: 166) depend on the BLAS
     # thread count at round-off: one thread, as in the Dask workers
     with threadpool_limits(limits=1) if adapter.single_blas_thread else nullcontext():
         germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
-        m, c, k = random_reduced_matrices(mass, damping, stiffness,
-                                          (uncertainty.mass, uncertainty.damping,
-                                           uncertainty.stiffness), rng)
-    friction = friction_factor(uncertainty.friction, rng)
+        matrices = random_reduced_matrices(mass, damping, stiffness,
+                                           (uncertainty.mass, uncertainty.damping,
+                                            uncertainty.stiffness), rng)
+    return germ, matrices, friction_factor(uncertainty.friction, rng)
+
+
+def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
+    """Simulate realisation ``index``: random [G_b] (4-15), random M_r, C_r, K_r (4-2) and
+    the friction factor (:func:`friction_factor`), drawn in that order from the index's own
+    generator (:func:`draws`); the factor is in the row (``friction_factor``, stored where it
+    is random).
+
+    ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
+    :class:`~drillstring.dynamics.full.FullString` or their adapter
+    (:mod:`drillstring.stochastic.adapters`), which runs the solver and gives the rows."""
+    adapter = adapter_for(model)
+    spec = adapter.spec
+    germ, (m, c, k), friction = draws(adapter, uncertainty, seed, index)
     out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ,
            "friction_factor": friction}
     start = time.perf_counter()
