@@ -153,3 +153,16 @@ def test_off_bottom_on_the_command_line_and_the_full_model_refuses_it(tmp_path, 
                "--out", str(tmp_path / "f.zarr")])
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "--off-bottom" in err
+
+
+def test_an_off_bottom_ensemble_with_a_top_drive(store, tmp_path):
+    mc = dst.monte_carlo(OFF_BOTTOM, samples=1, delta_friction=DELTA, out=tmp_path / "td.zarr",
+                         workers=1, seed=SEED, top_drive="soft-torque")
+    ds = open_store(mc.store)
+    assert mc.done == 1, dst.statistics(mc).failure_reasons
+    # the top drive holds the set point: the surface torque is the soft string's torque of the
+    # realisation's friction (the integrator's tau_top), as for the imposed speed
+    assert float(ds["surface_torque_mean_n_m"].values[0]) == pytest.approx(
+        float(ds["torque_drag_surface_torque_n_m"].values[0]), rel=5e-3)
+    # the same seed, the same draws: the top drive changes none
+    assert ds["friction_factor"].values[0] == open_store(store)["friction_factor"].values[0]
