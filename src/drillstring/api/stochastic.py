@@ -130,14 +130,17 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     Parameters
     ----------
     config : the deterministic case (default: Table 4.1 for the axial-torsional model, the
-        thesis case for ``model="full"``).
+        thesis case for ``model="full"``).  With ``operation.off_bottom`` (axial-torsional
+        model) a rotation off bottom: the store's off-bottom layout (surface torque, bit
+        speed, stick-slip; docs/deviated-dynamics.md).
     samples : number of realisations.
     out : the Zarr store; calling again with the same arguments resumes it.
     model : 'axial-torsional' or 'full' (the 3D model of Section 3.7.2).
     rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
     delta_friction : coefficient of variation of the random factor (Gamma, mean 1) on the
         friction coefficients along a deviated string
-        (:class:`~drillstring.stochastic.uncertainty.Uncertainty`; docs/deviated-dynamics.md).
+        (:class:`~drillstring.stochastic.uncertainty.Uncertainty`; docs/deviated-dynamics.md);
+        the store holds each realisation's factor (``friction_factor``).
     seed : root seed.
     bit_law : the bit-rock law (``bitrock.law``, default the configuration's): with
         ``"thesis"`` the germ [G_b] is that of the random law (4-15); with another law its

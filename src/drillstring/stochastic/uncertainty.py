@@ -45,7 +45,8 @@ class Uncertainty:
     """Dispersion parameters: delta_G of the bit-rock law (4-16) and delta_M, delta_C, delta_K
     of the reduced matrices (4-7); ``friction``: the coefficient of variation delta_f of a
     random factor on the friction coefficients along a deviated string (mu_k and mu_s of
-    every node; docs/deviated-dynamics.md), Gamma-distributed with mean 1, shape 1/delta_f^2
+    every node, one factor for the cased and the open hole alike: docs/deviated-dynamics.md
+    says why), Gamma-distributed with mean 1, shape 1/delta_f^2
     and scale delta_f^2 (positive; the maximum-entropy law of a positive factor of given
     mean and dispersion, as the diagonal of the SE+ germs)."""
 
