@@ -166,3 +166,26 @@ def test_an_off_bottom_ensemble_with_a_top_drive(store, tmp_path):
         float(ds["torque_drag_surface_torque_n_m"].values[0]), rel=5e-3)
     # the same seed, the same draws: the top drive changes none
     assert ds["friction_factor"].values[0] == open_store(store)["friction_factor"].values[0]
+
+
+@pytest.mark.slow
+def test_off_bottom_stick_slip_of_each_realisation_against_aarsnes_and_shor(tmp_path):
+    """30 RPM from rest, 40 s: each realisation's stick-slip against the estimates of its own
+    friction (as test_along_string's deterministic one): the mean surface torque is the soft
+    string's rotating torque (the stick-slip only redistributes it in time), and the swing
+    lies between 0.4 and 1.05 times 2 (tau_max - tau_k)."""
+    cfg = with_overrides(S_WELL, ["operation.off_bottom=true",
+                                  'operation.initial_rotation="rest"', "simulation.t_end=40.0",
+                                  "simulation.window=[20.0, 40.0]"])
+    mc = dst.monte_carlo(cfg, rpm=30.0, samples=6, delta_friction=0.2, out=tmp_path / "s.zarr",
+                         workers=1, seed=1)
+    assert mc.done == 6
+    ds = open_store(mc.store)
+    tau_k = ds["torque_drag_surface_torque_n_m"].values
+    tau_s = ds["break_off_torque_n_m"].values
+    np.testing.assert_allclose(tau_k / ds["friction_factor"].values, tau_k[0] / ds[
+        "friction_factor"].values[0], rtol=1e-9)       # the soft string's torque scales with F
+    np.testing.assert_allclose(ds["surface_torque_mean_n_m"].values, tau_k, rtol=1e-2)
+    swing = ds["surface_torque_swing_n_m"].values / (2 * (tau_s - tau_k))
+    assert np.all((swing > 0.4) & (swing < 1.05)), swing
+    assert np.all(ds["stick_slip_factor"].values > 0.5)
