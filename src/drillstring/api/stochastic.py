@@ -130,14 +130,17 @@ def monte_carlo(config: Config | None = None, *, samples: int, out: str | Path,
     Parameters
     ----------
     config : the deterministic case (default: Table 4.1 for the axial-torsional model, the
-        thesis case for ``model="full"``).
+        thesis case for ``model="full"``).  With ``operation.off_bottom`` (axial-torsional
+        model) a rotation off bottom: the store's off-bottom layout (surface torque, bit
+        speed, stick-slip; docs/deviated-dynamics.md).
     samples : number of realisations.
     out : the Zarr store; calling again with the same arguments resumes it.
     model : 'axial-torsional' or 'full' (the 3D model of Section 3.7.2).
     rpm, fc : top speed (RPM) and static bit force f_c (N), if not the configuration's.
     delta_friction : coefficient of variation of the random factor (Gamma, mean 1) on the
         friction coefficients along a deviated string
-        (:class:`~drillstring.stochastic.uncertainty.Uncertainty`; docs/deviated-dynamics.md).
+        (:class:`~drillstring.stochastic.uncertainty.Uncertainty`; docs/deviated-dynamics.md);
+        the store holds each realisation's factor (``friction_factor``).
     seed : root seed.
     bit_law : the bit-rock law (``bitrock.law``, default the configuration's): with
         ``"thesis"`` the germ [G_b] is that of the random law (4-15); with another law its
@@ -246,6 +249,8 @@ class StatisticsResult(Record):
     Attributes
     ----------
     model : the model of the store.
+    operation : "drilling", or "off-bottom" (a rotation with no bit contact: its own
+        measures, :mod:`drillstring.stochastic.adapters`).
     n_requested, n_done, n_failed, n_pending : realisations by status.
     excluded : failure reason -> realisations left out of the statistics for it.
     failure_reasons : index of a failed realisation -> its message.
@@ -254,7 +259,7 @@ class StatisticsResult(Record):
     seed : its root seed.
     conv : conv(n_s), n_s = 1 .. n_done (4-19), rad^2/s.
     measures : name -> :class:`Measure` of each summary measure (full model: per position,
-        ``name@<x>m``).
+        ``name@<x>m``); with random friction along the string also of ``friction_factor``.
     store : the store (None when given as a Dataset); ``level``: probability level of the
         envelopes; ``config``: the configuration of the ensemble; ``run``: the provenance of
         the run that filled it (``run.json`` content; empty if none was recorded).
@@ -265,6 +270,7 @@ class StatisticsResult(Record):
     """
 
     model: str
+    operation: str
     n_requested: int
     n_done: int
     n_failed: int

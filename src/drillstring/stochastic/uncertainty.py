@@ -18,7 +18,6 @@ from threadpoolctl import threadpool_limits
 
 from drillstring.config import ConfigError
 from drillstring.dynamics.integrate import IntegrationError
-from drillstring.post.status import response_status
 from drillstring.post.top_drive import top_drive_status
 from drillstring.stochastic.adapters import adapter_for
 from drillstring.stochastic.random_matrices import (
@@ -38,7 +37,7 @@ from drillstring.stochastic.store import (
     TOP_DRIVE_OFF,
 )
 
-__all__ = ["Uncertainty", "friction_factor", "realisation"]
+__all__ = ["Uncertainty", "draws", "friction_factor", "realisation"]
 
 
 @dataclass(frozen=True)
@@ -46,7 +45,8 @@ class Uncertainty:
     """Dispersion parameters: delta_G of the bit-rock law (4-16) and delta_M, delta_C, delta_K
     of the reduced matrices (4-7); ``friction``: the coefficient of variation delta_f of a
     random factor on the friction coefficients along a deviated string (mu_k and mu_s of
-    every node; docs/deviated-dynamics.md), Gamma-distributed with mean 1, shape 1/delta_f^2
+    every node, one factor for the cased and the open hole alike: docs/deviated-dynamics.md
+    says why), Gamma-distributed with mean 1, shape 1/delta_f^2
     and scale delta_f^2 (positive; the maximum-entropy law of a positive factor of given
     mean and dispersion, as the diagonal of the SE+ germs)."""
 
@@ -86,27 +86,38 @@ def friction_factor(dispersion: float, rng: np.random.Generator) -> float:
     return float(rng.gamma(1.0 / dispersion**2, dispersion**2))
 
 
-def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
-    """Simulate realisation ``index``: random [G_b] (4-15), random M_r, C_r, K_r (4-2) and
-    the friction factor (:func:`friction_factor`), drawn in that order from the index's own
-    generator.
-
-    ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
-    :class:`~drillstring.dynamics.full.FullString` or their adapter
-    (:mod:`drillstring.stochastic.adapters`), which runs the solver and gives the rows."""
-    adapter = adapter_for(model)
-    spec = adapter.spec
+def draws(adapter, uncertainty: Uncertainty, seed: int, index: int
+          ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray], float]:
+    """The random inputs of realisation ``index`` of the model of ``adapter``
+    (:mod:`drillstring.stochastic.adapters`): [G_b] (4-15), (M_r, C_r, K_r) (4-2) and the
+    friction factor (:func:`friction_factor`), drawn in that order from
+    ``SeedSequence(seed, spawn_key=(index,))``; nothing is integrated."""
     mass, damping, stiffness = adapter.matrices()
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
     # the eigen-decompositions of large reduced matrices (full model: 166) depend on the BLAS
     # thread count at round-off: one thread, as in the Dask workers
     with threadpool_limits(limits=1) if adapter.single_blas_thread else nullcontext():
         germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
-        m, c, k = random_reduced_matrices(mass, damping, stiffness,
-                                          (uncertainty.mass, uncertainty.damping,
-                                           uncertainty.stiffness), rng)
-    friction = friction_factor(uncertainty.friction, rng)
-    out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ}
+        matrices = random_reduced_matrices(mass, damping, stiffness,
+                                           (uncertainty.mass, uncertainty.damping,
+                                            uncertainty.stiffness), rng)
+    return germ, matrices, friction_factor(uncertainty.friction, rng)
+
+
+def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
+    """Simulate realisation ``index``: random [G_b] (4-15), random M_r, C_r, K_r (4-2) and
+    the friction factor (:func:`friction_factor`), drawn in that order from the index's own
+    generator (:func:`draws`); the factor is in the row (``friction_factor``, stored where it
+    is random).
+
+    ``model`` is an :class:`~drillstring.dynamics.axial_torsional.AxialTorsionalString`, a
+    :class:`~drillstring.dynamics.full.FullString` or their adapter
+    (:mod:`drillstring.stochastic.adapters`), which runs the solver and gives the rows."""
+    adapter = adapter_for(model)
+    spec = adapter.spec
+    germ, (m, c, k), friction = draws(adapter, uncertainty, seed, index)
+    out = {"index": index, "status": DONE, "failure": NO_FAILURE, "reason": "", "germ": germ,
+           "friction_factor": friction}
     start = time.perf_counter()
     try:
         response = adapter.simulate(germ, (m, c, k), friction_factor=friction)
@@ -128,8 +139,9 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     except ValueError as err:
         return {**out, "status": FAILED, "failure": MEASURES_UNDEFINED, "reason": str(err)}
     # measures that exist may still not describe drilling: a bit that lifted off at the
-    # first step and bounces, one off the rock, a stuck one, a non-finite response
-    status, reason = response_status(response, cfg)
+    # first step and bounces, one off the rock, a stuck one, a non-finite response (off
+    # bottom: a stuck or non-finite one)
+    status, reason = adapter.status(response)
     if status != "ok":
         return {**out, "status": FAILED, "failure": NOT_DRILLING, "reason": f"{status}: {reason}"}
     out["wall_time_s"] = time.perf_counter() - start
