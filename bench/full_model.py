@@ -49,9 +49,9 @@ from drillstring.dynamics.kernels import full as kernel  # noqa: E402
 from drillstring.dynamics.kernels import interface, nonlinear  # noqa: E402
 
 try:
-    from drillstring.dynamics.kernels import blocks, remainder
+    from drillstring.dynamics.kernels import blocks, full_plan, remainder, structural
 except ImportError:      # an earlier checkout, the other side of --ab (step_cost only)
-    blocks = remainder = None
+    blocks = full_plan = remainder = structural = None
 from drillstring.interactions.bit.laws import law_parameters  # noqa: E402
 from drillstring.post.spectra import dominant_frequency  # noqa: E402
 
@@ -120,7 +120,7 @@ def _repeat(part, n, plan, model, q, v, a, u, ud, ua, red_out, f, nl_data, p):
         elif part == 7:
             blocks.apply_transpose(model.basis, f, red_out, -1.0)
         else:
-            kernel.nonlinear_force(model.basis, model.lift_rows, 5.2, q, v, a, nl_data)
+            structural.nonlinear_force(model.basis, model.lift_rows, 5.2, q, v, a, nl_data)
 
 
 PARTS = ("linear update (K_eff^-1 M, K_eff^-1 C products)", "K_eff^-1 f (twice a step)",
@@ -138,8 +138,8 @@ def profile(fs: FullString, n: int = 2000) -> dict:
     q, v, a = (rng.normal(scale=1e-3, size=red.size) for _ in range(3))
     groups, ptr = blocks.coupled_groups((red.mass, red.damping, red.stiffness))
     W = np.ascontiguousarray(fr.interface.T)
-    plan = kernel.effective_inverse(red.mass, red.damping, red.stiffness, W, red.source, 0.0,
-                                    1e-3, groups, ptr)
+    plan = full_plan.effective_inverse(red.mass, red.damping, red.stiffness, W, red.source,
+                                       0.0, 1e-3, groups, ptr)
     model = kernel.Model(
         M=red.mass, C=red.damping, K=red.stiffness, W=W, Wt=fr.interface,
         basis=fr.basis_blocks, lateral=fr.lateral_blocks, groups=groups, group_ptr=ptr,

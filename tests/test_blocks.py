@@ -9,7 +9,8 @@ import pytest
 from drillstring.config import Config, with_overrides
 from drillstring.dynamics.full import FullString
 from drillstring.dynamics.kernels import blocks
-from drillstring.dynamics.kernels import full as kernel
+from drillstring.dynamics.kernels.full_plan import effective_inverse
+from drillstring.dynamics.kernels.newmark import _constants as coefficients
 from drillstring.fem import assembly
 
 SMALL = ["simulation.modes.lateral=20", "simulation.modes.torsional=2",
@@ -79,9 +80,8 @@ def test_effective_inverse_by_groups_is_the_inverse_of_the_block_diagonal_matrix
     index, ptr = blocks.coupled_groups((M, C, K))
     assert ptr.size - 1 > 1
     W = np.ascontiguousarray(reduced.interface.T)
-    kinv, km, _, _, _, G = kernel.effective_inverse(M, C, K, W, red.source, 1e3, 1e-3, index,
-                                                    ptr)
-    b0, b1 = kernel.coefficients(1e-3)[:2]
+    kinv, km, _, _, _, G = effective_inverse(M, C, K, W, red.source, 1e3, 1e-3, index, ptr)
+    b0, b1 = coefficients(1e-3)[:2]
     exact = np.linalg.inv(K + b0 * M + b1 * C)              # dense, with the round-off
     scale = np.abs(exact).max()
     np.testing.assert_allclose(blocks.to_dense(kinv), exact, rtol=0, atol=1e-10 * scale)

@@ -32,6 +32,9 @@ controller's state moves on once the step has converged
 This module supplies the model's part of the time stepping (:func:`step`, :func:`prepare`,
 :func:`accept`, :func:`record`); the loop (step halving, lift-off and bounce, output sampling)
 is :func:`drillstring.dynamics.kernels.driver.advance`, compiled here into :func:`advance`.
+The step's matrices per step size are :mod:`drillstring.dynamics.kernels.full_plan`, f_NL
+:mod:`drillstring.dynamics.kernels.structural`, and the step of the regenerative law ``rgd``
+:mod:`drillstring.dynamics.kernels.full_regenerative`.
 """
 
 from __future__ import annotations
@@ -50,16 +53,14 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
+from drillstring.dynamics.kernels.full_plan import Plan, effective_inverse
 from drillstring.dynamics.kernels.newmark import _constants as coefficients
-from drillstring.dynamics.kernels.nonlinear import kinetic_force_kernel
-from drillstring.dynamics.kernels.remainder import remainder_force_kernel
-from drillstring.interactions.bit import rgd
+from drillstring.dynamics.kernels.structural import nonlinear_force
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 from drillstring.interactions.wall.contact import wall_contact
 
-__all__ = ["OUTER", "WALL_STEPS", "Model", "Output", "Plan", "Regenerative", "Start", "State",
-           "accept", "accept_regenerative", "advance", "effective_inverse", "initial_state",
-           "prepare", "record", "step", "step_regenerative", "structural_force"]
+__all__ = ["OUTER", "WALL_STEPS", "Model", "Output", "Start", "State", "accept", "advance",
+           "initial_state", "prepare", "record", "step"]
 
 # the model's counters in the driver's scalar state st: outer f_NL iterations, steps with a
 # node on the wall
@@ -92,7 +93,7 @@ class Model(NamedTuple):
     bit_on: bool             # bit-rock law (3-31)
     wall_on: bool            # wall contact (3-27, 3-28)
     nonlinear_on: bool       # f_NL = f_se + f_ke (3-11, 3-26)
-    nl_data: tuple           # the arrays of :func:`structural_force`
+    nl_data: tuple           # the arrays of :func:`.structural.structural_force`
     # a top drive (issue 15; dynamics/full.py): the last coordinate is the rigid rotation
     # q_r, Wt's last two rows e_r and b_top (tau_top = b_top . q), ``ctl`` the controller
     # constants of :func:`drillstring.dynamics.kernels.topdrive.controller_constants`
@@ -129,18 +130,6 @@ class Output(NamedTuple):
     tau_top: np.ndarray = np.zeros(0)   # torque at the top of the string, N m
 
 
-class Plan(NamedTuple):
-    """What a step of size h needs (:func:`effective_inverse`); the n x n products are
-    block-diagonal over the mode groups (blocks.BlockOperator)."""
-
-    kinv: tuple              # K_eff^-1
-    km: tuple                # K_eff^-1 M
-    kc: tuple                # K_eff^-1 C
-    c0: np.ndarray           # K_eff^-1 (g + b_u f_c)
-    kwt: np.ndarray          # (K_eff^-1 W)^T
-    G: np.ndarray            # W^T K_eff^-1 W
-
-
 class Start(NamedTuple):
     """Result of :func:`initial_state`."""
 
@@ -148,67 +137,6 @@ class Start(NamedTuple):
     fnl: np.ndarray          # reduced -Phi^T f_NL at t = 0
     st: np.ndarray           # the driver's scalar state with this model's counters
     c: np.ndarray            # the controller state (a top drive; zeros without)
-
-
-@njit(cache=True)
-def effective_inverse(M, C, K, W, g, f_c, h, groups, group_ptr):
-    """What a step of size h needs, computed once per step size: K_eff^-1 (D-4),
-    K_eff^-1 M, K_eff^-1 C, c = K_eff^-1 (g + b_u f_c), (K_eff^-1 W)^T and G = W^T K_eff^-1 W.
-    With them the linear part of a step costs two n x n matrix-vector products.
-
-    M, C, K couple only the modes within each group (``groups``, ``group_ptr``:
-    :func:`drillstring.dynamics.kernels.blocks.coupled_groups`; the entries between groups
-    are round-off), so K_eff^-1 is inverted group by group and the three n x n products are
-    block-diagonal :class:`~drillstring.dynamics.kernels.blocks.BlockOperator`."""
-    b0, b1 = coefficients(h)[:2]
-    n = M.shape[0]
-    kinv, km, kc = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-    for b in range(group_ptr.size - 1):
-        gr = groups[group_ptr[b]:group_ptr[b + 1]]
-        m = gr.size
-        keff, mb, cb = np.empty((m, m)), np.empty((m, m)), np.empty((m, m))
-        for i in range(m):
-            for j in range(m):
-                mb[i, j], cb[i, j] = M[gr[i], gr[j]], C[gr[i], gr[j]]
-                keff[i, j] = K[gr[i], gr[j]] + b0 * mb[i, j] + b1 * cb[i, j]
-        inv = np.linalg.inv(keff)
-        inv_m, inv_c = inv @ mb, inv @ cb
-        for i in range(m):
-            for j in range(m):
-                kinv[gr[i], gr[j]] = inv[i, j]
-                km[gr[i], gr[j]], kc[gr[i], gr[j]] = inv_m[i, j], inv_c[i, j]
-    kw = kinv @ W
-    return (blocks.square_blocks(kinv, groups, group_ptr),
-            blocks.square_blocks(km, groups, group_ptr),
-            blocks.square_blocks(kc, groups, group_ptr), kinv @ (g + W[:, 0] * f_c),
-            np.ascontiguousarray(kw.T), W.T @ kw)
-
-
-@njit(cache=True)
-def structural_force(u, u_dot, u_ddot, nl_data):
-    """f_NL = f_se + f_ke (3-46) over all DOFs, N: the strain-energy remainder (3-26) and the
-    gyroscopic force (3-11) of :mod:`drillstring.dynamics.kernels.remainder` and
-    :mod:`drillstring.dynamics.kernels.nonlinear`.  ``nl_data`` = (RemainderData, nk, wlk,
-    rho_ip)."""
-    rd, nk, wlk, rho_ip = nl_data
-    out = np.empty(u.size)
-    kin = np.empty(u.size)
-    remainder_force_kernel(u, rd, out)
-    kinetic_force_kernel(u, u_dot, u_ddot, nk, wlk, rho_ip, kin)
-    out += kin
-    return out
-
-
-@njit(cache=True)
-def nonlinear_force(basis, lift_rows, omega_top, q, v, a, nl_data):
-    """Reduced -Phi^T f_NL at (q, q', q'') with u = Phi q, u' = Phi q' + Omega r (the lifting
-    spins every theta_x), u'' = Phi q''; ``basis`` is [Phi] as a blocks.BlockOperator."""
-    u, ud, ua = np.empty(basis.n_rows), np.empty(basis.n_rows), np.empty(basis.n_rows)
-    blocks.apply3(basis, q, v, a, u, ud, ua)      # one pass over [Phi] for u, u', u''
-    ud[lift_rows] += omega_top
-    out = np.empty(q.size)
-    blocks.apply_transpose(basis, structural_force(u, ud, ua, nl_data), out, -1.0)
-    return out
 
 
 @njit(cache=True, no_cpython_wrapper=True)
@@ -358,7 +286,7 @@ def initial_state(model, q, v):
 
 
 def prepare(model, h):
-    """The :class:`Plan` of a step of size h."""
+    """The :class:`~drillstring.dynamics.kernels.full_plan.Plan` of a step of size h."""
     return Plan(*effective_inverse(model.M, model.C, model.K, model.W, model.g, model.f_c, h,
                                    model.groups, model.group_ptr))
 
@@ -413,33 +341,3 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
 
 
 driver.register(Model, driver.ModelFunctions(prepare, step, accept, record))
-
-
-class Regenerative(Model):
-    """The :class:`Model` of the regenerative law ``rgd`` (:mod:`drillstring.interactions.bit.rgd`,
-    its hole-bottom history in ``p``): its own type, so that the step of every other law is
-    compiled without the history's updates (as :class:`.newmark.Regenerative`)."""
-
-
-def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
-    """:func:`step`, with h stored for the law (:func:`.rgd.begin_step`): the interface Newton
-    evaluates it, with its exact Jacobian, at the bit's end-of-step speeds."""
-    rgd.begin_step(model.p, h)
-    return _step(model, plan, stepping, state, trial, h, contact, st)
-
-
-# accept as a compiled function, for accept_regenerative (the registered accept is plain
-# Python: the driver inlines it, a compiled body cannot call it)
-_accept = njit(inline="always")(accept)
-
-
-def accept_regenerative(model, state, trial, h, st):
-    """:func:`accept`, and the hole-bottom profile advanced to the accepted state of the bit
-    node (rows Wt[0], Wt[1]: its u and theta_x; :func:`.rgd.accept_bit`, shared with the
-    axial-torsional model)."""
-    _accept(model, state, trial, h, st)
-    rgd.accept_bit(model.p, model.Wt[0], model.Wt[1], model.omega_top, state.q, state.v, h)
-
-
-driver.register(Regenerative, driver.ModelFunctions(prepare, step_regenerative,
-                                                    accept_regenerative, record))

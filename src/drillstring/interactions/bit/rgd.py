@@ -29,7 +29,8 @@ Within a Newmark step of size h (average acceleration) the position and angle at
 the step are u_n + h/2 (u_dot_n + u_dot) and theta_n + h/2 (omega_n + omega): the law of the
 step's end speeds, with its exact Jacobian.
 Both models keep the history the same way (their ``Regenerative`` bundles,
-:mod:`drillstring.dynamics.kernels.newmark` and :mod:`drillstring.dynamics.kernels.full`):
+:mod:`drillstring.dynamics.kernels.newmark` and
+:mod:`drillstring.dynamics.kernels.full_regenerative`):
 :func:`begin_step` before each trial step, :func:`accept_bit` with the bit's rows of the basis
 at each accepted one.
 
