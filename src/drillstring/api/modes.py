@@ -58,12 +58,6 @@ VARIANTS: dict[str, tuple[FluidTerms | None, bool | None]] = {
 _FIGURE_MODES = 300
 
 
-def _fluid_terms(fluid_terms: FluidTerms | bool) -> FluidTerms:
-    if isinstance(fluid_terms, FluidTerms):
-        return fluid_terms
-    return FluidTerms() if fluid_terms else FluidTerms.none()
-
-
 def modes(config: Config | None = None, *, count: int | None = None,
           fluid_terms: FluidTerms | bool = True, prestress: bool = True,
           compare: str | Config | None = None,
@@ -131,7 +125,7 @@ def modes(config: Config | None = None, *, count: int | None = None,
     for message in notes:
         warnings.warn(message, ImplausibleWarning, stacklevel=2)
     string = DrillString(cfg)
-    terms = _fluid_terms(fluid_terms)
+    terms = FluidTerms.of(fluid_terms)
     result = ModalResult(string, string.modes(count, terms, prestress), terms, prestress, count)
     result.warnings = notes
     if compare is not None:

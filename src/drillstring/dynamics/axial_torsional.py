@@ -22,14 +22,21 @@ from drillstring.config import Config, ConfigError, axial_torsional_config
 from drillstring.dynamics.along_string import integrate_along_string
 from drillstring.dynamics.integrate import Response, integrate
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
-from drillstring.dynamics.top_drive import TopDriveModel, integrate_top_drive, with_top_drive
+from drillstring.dynamics.top_drive import (
+    TopDriveModel,
+    has_controller,
+    integrate_top_drive,
+    top_element_stiffness,
+    tuned_gains,
+    with_top_drive,
+)
 from drillstring.fem import assembly
 from drillstring.fem import axial_torsional_element as at
 from drillstring.fem.deviated import WallContact, axial_gravity_load, wall_contact
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes, solve_modes
 from drillstring.fem.prestress import Prestress, solve_prestress
-from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
+from drillstring.interactions.top.tuning import Gains
 
 __all__ = ["AxialTorsionalString"]
 
@@ -273,32 +280,28 @@ class AxialTorsionalString:
     def top_torque_row(self, basis: np.ndarray) -> np.ndarray:
         """b_top of the surface torque tau_top = b_top . q = k_0 (theta_0 - theta_1) on the
         coordinates of ``basis``, k_0 = G J / l_0 of the top element, N m."""
-        m = self.mesh
-        k0 = m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0])
+        k0 = top_element_stiffness(self.mesh)
         return k0 * (basis[self.dof(0, "theta_x")] - basis[self.dof(1, "theta_x")])
 
     # --- the top drive (issue 15; dynamics/top_drive.py) --------------------------------
     @property
     def has_top_drive(self) -> bool:
         """A speed controller turns the top (``top_drive.controller`` is not ``imposed``)."""
-        return self.config.top_drive.controller != "imposed"
+        return has_controller(self.config)
 
     @cached_property
     def top_drive_gains(self) -> Gains:
         """The controller's constants: zeta = J sqrt(G rho) of the top element and f_c =
         the first torsional frequency of the imposed-speed model (``top_drive`` settings
         replace the rules)."""
-        m = self.mesh
-        zeta = torsional_impedance(float(m.polar_inertia[0]), m.shear_modulus, m.density)
         first = float(self.reduced_model.modes.frequencies_of("torsional")[0])
-        return controller_gains(self.config.top_drive, zeta, first)
+        return tuned_gains(self.config, self.mesh, first)
 
     def _top_drive(self, red: ReducedModel) -> TopDriveModel:
-        d, m = self.config.damping, self.mesh
+        d = self.config.damping
         return with_top_drive(red, self.mass_matrix, self.total_stiffness(), d.alpha, d.beta,
                               d.model == "modal", int(self.dof(0, "theta_x")),
-                              int(self.dof(1, "theta_x")),
-                              m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0]),
+                              int(self.dof(1, "theta_x")), top_element_stiffness(self.mesh),
                               self.top_drive_gains)
 
     @property

@@ -44,7 +44,11 @@ from drillstring.dynamics.integrate import (
 from drillstring.dynamics.kernels import blocks, driver, topdrive
 from drillstring.dynamics.kernels import full as kernel
 from drillstring.dynamics.kernels.full_regenerative import Regenerative
-from drillstring.dynamics.top_drive import add_top_drive_outputs, with_string_matrices
+from drillstring.dynamics.top_drive import (
+    add_top_drive_outputs,
+    has_controller,
+    with_string_matrices,
+)
 from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
@@ -76,7 +80,7 @@ class FullString:
 
     @property
     def fluid_terms(self) -> FluidTerms:
-        return FluidTerms() if self.config.full_model.fluid else FluidTerms.none()
+        return FluidTerms.of(self.config.full_model.fluid)
 
     @cached_property
     def reduced_model(self) -> FullReduced:
@@ -88,7 +92,7 @@ class FullString:
     @property
     def has_top_drive(self) -> bool:
         """A speed controller turns the top (``top_drive.controller`` is not ``imposed``)."""
-        return self.config.top_drive.controller != "imposed"
+        return has_controller(self.config)
 
     @property
     def top_drive_gains(self) -> Gains | None:

@@ -21,12 +21,17 @@ from drillstring.config import Config, ConfigError
 from drillstring.dynamics.kernels import blocks, nonlinear
 from drillstring.dynamics.kernels.remainder import remainder_data
 from drillstring.dynamics.reduced import ReducedModel, reduce, select_modes
-from drillstring.dynamics.top_drive import TopDriveModel, with_top_drive
+from drillstring.dynamics.top_drive import (
+    TopDriveModel,
+    has_controller,
+    top_element_stiffness,
+    tuned_gains,
+    with_top_drive,
+)
 from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.fem.timoshenko import FIELDS, shape_functions
-from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
 __all__ = ["FullReduced", "build_reduced"]
 
@@ -104,13 +109,14 @@ def build_reduced(config: Config, string: DrillString, fluid_terms: FluidTerms) 
                                   source=red.source - omega * (phi.T @ cf_r))
     top_drive = None
     ext = red
-    if cfg.top_drive.controller != "imposed":   # the basis [Phi r] (docs/top-drive.md)
-        d, k0 = cfg.damping, mesh.shear_modulus * float(mesh.polar_inertia[0]) / float(
-            mesh.length[0])
+    if has_controller(cfg):     # the basis [Phi r] (docs/top-drive.md)
+        d, k0 = cfg.damping, top_element_stiffness(mesh)
+        # f_c: the first torsional frequency of the string's model (top rotation fixed)
+        gains = tuned_gains(cfg, mesh, float(red.modes.frequencies_of("torsional")[0]))
         top_drive = with_top_drive(red, mats.total_mass, mats.total_stiffness, d.alpha,
                                    d.beta, d.model == "modal", int(assembly.dof(0, "theta_x")),
-                                   int(assembly.dof(1, "theta_x")), k0,
-                                   _gains(cfg, mesh, red), rotation_damping=cf_r)
+                                   int(assembly.dof(1, "theta_x")), k0, gains,
+                                   rotation_damping=cf_r)
         ext = top_drive.reduced
         phi = ext.basis
     contact_nodes = nodes[1:-1]
@@ -160,15 +166,6 @@ def build_reduced(config: Config, string: DrillString, fluid_terms: FluidTerms) 
                        position_clearance=hole - pos_radius, probe=probe, nl_data=nl_data,
                        basis_blocks=basis_blocks, lateral_blocks=lateral_blocks,
                        top_drive=top_drive)
-
-
-def _gains(config: Config, mesh, red: ReducedModel) -> Gains:
-    """The controller's constants: zeta = J sqrt(G rho) of the top element, f_c = the
-    first torsional frequency of ``red`` (the string's model, top rotation fixed)."""
-    m = mesh
-    zeta = torsional_impedance(float(m.polar_inertia[0]), m.shear_modulus, m.density)
-    return controller_gains(config.top_drive, zeta,
-                            float(red.modes.frequencies_of("torsional")[0]))
 
 
 def _node_outer_radius(mesh) -> np.ndarray:

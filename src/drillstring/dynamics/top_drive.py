@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba.core.errors import NumbaIRAssumptionWarning
 
-from drillstring.config import BitRock, Simulation
+from drillstring.config import BitRock, Config, Simulation
 from drillstring.dynamics.integrate import (
     Response,
     diverged,
@@ -45,12 +45,13 @@ from drillstring.dynamics.integrate import (
 )
 from drillstring.dynamics.kernels import topdrive
 from drillstring.dynamics.reduced import ReducedModel
+from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes
 from drillstring.interactions.bit.laws import law_parameters
-from drillstring.interactions.top.tuning import Gains
+from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
-__all__ = ["TopDriveModel", "add_top_drive_outputs", "integrate_top_drive", "with_string_matrices",
-           "with_top_drive"]
+__all__ = ["TopDriveModel", "add_top_drive_outputs", "has_controller", "integrate_top_drive",
+           "top_element_stiffness", "tuned_gains", "with_string_matrices", "with_top_drive"]
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,25 @@ class TopDriveModel:
     reduced: ReducedModel
     top_torque_row: np.ndarray
     gains: Gains
+
+
+def has_controller(config: Config) -> bool:
+    """A speed controller turns the top (``top_drive.controller`` is not ``imposed``)."""
+    return config.top_drive.controller != "imposed"
+
+
+def top_element_stiffness(mesh: Mesh) -> float:
+    """k_0 = G J / l_0 of the top element, N m/rad: tau_top = k_0 (theta_0 - theta_1)."""
+    return mesh.shear_modulus * float(mesh.polar_inertia[0]) / float(mesh.length[0])
+
+
+def tuned_gains(config: Config, mesh: Mesh, first_torsional_hz: float) -> Gains:
+    """The controller's constants (:func:`drillstring.interactions.top.tuning.controller_gains`)
+    with zeta = J sqrt(G rho) of the top element and f_c = ``first_torsional_hz``, the first
+    torsional frequency with the top rotation fixed (``top_drive`` settings replace the
+    rules)."""
+    zeta = torsional_impedance(float(mesh.polar_inertia[0]), mesh.shear_modulus, mesh.density)
+    return controller_gains(config.top_drive, zeta, first_torsional_hz)
 
 
 def with_top_drive(red: ReducedModel, mass, stiffness, damping_alpha: float,

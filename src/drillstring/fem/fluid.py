@@ -52,6 +52,13 @@ class FluidTerms:
     def none(cls) -> FluidTerms:
         return cls(inner=False, outer=False)
 
+    @classmethod
+    def of(cls, terms: FluidTerms | bool) -> FluidTerms:
+        """``terms`` itself, or every term (True) or none (False)."""
+        if isinstance(terms, FluidTerms):
+            return terms
+        return cls() if terms else cls.none()
+
     @property
     def any(self) -> bool:
         return self.inner or self.outer

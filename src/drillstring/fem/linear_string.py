@@ -109,7 +109,7 @@ class DrillString:
 
     def prestress(self, fluid_terms: FluidTerms | bool = True) -> Prestress:
         """Prestressed configuration u_S (3-45), top clamped."""
-        terms = _terms(fluid_terms)
+        terms = FluidTerms.of(fluid_terms)
         return solve_prestress(self.mesh, self.stiffness_matrix, self.static_load(terms),
                                self.config.operation.static_bit_force)
 
@@ -122,7 +122,7 @@ class DrillString:
         fluid_terms : which fluid terms to include (True: all, False: none)
         prestress : include [K_g(u_S)] (True computes u_S; a :class:`Prestress` is used as is)
         """
-        terms = _terms(fluid_terms)
+        terms = FluidTerms.of(fluid_terms)
         mesh, n = self.mesh, self.n_dof
         zero = sp.csr_matrix((n, n))
         if prestress is False:
@@ -146,7 +146,7 @@ class DrillString:
     def modes(self, count: int | None = None, fluid_terms: FluidTerms | bool = True,
               prestress: bool = True) -> Modes:
         """Lowest ``count`` normal modes (3-47) of the linearised system about u_S."""
-        terms = _terms(fluid_terms)
+        terms = FluidTerms.of(fluid_terms)
         mats = self.matrices(terms, prestress)
         label = describe_variant(terms, prestress)
         m = solve_modes(mats.total_stiffness, mats.total_mass, mats.free,
@@ -154,12 +154,6 @@ class DrillString:
                         label=label)
         m.attrs["config"] = self.config.to_toml()
         return m
-
-
-def _terms(fluid_terms: FluidTerms | bool) -> FluidTerms:
-    if isinstance(fluid_terms, FluidTerms):
-        return fluid_terms
-    return FluidTerms() if fluid_terms else FluidTerms.none()
 
 
 def describe_variant(terms: FluidTerms, prestress: bool) -> str:

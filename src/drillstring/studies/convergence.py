@@ -40,13 +40,12 @@ import numpy as np
 
 from drillstring.config import Config, ConfigError, with_overrides
 from drillstring.fem.geometry import Mesh
-from drillstring.fem.timoshenko import gauss, shape_functions
+from drillstring.fem.timoshenko import FIELDS, gauss, shape_functions
 
 __all__ = ["CRITERION", "FIELDS", "ConvergenceStudy", "Variant", "common_grid", "field_operators",
            "h1_norm", "mean_error", "mesh_variants", "mode_variants", "negligible_fields",
            "parse_elements", "parse_modes", "relative_h1_error", "run_study"]
 
-FIELDS = ("u", "v", "w", "theta_x", "theta_y", "theta_z")
 CRITERION = 1e-3  # (E-5), (E-8)
 ALL_MODES = "all"
 NEGLIGIBLE = 1e-3  # a lateral field below 1e-3 of its partner's size is left out of the maxima

@@ -286,21 +286,17 @@ class Regenerative(Model):
     law is compiled without the state's updates."""
 
 
-def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
-    """:func:`step` (the same call of :func:`_step`), with h stored for the law: it integrates
-    the bit's position and angle over the step from its end speeds."""
-    rgd.begin_step(model.p, h)
-    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, model.U,
-                                model.omega_top, model.p, state.q, state.v, state.a, h,
-                                stepping.tolerance, stepping.max_iterations, stepping.newton,
-                                contact, trial.q, trial.v, trial.a)
-    st[ITERATIONS] += it
-    return StepResult(ok, f, t, u_bit)
-
-
-# accept as a compiled function, for accept_regenerative (the registered accept is plain
-# Python: the driver inlines it, a compiled body cannot call it)
+# step and accept as compiled functions, for step_regenerative and accept_regenerative (the
+# registered ones are plain Python: the driver inlines them, a compiled body cannot call them)
+_plain_step = njit(inline="always")(step)
 _accept = njit(inline="always")(accept)
+
+
+def step_regenerative(model, plan, stepping, state, trial, h, contact, st):
+    """:func:`step`, with h stored for the law: it integrates the bit's position and angle
+    over the step from its end speeds."""
+    rgd.begin_step(model.p, h)
+    return _plain_step(model, plan, stepping, state, trial, h, contact, st)
 
 
 def accept_regenerative(model, state, trial, h, st):
