@@ -19,7 +19,8 @@ from drillstring.dynamics.integrate import Response
 from drillstring.post import integrity, spectra
 
 __all__ = ["CYCLE_CHOICES", "F_MIN_HZ", "STEADY_AMPLITUDE", "critical_element",
-           "critical_stress", "fundamental_frequency", "steady_rotation", "summarize"]
+           "critical_stress", "fundamental_frequency", "static_failure", "steady_rotation",
+           "summarize"]
 
 CYCLE_CHOICES = ("rainflow", "revolutions", "oscillations")
 
@@ -60,6 +61,21 @@ def steady_rotation(t: np.ndarray, bit_speed: np.ndarray, t0: float, t1: float) 
                 f"its mean {mean:.4g} rad/s in the window (below {STEADY_AMPLITUDE:g}): "
                 "no oscillation, no fundamental frequency")
     return None
+
+
+def static_failure(stress: np.ndarray, ultimate_stress: float, stress_concentration: float
+                   ) -> str:
+    """Why the fatigue damage of the von Mises stress history ``stress`` (Pa, the window's
+    samples) is infinite: a cycle whose mean reaches the ultimate stress (Pa) has no
+    equivalent alternating stress in Goodman's relation (J-1), a static failure
+    (:func:`drillstring.post.fatigue.goodman_equivalent_stress`).  The stress includes k_f =
+    ``stress_concentration`` (I-4), which multiplies its static part too."""
+    lo, hi = float(stress.min()), float(stress.max())
+    return (f"static failure (Goodman, J-1): the von Mises stress at the critical section, "
+            f"{lo / 1e6:.4g} to {hi / 1e6:.4g} MPa in the window (k_f = "
+            f"{stress_concentration:g} included, Appendix I), has cycles with a mean at or "
+            f"above integrity.ultimate_stress = {ultimate_stress / 1e6:.4g} MPa: the damage "
+            "is infinite")
 
 
 def critical_element(model: AxialTorsionalString, x: float, side: str) -> int:
@@ -106,7 +122,10 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
 
     The damage is given for every cycle-counting choice (``fatigue_damage_by_cycles``) and for
     the configured one (``fatigue_damage``); the stick-slip factor likewise for both
-    definitions.
+    definitions.  An infinite damage (a static failure: :func:`static_failure`) comes with its
+    reason in ``fatigue_damage_reason`` (None otherwise): JSON writes the damage as null.
+    The stress, the axial force and the torque are those of the critical section at
+    ``critical_point_x_m`` (:func:`critical_stress`).
     """
     ds = response.dataset
     t = ds["time"].values
@@ -131,6 +150,8 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
         damage[c] = integrity.damage_for_penetration(d_window, limits.penetration_for_damage,
                                                      rop, t1 - t0)
     w = (t >= t0) & (t <= t1)
+    failure = (static_failure(sigma[w], limits.ultimate_stress, limits.stress_concentration)
+               if np.isinf(damage[limits.cycles]) else None)
     fundamental, why = fundamental_frequency(t, omega, t0, t1)
     return {
         "mean_rop_m_s": rop,
@@ -139,9 +160,11 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
         "stick_slip_by_definition": ss,
         "max_von_mises_pa": float(sigma[w].max()),
         "fatigue_damage": damage[limits.cycles],
+        "fatigue_damage_reason": failure,
         "fatigue_cycles": limits.cycles,
         "fatigue_damage_by_cycles": damage,
         "critical_element": e,
+        "critical_point_x_m": limits.critical_point_x,
         "fundamental_frequency_hz": fundamental,
         "fundamental_frequency_reason": why,
         "mean_weight_on_bit_n": float(ds["weight_on_bit"].values[w].mean()),
