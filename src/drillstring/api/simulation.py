@@ -255,9 +255,13 @@ def _off_bottom_result(model, response, sigma, window, top: dict, resolved: bool
 
     cfg, ds = model.config, response.dataset
     status, reason = off_bottom_status(ds, window, time_step=cfg.simulation.time_step,
-                                       top_speed=2 * math.pi * cfg.operation.top_speed_hz)
-    measures = off_bottom_measures(ds, sigma, window, cfg.integrity.stick_slip_definition,
-                                   response.n_steps, response.wall_time_s)
+                                       top_speed=2 * math.pi * cfg.operation.top_speed_hz,
+                                       initial_rotation=cfg.operation.initial_rotation)
+    measures, undefined = off_bottom_measures(ds, sigma, window,
+                                              cfg.integrity.stick_slip_definition,
+                                              response.n_steps, response.wall_time_s)
+    if status == "ok" and undefined is not None:
+        status, reason = "measures-undefined", undefined
     if not resolved:
         status, reason = "under-resolved", "the time step cannot resolve the model"
     summary = {"status": status, "status_reason": reason, "model": "axial-torsional",

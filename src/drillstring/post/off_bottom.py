@@ -9,34 +9,51 @@ import numpy as np
 
 from drillstring.post import integrity
 from drillstring.post.measures import fundamental_frequency
-from drillstring.post.status import run_status
+from drillstring.post.status import STUCK_AT_START, run_status
 
 __all__ = ["off_bottom_measures", "off_bottom_status"]
 
 
 def off_bottom_status(ds, window: tuple[float, float], *, time_step: float,
-                      top_speed: float) -> tuple[str, str | None]:
+                      top_speed: float, initial_rotation: str = "turning"
+                      ) -> tuple[str, str | None]:
     """:func:`drillstring.post.status.run_status` of a run off bottom by design: the checks
-    of the bit's contact (off-bottom, lift-off) do not apply."""
+    of the bit's contact (off-bottom, lift-off) do not apply.  A string stuck after the
+    untwisted start (``initial_rotation``) has the cause in its reason
+    (:data:`drillstring.post.status.STUCK_AT_START`)."""
     on_rock = ds.assign(in_contact=("time", np.ones(ds.sizes["time"], dtype=np.int8)))
-    return run_status(on_rock, window, stopped=False, lift_off_time=None, lift_off_count=0,
-                      time_step=time_step, top_speed=top_speed)
+    status, reason = run_status(on_rock, window, stopped=False, lift_off_time=None,
+                                lift_off_count=0, time_step=time_step, top_speed=top_speed)
+    if status == "stuck" and initial_rotation == "turning":
+        reason = f"{reason}; {STUCK_AT_START}"
+    return status, reason
 
 
 def off_bottom_measures(ds, von_mises: np.ndarray, window: tuple[float, float],
-                        definition: str, n_steps: int, wall_time_s: float) -> dict:
+                        definition: str, n_steps: int, wall_time_s: float
+                        ) -> tuple[dict, str | None]:
     """The summary keys of an off-bottom run over the window (t0, t1), s: the stick-slip
     factor of the bit speed (``definition`` and both), its fundamental frequency, the mean
-    bit speed and the largest von Mises stress at the critical point."""
+    bit speed and the largest von Mises stress at the critical point; and why the stick-slip
+    factor or the frequency is undefined (None when both are defined).
+
+    A bit stuck in the window creeps at speeds of the friction law's regularisation, its mean
+    may be negative: the stick-slip factor and the frequency are then None (the run's status
+    says ``stuck``), not an error."""
     t, omega = ds["time"].values, ds["bit_speed"].values
     t0, t1 = window
     w = (t >= t0) & (t <= t1)
-    ss = {d: integrity.stick_slip_factor(t, omega, t0, t1, definition=d)
-          for d in ("thesis", "field")}
-    fundamental, why = fundamental_frequency(t, omega, t0, t1)
+    undefined = None
+    try:
+        ss = {d: integrity.stick_slip_factor(t, omega, t0, t1, definition=d)
+              for d in ("thesis", "field")}
+        fundamental, why = fundamental_frequency(t, omega, t0, t1)
+    except ValueError as err:       # a bit stuck or turning backwards in the window
+        ss, fundamental, why = {"thesis": None, "field": None}, None, str(err)
+        undefined = why
     return {"off_bottom": True, "stick_slip_factor": ss[definition],
             "stick_slip_definition": definition, "stick_slip_by_definition": ss,
             "fundamental_frequency_hz": fundamental, "fundamental_frequency_reason": why,
             "mean_bit_speed_rad_s": float(omega[w].mean()),
             "max_von_mises_pa": float(von_mises[w].max()), "n_steps": n_steps,
-            "wall_time_s": wall_time_s}
+            "wall_time_s": wall_time_s}, undefined

@@ -23,8 +23,8 @@ import numpy as np
 
 from drillstring.post.top_drive import top_drive_status
 
-__all__ = ["INFINITE_ALLOWED", "STATUSES", "STUCK_FRACTION", "measures_status", "response_status",
-           "run_status"]
+__all__ = ["INFINITE_ALLOWED", "STATUSES", "STUCK_AT_START", "STUCK_FRACTION", "measures_status",
+           "response_status", "run_status"]
 
 #: status -> what it means
 STATUSES = {
@@ -127,10 +127,23 @@ def response_status(response, cfg, window: tuple[float, float] | None = None,
     model: ``dataset``, ``status``, ``lift_off_time``, ``lift_off_count``) run with the
     configuration ``cfg`` (its time step, its top speed and, unless ``window`` is given, its
     steady window): what a simulation, a Monte Carlo realisation and a study's run all call
-    ``ok``."""
-    return run_status(response.dataset,
-                      tuple(cfg.simulation.window) if window is None else tuple(window),
-                      stopped=response.status != "ok", lift_off_time=response.lift_off_time,
-                      lift_off_count=response.lift_off_count,
-                      time_step=cfg.simulation.time_step,
-                      top_speed=2 * math.pi * cfg.operation.top_speed_hz)
+    ``ok``.  A string stuck after the untwisted start of the thesis in a run with friction
+    along the string has the cause in its reason (:data:`STUCK_AT_START`)."""
+    status, reason = run_status(
+        response.dataset, tuple(cfg.simulation.window) if window is None else tuple(window),
+        stopped=response.status != "ok", lift_off_time=response.lift_off_time,
+        lift_off_count=response.lift_off_count, time_step=cfg.simulation.time_step,
+        top_speed=2 * math.pi * cfg.operation.top_speed_hz)
+    along_string = not cfg.trajectory.is_vertical or cfg.operation.off_bottom
+    if status == "stuck" and along_string and cfg.operation.initial_rotation == "turning":
+        reason = f"{reason}; {STUCK_AT_START}"
+    return status, reason
+
+
+#: why a string with friction along it sticks after the thesis' start (docs/deviated-dynamics.md)
+STUCK_AT_START = (
+    'a transient of the start operation.initial_rotation = "turning" (untwisted): the friction '
+    "along the string stops it before the twist from the top reaches it (a torsional wave "
+    "needs L/c, about 1 s for 3 km), and it slips again only once the top has wound it up to "
+    "the break-off torque (break_off_torque_n_m); run longer, or start it wound up with "
+    'operation.initial_rotation = "steady"')
