@@ -35,8 +35,7 @@ def steady_off_bottom():
                                   'operation.initial_rotation="steady"'])
     model = AxialTorsionalString(cfg)
     td = soft_string(WellPath.of_config(cfg), StringSections.of_config(cfg),
-                     FrictionProfile.of_config(cfg), [LoadCase("rotating", 0.0, True)],
-                     step=1.0)
+                     FrictionProfile.of_config(cfg), [LoadCase("rotating", 0.0, True)])
     return cfg, model, model.simulate(t_end=0.5), td
 
 
@@ -108,3 +107,23 @@ def test_an_infinite_damage_comes_with_its_reason():
 def test_static_failure_names_the_stress_range():
     reason = static_failure(np.array([7e8, 9e8]), 6.5e8, 5.0)
     assert "700 to 900 MPa" in reason and "k_f = 5" in reason
+
+
+def test_with_a_top_drive_the_rigid_rotation_twists_nothing(steady_off_bottom):
+    """With a speed controller the response basis is [Phi r] (docs/top-drive.md): the
+    rigid rotation's coordinate must not enter the element's twist."""
+    cfg, model, response, td = steady_off_bottom
+    cfg = with_overrides(cfg, ['top_drive.controller="stiff-pi"'])
+    driven = AxialTorsionalString(cfg)
+    assert driven.response_basis.shape[1] == model.response_basis.shape[1] + 1
+    sigma, axial, torque, e = critical_stress(driven, driven.simulate(t_end=0.5),
+                                              cfg.integrity.model_copy(
+                                                  update={"critical_point_x": 1400.0}))
+    ref = critical_stress(model, response, cfg.integrity.model_copy(
+        update={"critical_point_x": 1400.0}))
+    assert e == ref[3]
+    mid = model.mesh.mid_x[e]
+    np.testing.assert_allclose(axial, np.interp(mid, td.md, td.tension[0]), rtol=1e-5)
+    # the motor holds the set point: the same steady twist as with the imposed speed
+    np.testing.assert_allclose(torque, ref[2], rtol=1e-5)
+    np.testing.assert_allclose(sigma, ref[0], rtol=1e-5)
