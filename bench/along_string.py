@@ -29,7 +29,8 @@ def main() -> None:
     args = parser.parse_args()
     base = with_overrides(load_config(EXAMPLE), ["simulation.t_end=20.0",
                                                  "simulation.window=[10.0, 20.0]"])
-    models = {"vertical": AxialTorsionalString(with_overrides(base, ["trajectory.survey=[]"])),
+    models = {"vertical": AxialTorsionalString(with_overrides(
+                  base, ["trajectory.survey=[]", 'operation.initial_rotation="turning"'])),
               "deviated": AxialTorsionalString(with_overrides(
                   base, ['operation.initial_rotation="steady"']))}
     for m in models.values():

@@ -16,7 +16,9 @@ from drillstring.dynamics.axial_torsional import AxialTorsionalString
 from drillstring.post.status import STUCK_AT_START, response_status
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-S_WELL = load_config(EXAMPLES / "s_shaped_well.toml")
+# the example starts "steady"; here the thesis' start
+S_WELL = with_overrides(load_config(EXAMPLES / "s_shaped_well.toml"),
+                        ['operation.initial_rotation="turning"'])
 
 
 def test_the_turning_start_sticks_then_breaks_free_once_wound_up():
