@@ -18,6 +18,7 @@ from numba.core.errors import NumbaIRAssumptionWarning
 
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.integrate import (
+    IntegrationError,
     Response,
     diverged,
     finished,
@@ -34,7 +35,12 @@ from drillstring.fem.deviated import WallContact
 from drillstring.interactions.bit.laws import law_parameters, with_history
 from drillstring.interactions.top.tuning import Gains
 
-__all__ = ["integrate_along_string"]
+__all__ = ["STUCK_BIT", "integrate_along_string"]
+
+#: the likely cause of a diverged run on bottom with the thesis law (docs/deviated-dynamics.md)
+STUCK_BIT = ("if the bit was stuck: the thesis bit-rock law (3-31) has no finite force at "
+             "rest (1/Z^2 = 1 + e^2/omega^2), start the string wound up with "
+             'operation.initial_rotation = "steady" or choose another bitrock.law')
 
 
 def integrate_along_string(red: ReducedModel, wall: WallContact, axial_dofs: np.ndarray,
@@ -103,9 +109,14 @@ def integrate_along_string(red: ReducedModel, wall: WallContact, axial_dofs: np.
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**5)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaIRAssumptionWarning)
-        stored, status, event, wall_s = run_chunks(
-            along_string.advance, (kernel, state, trial, out), st, stepping, bounds,
-            progress_bar(t_end, progress, "simulating"))
+        try:
+            stored, status, event, wall_s = run_chunks(
+                along_string.advance, (kernel, state, trial, out), st, stepping, bounds,
+                progress_bar(t_end, progress, "simulating"))
+        except IntegrationError as err:
+            if off_bottom or bitrock.law != "thesis":
+                raise
+            raise IntegrationError(f"{err}; {STUCK_BIT}") from None
     t = output_times(status, event, stored, out_every, sim,
                      "simulation.time_step or trajectory.friction_regularisation_speed larger")
     qs, vs, fs, ts, tm, tt, cs = (x[:stored] for x in out)
