@@ -142,8 +142,8 @@ def response_status(response, cfg, window: tuple[float, float] | None = None,
 
 #: why a string with friction along it sticks after the thesis' start (docs/deviated-dynamics.md)
 STUCK_AT_START = (
-    'a transient of the start operation.initial_rotation = "turning" (untwisted): the friction '
-    "along the string stops it before the twist from the top reaches it (a torsional wave "
-    "needs L/c, about 1 s for 3 km), and it slips again only once the top has wound it up to "
-    "the break-off torque (break_off_torque_n_m); run longer, or start it wound up with "
-    'operation.initial_rotation = "steady"')
+    'after the untwisted start operation.initial_rotation = "turning" the friction along the '
+    "string stops it before the twist from the top reaches it (a torsional wave needs L/c, "
+    "about 1 s for 3 km), and it slips again only once the top has wound it up to the "
+    "break-off torque (break_off_torque_n_m, a few seconds): in a window that early, run "
+    'longer or start it wound up with operation.initial_rotation = "steady"')
