@@ -207,9 +207,9 @@ class AxialTorsionalAdapter:
             raise ValueError(f"the run ended at t = {t[-1]:.3f} s ({response.status}), before "
                              f"the end of the window {window} s")
         sigma = critical_stress(self.model, response, cfg.integrity)[0]
-        s = off_bottom_measures(ds, sigma, window, cfg.integrity.stick_slip_definition,
-                                response.n_steps, response.wall_time_s,
-                                top_speed=2 * np.pi * cfg.operation.top_speed_hz)
+        s, _ = off_bottom_measures(ds, sigma, window, cfg.integrity.stick_slip_definition,
+                                   response.n_steps, response.wall_time_s,
+                                   top_speed=2 * np.pi * cfg.operation.top_speed_hz)
         s |= {f"stick_slip_{d}": v for d, v in s["stick_slip_by_definition"].items()}
         s |= top_of_string(self.model, ds, window)
         wall = self.model.with_friction_factor(ds.attrs.get("friction_factor",
