@@ -23,6 +23,24 @@ top-drive motor torque, when a controller turns the top, is the PI law of
 surface torque tau_top1 = b_top . q1 before its clamp.  Convergence: max |b1 dq| <= tol
 (max |q1'| + v_scale), v_scale the generalised speed of the top speed, or a correction at
 the round-off of q1.
+
+Cost.  Newton stays on the n reduced coordinates: condensing the step onto the 2 m sliding
+speeds of the m wall nodes (the equation written in the nodal speeds, with the matrix
+P K_eff^-1 P^T) or a low-rank (Woodbury) update of K_eff would pay only with 2 m < n, and the
+example has m = 78 wall nodes for n = 9 coordinates.  What an iteration costs is the
+friction's Jacobian, O(m n^2), so it is assembled from what is constant: D_i is symmetric
+(d F_u / d w = d F_w / d u), so
+
+    sum_i P_i^T D_i P_i = sum_i (c_uu,i A_i + c_ut,i B_i + c_tt,i C_i),
+    A_i = P_u,i P_u,i^T,  B_i = P_u,i P_t,i^T + P_t,i P_u,i^T,  C_i = P_t,i P_t,i^T,
+
+with the upper triangles of A_i, B_i, C_i stored once per model (:func:`bundle`, packed,
+n (n + 1) / 2 entries each): an iteration adds 3 m contiguous vectors (vectorised), where
+the rank-2 update of each node, row by row, took 2 n^2 scattered products.  The nodes'
+speeds are read column by column (the transposed rows, vectorised over the nodes), the wall
+nodes without a normal force are left out once for all, the laws are inlined, the buffers
+live in the :class:`Plan` (no allocation in a step) and the n x n system is solved in place
+(Gaussian elimination, partial pivoting).  bench/along_string.py measures it.
 """
 
 from __future__ import annotations
@@ -42,7 +60,8 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
-from drillstring.dynamics.kernels.newmark import _constants, _law
+from drillstring.dynamics.kernels.newmark import _constants
+from drillstring.dynamics.kernels.newmark import _law as _called_law
 from drillstring.dynamics.kernels.topdrive import (
     CTL_SIZE,
     KI,
@@ -65,9 +84,15 @@ from drillstring.interactions.wall.along_string import wall_friction
 __all__ = ["Model", "Output", "Plan", "State", "accept", "advance", "bundle", "initial_state",
            "prepare", "record", "step"]
 
+# the laws inlined into the step, as in kernels/topdrive.py: called, each evaluation stores
+# and reloads the step's live scalars around the call
+_law = njit(inline="always")(_called_law.py_func)
+_wall_friction = njit(inline="always")(wall_friction.py_func)
+
 
 class Model(NamedTuple):
-    """The reduced model with friction along the string, as the kernels take it."""
+    """The reduced model with friction along the string, as the kernels take it (the wall
+    nodes: those with a normal force)."""
 
     M: np.ndarray          # reduced mass (n, n)
     C: np.ndarray          # reduced damping (n, n)
@@ -90,55 +115,101 @@ class Model(NamedTuple):
     p: np.ndarray          # bit-law constants (kernels/newmark.py)
     ctl: np.ndarray        # controller constants (kernels/topdrive.py)
     controlled: bool       # a top drive turns the top: the last coordinate is q_r
+    PuT: np.ndarray        # Pu^T (n, m), C-contiguous: the nodes' speeds column by column
+    PtT: np.ndarray        # Pt^T (n, m)
+    Q: np.ndarray          # upper triangles of A_i, B_i, C_i (m, 3, n (n + 1) / 2)
 
 
 class Plan(NamedTuple):
-    """What a step of size h needs: K_eff and the filters' coefficients."""
+    """What a step of size h needs: K_eff, the filters' coefficients and the buffers."""
 
     keff: np.ndarray       # K + b0 M + b1 C
+    kp: np.ndarray         # its upper triangle, packed row by row (n (n + 1) / 2,)
     coef: np.ndarray       # Tustin coefficients (a, b) low-pass, (c, d) high-pass
+    jp: np.ndarray         # buffer: the packed symmetric part of the Jacobian
+    jac: np.ndarray        # buffer: the Jacobian (n, n)
+    vec: np.ndarray        # buffers: the residual, f_eff (2, n)
+    speeds: np.ndarray     # buffers: the wall nodes' u' and omega (2, m)
+
+
+def _packed_products(Pu: np.ndarray, Pt: np.ndarray) -> np.ndarray:
+    """The upper triangles of P_u,i P_u,i^T, P_u,i P_t,i^T + P_t,i P_u,i^T and
+    P_t,i P_t,i^T of each row i, packed row by row (module docstring): (m, 3, n (n + 1) / 2)."""
+    j, k = np.triu_indices(Pu.shape[1])
+    return np.ascontiguousarray(np.stack(
+        [Pu[:, j] * Pu[:, k], Pu[:, j] * Pt[:, k] + Pt[:, j] * Pu[:, k], Pt[:, j] * Pt[:, k]],
+        axis=1))
 
 
 def bundle(M, C, K, g, bu, bt, Pu, Pt, normal, radius, mu_k, mu_s, eps: float, v_s: float,
            v_scale: float, btop, omega_top: float, f_c: float, p, ctl, controlled: bool) -> Model:
-    """The :class:`Model` of these arrays (see its fields)."""
+    """The :class:`Model` of these arrays (see its fields); the nodes of zero normal force
+    carry no friction and are left out."""
     def arr(x):
         return np.ascontiguousarray(x, dtype=float)
+    wall = np.asarray(normal) != 0.0
+    Pu, Pt = arr(Pu)[wall], arr(Pt)[wall]
     return Model(arr(M), arr(C), arr(K), arr(g), arr(bu), arr(bt), arr(Pu), arr(Pt),
-                 arr(normal), arr(radius), arr(mu_k), arr(mu_s), float(eps), float(v_s),
-                 float(v_scale), arr(btop), float(omega_top), float(f_c), p, arr(ctl),
-                 bool(controlled))
+                 arr(normal)[wall], arr(radius)[wall], arr(mu_k)[wall], arr(mu_s)[wall],
+                 float(eps), float(v_s), float(v_scale), arr(btop), float(omega_top),
+                 float(f_c), p, arr(ctl), bool(controlled), arr(Pu.T), arr(Pt.T),
+                 _packed_products(Pu, Pt))
 
 
-@njit(cache=True)
-def _loads(model, v1, contact, rhs, jac, b1):
-    """Add the friction and bit loads at the speeds v1 to ``rhs`` and, with jac's rows, b1
-    times their projected Jacobian to ``jac`` (subtracted: J = K_eff - b1 dG/dq').  Returns
-    (f_bit, t_bit)."""
-    n = v1.size
-    Pu, Pt = model.Pu, model.Pt
-    for i in range(model.normal.size):
-        if model.normal[i] == 0.0:
-            continue
+@njit(cache=True, inline="always")
+def _node_speeds(model, v1, ud, wd):
+    """The wall nodes' axial speeds ud = P_u q' and rotation speeds wd = Omega + P_t q',
+    column by column (the loop over the nodes vectorises; each sum in the order of j)."""
+    PuT, PtT = model.PuT, model.PtT
+    m = ud.size
+    for i in range(m):
+        ud[i] = 0.0
+        wd[i] = model.omega_top
+    for j in range(v1.size):
+        vj = v1[j]
+        for i in range(m):
+            ud[i] += PuT[j, i] * vj
+            wd[i] += PtT[j, i] * vj
+
+
+@njit(cache=True, inline="always")
+def _wall_loads(model, ud, wd, rhs, jp, b1):
+    """Add the wall friction at the nodes' speeds (ud, wd) to ``rhs`` and subtract b1 times
+    its projected Jacobian from the packed symmetric ``jp`` (module docstring)."""
+    Pu, Pt, Q = model.Pu, model.Pt, model.Q
+    n, npk = rhs.size, jp.size
+    for i in range(ud.size):
         r = model.radius[i]
-        ud = 0.0
-        wd = model.omega_top
-        for j in range(n):
-            ud += Pu[i, j] * v1[j]
-            wd += Pt[i, j] * v1[j]
-        fu, fw, duu, duw, dwu, dww = wall_friction(ud, r * wd, model.normal[i], model.mu_k[i],
-                                                   model.mu_s[i], model.eps, model.v_s)
+        fu, fw, duu, duw, _, dww = _wall_friction(ud[i], r * wd[i], model.normal[i],
+                                                  model.mu_k[i], model.mu_s[i], model.eps,
+                                                  model.v_s)
         tw = r * fw
         for j in range(n):
             rhs[j] += Pu[i, j] * fu + Pt[i, j] * tw
-        # d(P_u F_u + r P_t F_w)/dq' = P_u (duu P_u + duw r P_t) + r P_t (dwu P_u + dww r P_t)
-        cuu, cut, ctu, ctt = b1 * duu, b1 * duw * r, b1 * dwu * r, b1 * dww * r * r
-        for j in range(n):
-            au = cuu * Pu[i, j] + ctu * Pt[i, j]
-            at = cut * Pu[i, j] + ctt * Pt[i, j]
-            for k in range(n):
-                jac[j, k] -= au * Pu[i, k] + at * Pt[i, k]
+        # d(P_u F_u + r P_t F_w)/dq' = duu A_i + r duw B_i + r^2 dww C_i (duw = dwu)
+        cuu, cut, ctt = b1 * duu, b1 * duw * r, b1 * dww * r * r
+        for e in range(npk):
+            jp[e] -= cuu * Q[i, 0, e] + cut * Q[i, 1, e] + ctt * Q[i, 2, e]
+
+
+@njit(cache=True, inline="always")
+def _unpack(jp, jac):
+    """jac <- the symmetric matrix of the packed upper triangle jp."""
+    n = jac.shape[0]
+    e = 0
+    for j in range(n):
+        for k in range(j, n):
+            jac[j, k] = jp[e]
+            jac[k, j] = jp[e]
+            e += 1
+
+
+@njit(cache=True, inline="always")
+def _bit_loads(model, v1, contact, rhs, jac, b1):
+    """Add the bit load at the speeds v1 to ``rhs`` and subtract b1 times its projected
+    Jacobian from ``jac`` (on bottom).  Returns (f_bit, t_bit)."""
     bu, bt = model.bu, model.bt
+    n = v1.size
     x0 = 0.0
     x1 = model.omega_top
     for j in range(n):
@@ -156,36 +227,90 @@ def _loads(model, v1, contact, rhs, jac, b1):
 
 
 @njit(cache=True)
-def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
+def _loads(model, v1, contact, rhs, jac, b1):
+    """Add the friction and bit loads at the speeds v1 to ``rhs`` and b1 times their
+    projected Jacobian to ``jac`` (subtracted: J = K_eff - b1 dG/dq'), with buffers of its
+    own (off the stepping: the initial state).  Returns (f_bit, t_bit)."""
+    n, m = v1.size, model.normal.size
+    ud, wd = np.empty(m), np.empty(m)
+    jp = np.zeros(n * (n + 1) // 2)
+    _node_speeds(model, v1, ud, wd)
+    _wall_loads(model, ud, wd, rhs, jp, b1)
+    full = np.empty((n, n))
+    _unpack(jp, full)
+    for j in range(n):
+        for k in range(n):
+            jac[j, k] += full[j, k]
+    return _bit_loads(model, v1, contact, rhs, jac, b1)
+
+
+@njit(cache=True, inline="always")
+def _solve(A, b):
+    """b <- A^-1 b by Gaussian elimination with partial pivoting, in place (A destroyed)."""
+    n = b.size
+    for k in range(n):
+        piv, big = k, abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                piv, big = i, abs(A[i, k])
+        if piv != k:
+            for j in range(k, n):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            b[k], b[piv] = b[piv], b[k]
+        inv = 1.0 / A[k, k]
+        for i in range(k + 1, n):
+            lik = A[i, k] * inv
+            if lik != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= lik * A[k, j]
+                b[i] -= lik * b[k]
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= A[k, j] * b[j]
+        b[k] = s / A[k, k]
+
+
+@njit(cache=True)
+def _step(model, plan, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h, Newton on all the coordinates
     (module docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Returns (converged, f_bit,
     t_bit, iterations, u_bit)."""
     b0, b1, b2, b3, b4, b5, b6, b7 = _constants(h)
     n = q.size
-    # f_eff = g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a)
-    fm = b0 * q + b2 * v + b3 * a
-    fcv = b1 * q + b4 * v + b5 * a
-    f_eff = model.g + model.bu * model.f_c + model.M @ fm + model.C @ fcv
+    keff, kp, jp, jac = plan.keff, plan.kp, plan.jp, plan.jac
+    rhs, f_eff = plan.vec[0], plan.vec[1]
+    ud, wd = plan.speeds[0], plan.speeds[1]
+    M, C, g, bu = model.M, model.C, model.g, model.bu
+    # f_eff = g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a); a1, v1 as buffers
+    for i in range(n):
+        a1[i] = b0 * q[i] + b2 * v[i] + b3 * a[i]
+        v1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
+    for i in range(n):
+        s = g[i] + bu[i] * model.f_c
+        for j in range(n):
+            s += M[i, j] * a1[j] + C[i, j] * v1[j]
+        f_eff[i] = s
     controlled = model.controlled
     ctl, btop = model.ctl, model.btop
     r = n - 1
     g_ = w_ = p0 = ly0 = 0.0
     if controlled:
-        g_, w_, p0, ly0, _ = motor_affine(ctl, coef, c, h)
+        g_, w_, p0, ly0, _ = motor_affine(ctl, plan.coef, c, h)
     for i in range(n):      # start from the speeds extrapolated over the step
         q1[i] = q[i] + h * v[i] + 0.5 * h * h * a[i]
-    rhs = np.empty(n)
-    jac = np.empty((n, n))
     f = t = tau = 0.0
     for it in range(1, max_iter + 1):
         for i in range(n):
             a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
             v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
-        for i in range(n):
             rhs[i] = f_eff[i]
-            for j in range(n):
-                jac[i, j] = keff[i, j]
-        f, t = _loads(model, v1, contact, rhs, jac, b1)
+        for e in range(kp.size):
+            jp[e] = kp[e]
+        _node_speeds(model, v1, ud, wd)
+        _wall_loads(model, ud, wd, rhs, jp, b1)
+        _unpack(jp, jac)
+        f, t = _bit_loads(model, v1, contact, rhs, jac, b1)
         if controlled:
             tau_top = 0.0
             for j in range(n):
@@ -205,11 +330,11 @@ def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, 
             for j in range(n):
                 s += keff[i, j] * q1[j]
             rhs[i] = -s
-        dq = np.linalg.solve(jac, rhs)
+        _solve(jac, rhs)          # rhs <- the correction dq
         big = speed = size = 0.0
         for i in range(n):
-            q1[i] += dq[i]
-            big = max(big, abs(dq[i]))
+            q1[i] += rhs[i]
+            big = max(big, abs(rhs[i]))
             speed = max(speed, abs(v1[i]))
             size = max(size, abs(q1[i]))
         if not math.isfinite(big):
@@ -224,7 +349,7 @@ def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, 
                 u_bit += model.bu[i] * q1[i]
                 tau_top += btop[i] * q1[i]
             if controlled:
-                controller_update(ctl, coef, c, c1, tau, tau_top, v1[r], ly0, h)
+                controller_update(ctl, plan.coef, c, c1, tau, tau_top, v1[r], ly0, h)
             else:
                 c1[TAU_TOP] = tau_top
             return True, f, t, it, u_bit
@@ -263,24 +388,32 @@ def initial_state(model, q, v, contact):
 
 
 @njit(cache=True)
-def _plan(M, C, K, ctl, h):
+def _plan(M, C, K, ctl, m, h):
     b0, b1 = _constants(h)[:2]
     la, lb = lowpass_coefficients(h, ctl[4])
     hc, hd = highpass_coefficients(h, ctl[3])
-    return K + b0 * M + b1 * C, np.array([la, lb, hc, hd])
+    keff = K + b0 * M + b1 * C
+    n = keff.shape[0]
+    kp = np.empty(n * (n + 1) // 2)
+    e = 0
+    for j in range(n):
+        for k in range(j, n):
+            kp[e] = keff[j, k]
+            e += 1
+    return Plan(keff, kp, np.array([la, lb, hc, hd]), np.empty(kp.size), np.empty((n, n)),
+                np.empty((2, n)), np.empty((2, m)))
 
 
 def prepare(model, h):
     """The :class:`Plan` of a step of size h."""
-    keff, coef = _plan(model.M, model.C, model.K, model.ctl, h)
-    return Plan(keff, coef)
+    return _plan(model.M, model.C, model.K, model.ctl, model.normal.size, h)
 
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
-    ok, f, t, it, u_bit = _step(model, plan.keff, plan.coef, state.q, state.v, state.a,
-                                state.c, h, stepping.tolerance, stepping.max_iterations,
-                                contact, trial.q, trial.v, trial.a, trial.c)
+    ok, f, t, it, u_bit = _step(model, plan, state.q, state.v, state.a, state.c, h,
+                                stepping.tolerance, stepping.max_iterations, contact,
+                                trial.q, trial.v, trial.a, trial.c)
     st[ITERATIONS] += it
     return StepResult(ok, f, t, u_bit)
 
