@@ -195,3 +195,34 @@ def test_montecarlo_on_a_deviated_well_with_random_friction(tmp_path):
     assert not np.allclose(tob[0], tob[1])
     with pytest.raises(dst.ConfigError, match="delta_friction"):
         dst.monte_carlo(samples=1, delta_friction=0.3, out=tmp_path / "v.zarr", workers=1)
+
+
+def test_the_steps_friction_jacobian_is_the_finite_difference_one():
+    """The projection of the step (kernels/along_string.py: the nodes' speeds column by
+    column, the symmetric P^T D P assembled from the rows of P, the nodes without a normal
+    force left out) against central differences of the projected loads."""
+    from drillstring.dynamics.kernels import along_string, topdrive
+
+    rng = np.random.default_rng(7)
+    n, m = 6, 9
+    normal = rng.uniform(1e3, 8e3, m)
+    normal[[2, 5]] = 0.0
+    model = along_string.bundle(
+        np.eye(n), np.zeros((n, n)), np.eye(n), np.zeros(n), rng.normal(size=n),
+        rng.normal(size=n), rng.normal(size=(m, n)) * 1e-2, rng.normal(size=(m, n)) * 1e-2,
+        normal, rng.uniform(0.06, 0.09, m), np.full(m, 0.25), np.full(m, 0.35), 1e-3, 0.05,
+        1.0, np.zeros(n), 2.0, 0.0, np.zeros(12), topdrive.controller_constants(
+            0.0, 0.0, 0.0, 1.0, 1.0, 0.0), False)
+    assert model.normal.size == m - 2
+    v = rng.normal(size=n) * 0.5
+
+    def loads(x):
+        rhs = np.zeros(n)
+        along_string._loads(model, x, False, rhs, np.zeros((n, n)), 0.0)
+        return rhs
+
+    jac = np.zeros((n, n))
+    along_string._loads(model, v, False, np.zeros(n), jac, 1.0)
+    h = 1e-7
+    num = np.column_stack([(loads(v + h * e) - loads(v - h * e)) / (2 * h) for e in np.eye(n)])
+    np.testing.assert_allclose(-jac, num, rtol=1e-5, atol=1e-6 * np.abs(num).max())

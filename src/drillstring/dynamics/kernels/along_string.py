@@ -27,20 +27,17 @@ the round-off of q1.
 Cost.  Newton stays on the n reduced coordinates: condensing the step onto the 2 m sliding
 speeds of the m wall nodes (the equation written in the nodal speeds, with the matrix
 P K_eff^-1 P^T) or a low-rank (Woodbury) update of K_eff would pay only with 2 m < n, and the
-example has m = 78 wall nodes for n = 9 coordinates.  What an iteration costs is the
-friction's Jacobian, O(m n^2), so it is assembled from what is constant: D_i is symmetric
-(d F_u / d w = d F_w / d u), so
-
-    sum_i P_i^T D_i P_i = sum_i (c_uu,i A_i + c_ut,i B_i + c_tt,i C_i),
-    A_i = P_u,i P_u,i^T,  B_i = P_u,i P_t,i^T + P_t,i P_u,i^T,  C_i = P_t,i P_t,i^T,
-
-with the upper triangles of A_i, B_i, C_i stored once per model (:func:`bundle`, packed,
-n (n + 1) / 2 entries each): an iteration adds 3 m contiguous vectors (vectorised), where
-the rank-2 update of each node, row by row, took 2 n^2 scattered products.  The nodes'
-speeds are read column by column (the transposed rows, vectorised over the nodes), the wall
-nodes without a normal force are left out once for all, the laws are inlined, the buffers
-live in the :class:`Plan` (no allocation in a step) and the n x n system is solved in place
-(Gaussian elimination, partial pivoting).  bench/along_string.py measures it.
+example has m = 78 wall nodes for n = 9 coordinates.  An iteration costs the m laws and the
+friction's Jacobian, O(m n^2).  D_i is symmetric (d F_u / d w = d F_w / d u), so the
+Jacobian is the symmetric Gram product P^T (D P), P = [P_u; P_t] (2 m, n): Y = D P node by
+node, then the upper triangle of P_u^T Y_u + P_t^T Y_t, each entry a sum over the nodes of
+rows stored contiguously (vectorised: :func:`_project`, fastmath reassociation).  Also: the
+nodes' speeds read column by column (the transposed rows, vectorised over the nodes), the
+nodes without a normal force left out once for all (:func:`bundle`), the laws inlined, the
+buffers in the :class:`Plan` (no allocation in a step) and the n x n system solved in place
+(Gaussian elimination with partial pivoting).  Against the dense rank-2 update of each node,
+the allocations and np.linalg.solve of the first version: half the time per step at the same
+2.0 iterations (bench/along_string.py, docs/deviated-dynamics.md).
 """
 
 from __future__ import annotations
@@ -90,6 +87,11 @@ _law = njit(inline="always")(_called_law.py_func)
 _wall_friction = njit(inline="always")(wall_friction.py_func)
 
 
+# rows of the Plan's work: the wall nodes' u', omega, F_u, r F_w and b1 times the Jacobian
+# of (F_u, r F_w) by (u', omega): d/du', d/domega of F_u, d/domega of r F_w
+U, W, FU, TW, CUU, CUT, CTT, WORK_SIZE = range(8)
+
+
 class Model(NamedTuple):
     """The reduced model with friction along the string, as the kernels take it (the wall
     nodes: those with a normal force)."""
@@ -100,8 +102,8 @@ class Model(NamedTuple):
     g: np.ndarray          # constant reduced source (n,)
     bu: np.ndarray         # row of the basis at the bit's axial DOF (n,)
     bt: np.ndarray         # row at the bit's rotation DOF (n,)
-    Pu: np.ndarray         # rows at the wall nodes' axial DOFs (m, n)
-    Pt: np.ndarray         # rows at their rotation DOFs (m, n)
+    PuT: np.ndarray        # the rows at the wall nodes' axial DOFs, transposed (n, m)
+    PtT: np.ndarray        # at their rotation DOFs (n, m)
     normal: np.ndarray     # normal force N of each wall node, N (m,)
     radius: np.ndarray     # contact radius r, m (m,)
     mu_k: np.ndarray       # kinetic friction coefficient (m,)
@@ -115,9 +117,6 @@ class Model(NamedTuple):
     p: np.ndarray          # bit-law constants (kernels/newmark.py)
     ctl: np.ndarray        # controller constants (kernels/topdrive.py)
     controlled: bool       # a top drive turns the top: the last coordinate is q_r
-    PuT: np.ndarray        # Pu^T (n, m), C-contiguous: the nodes' speeds column by column
-    PtT: np.ndarray        # Pt^T (n, m)
-    Q: np.ndarray          # upper triangles of A_i, B_i, C_i (m, 3, n (n + 1) / 2)
 
 
 class Plan(NamedTuple):
@@ -129,16 +128,8 @@ class Plan(NamedTuple):
     jp: np.ndarray         # buffer: the packed symmetric part of the Jacobian
     jac: np.ndarray        # buffer: the Jacobian (n, n)
     vec: np.ndarray        # buffers: the residual, f_eff (2, n)
-    speeds: np.ndarray     # buffers: the wall nodes' u' and omega (2, m)
-
-
-def _packed_products(Pu: np.ndarray, Pt: np.ndarray) -> np.ndarray:
-    """The upper triangles of P_u,i P_u,i^T, P_u,i P_t,i^T + P_t,i P_u,i^T and
-    P_t,i P_t,i^T of each row i, packed row by row (module docstring): (m, 3, n (n + 1) / 2)."""
-    j, k = np.triu_indices(Pu.shape[1])
-    return np.ascontiguousarray(np.stack(
-        [Pu[:, j] * Pu[:, k], Pu[:, j] * Pt[:, k] + Pt[:, j] * Pu[:, k], Pt[:, j] * Pt[:, k]],
-        axis=1))
+    work: np.ndarray       # buffers: the wall nodes' speeds and laws (WORK_SIZE, m)
+    Y: np.ndarray          # buffer: D P, (2, n, m) (:func:`_project`)
 
 
 def bundle(M, C, K, g, bu, bt, Pu, Pt, normal, radius, mu_k, mu_s, eps: float, v_s: float,
@@ -148,12 +139,10 @@ def bundle(M, C, K, g, bu, bt, Pu, Pt, normal, radius, mu_k, mu_s, eps: float, v
     def arr(x):
         return np.ascontiguousarray(x, dtype=float)
     wall = np.asarray(normal) != 0.0
-    Pu, Pt = arr(Pu)[wall], arr(Pt)[wall]
-    return Model(arr(M), arr(C), arr(K), arr(g), arr(bu), arr(bt), arr(Pu), arr(Pt),
-                 arr(normal)[wall], arr(radius)[wall], arr(mu_k)[wall], arr(mu_s)[wall],
-                 float(eps), float(v_s), float(v_scale), arr(btop), float(omega_top),
-                 float(f_c), p, arr(ctl), bool(controlled), arr(Pu.T), arr(Pt.T),
-                 _packed_products(Pu, Pt))
+    return Model(arr(M), arr(C), arr(K), arr(g), arr(bu), arr(bt), arr(np.asarray(Pu)[wall].T),
+                 arr(np.asarray(Pt)[wall].T), arr(normal)[wall], arr(radius)[wall],
+                 arr(mu_k)[wall], arr(mu_s)[wall], float(eps), float(v_s), float(v_scale),
+                 arr(btop), float(omega_top), float(f_c), p, arr(ctl), bool(controlled))
 
 
 @njit(cache=True, inline="always")
@@ -173,23 +162,74 @@ def _node_speeds(model, v1, ud, wd):
 
 
 @njit(cache=True, inline="always")
-def _wall_loads(model, ud, wd, rhs, jp, b1):
-    """Add the wall friction at the nodes' speeds (ud, wd) to ``rhs`` and subtract b1 times
-    its projected Jacobian from the packed symmetric ``jp`` (module docstring)."""
-    Pu, Pt, Q = model.Pu, model.Pt, model.Q
-    n, npk = rhs.size, jp.size
-    for i in range(ud.size):
+def _wall_laws(model, work, b1):
+    """The wall friction at the nodes' speeds work[U], work[W]: the axial force work[FU],
+    the torque work[TW] and b1 times the Jacobian of (F_u, r F_w) by (u', omega), symmetric
+    (d F_u / d w = d F_w / d u): work[CUU], work[CUT], work[CTT]."""
+    for i in range(model.normal.size):
         r = model.radius[i]
-        fu, fw, duu, duw, _, dww = _wall_friction(ud[i], r * wd[i], model.normal[i],
+        fu, fw, duu, duw, _, dww = _wall_friction(work[U, i], r * work[W, i], model.normal[i],
                                                   model.mu_k[i], model.mu_s[i], model.eps,
                                                   model.v_s)
-        tw = r * fw
-        for j in range(n):
-            rhs[j] += Pu[i, j] * fu + Pt[i, j] * tw
-        # d(P_u F_u + r P_t F_w)/dq' = duu A_i + r duw B_i + r^2 dww C_i (duw = dwu)
-        cuu, cut, ctt = b1 * duu, b1 * duw * r, b1 * dww * r * r
-        for e in range(npk):
-            jp[e] -= cuu * Q[i, 0, e] + cut * Q[i, 1, e] + ctt * Q[i, 2, e]
+        work[FU, i] = fu
+        work[TW, i] = r * fw
+        work[CUU, i] = b1 * duu
+        work[CUT, i] = b1 * duw * r
+        work[CTT, i] = b1 * dww * r * r
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _project(PuT, PtT, work, Y, rhs, jp):
+    """rhs += P_u^T F_u + P_t^T (r F_w) and jp -= the packed upper triangle of
+    P^T D P = P_u^T Y_u + P_t^T Y_t with Y = D P (module docstring), every row of P^T and Y
+    contiguous over the nodes: sums over the nodes, vectorised (fastmath reassoc: the order
+    of the sums is the compiler's, a round-off change)."""
+    n, m = PuT.shape
+    cuu, cut, ctt = work[CUU], work[CUT], work[CTT]
+    for k in range(n):
+        for i in range(m):
+            Y[0, k, i] = cuu[i] * PuT[k, i] + cut[i] * PtT[k, i]
+            Y[1, k, i] = cut[i] * PuT[k, i] + ctt[i] * PtT[k, i]
+    fu, tw = work[FU], work[TW]
+    e = 0
+    for j in range(n):
+        s = 0.0
+        for i in range(m):
+            s += PuT[j, i] * fu[i] + PtT[j, i] * tw[i]
+        rhs[j] += s
+        # the row's entries four at a time: four independent sums, so that the vectorised
+        # sums over the nodes overlap instead of waiting on one another
+        k = j
+        while k < n:
+            s0 = s1 = s2 = s3 = 0.0
+            if k + 3 < n:
+                for i in range(m):
+                    pu, pt = PuT[j, i], PtT[j, i]
+                    s0 += pu * Y[0, k, i] + pt * Y[1, k, i]
+                    s1 += pu * Y[0, k + 1, i] + pt * Y[1, k + 1, i]
+                    s2 += pu * Y[0, k + 2, i] + pt * Y[1, k + 2, i]
+                    s3 += pu * Y[0, k + 3, i] + pt * Y[1, k + 3, i]
+                jp[e] -= s0
+                jp[e + 1] -= s1
+                jp[e + 2] -= s2
+                jp[e + 3] -= s3
+                e += 4
+                k += 4
+            elif k + 1 < n:
+                for i in range(m):
+                    pu, pt = PuT[j, i], PtT[j, i]
+                    s0 += pu * Y[0, k, i] + pt * Y[1, k, i]
+                    s1 += pu * Y[0, k + 1, i] + pt * Y[1, k + 1, i]
+                jp[e] -= s0
+                jp[e + 1] -= s1
+                e += 2
+                k += 2
+            else:
+                for i in range(m):
+                    s0 += PuT[j, i] * Y[0, k, i] + PtT[j, i] * Y[1, k, i]
+                jp[e] -= s0
+                e += 1
+                k += 1
 
 
 @njit(cache=True, inline="always")
@@ -232,10 +272,11 @@ def _loads(model, v1, contact, rhs, jac, b1):
     projected Jacobian to ``jac`` (subtracted: J = K_eff - b1 dG/dq'), with buffers of its
     own (off the stepping: the initial state).  Returns (f_bit, t_bit)."""
     n, m = v1.size, model.normal.size
-    ud, wd = np.empty(m), np.empty(m)
+    work, Y = np.empty((WORK_SIZE, m)), np.empty((2, n, m))
     jp = np.zeros(n * (n + 1) // 2)
-    _node_speeds(model, v1, ud, wd)
-    _wall_loads(model, ud, wd, rhs, jp, b1)
+    _node_speeds(model, v1, work[U], work[W])
+    _wall_laws(model, work, b1)
+    _project(model.PuT, model.PtT, work, Y, rhs, jp)
     full = np.empty((n, n))
     _unpack(jp, full)
     for j in range(n):
@@ -246,8 +287,17 @@ def _loads(model, v1, contact, rhs, jac, b1):
 
 @njit(cache=True, inline="always")
 def _solve(A, b):
-    """b <- A^-1 b by Gaussian elimination with partial pivoting, in place (A destroyed)."""
+    """b <- A^-1 b by Gaussian elimination with partial pivoting, in place (A destroyed).
+    A system with an infinite or NaN entry, or singular, raises LinAlgError, as
+    np.linalg.solve does (the integration reports it as a diverged response)."""
     n = b.size
+    check = 0.0             # x - x is 0 for a finite x, NaN otherwise
+    for i in range(n):
+        check += b[i] - b[i]
+        for j in range(n):
+            check += A[i, j] - A[i, j]
+    if check != 0.0:
+        raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
     for k in range(n):
         piv, big = k, abs(A[k, k])
         for i in range(k + 1, n):
@@ -257,6 +307,8 @@ def _solve(A, b):
             for j in range(k, n):
                 A[k, j], A[piv, j] = A[piv, j], A[k, j]
             b[k], b[piv] = b[piv], b[k]
+        if big == 0.0:
+            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
         inv = 1.0 / A[k, k]
         for i in range(k + 1, n):
             lik = A[i, k] * inv
@@ -280,7 +332,8 @@ def _step(model, plan, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
     n = q.size
     keff, kp, jp, jac = plan.keff, plan.kp, plan.jp, plan.jac
     rhs, f_eff = plan.vec[0], plan.vec[1]
-    ud, wd = plan.speeds[0], plan.speeds[1]
+    work, Y = plan.work, plan.Y
+    ud, wd = work[U], work[W]
     M, C, g, bu = model.M, model.C, model.g, model.bu
     # f_eff = g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a); a1, v1 as buffers
     for i in range(n):
@@ -308,7 +361,8 @@ def _step(model, plan, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
         for e in range(kp.size):
             jp[e] = kp[e]
         _node_speeds(model, v1, ud, wd)
-        _wall_loads(model, ud, wd, rhs, jp, b1)
+        _wall_laws(model, work, b1)
+        _project(model.PuT, model.PtT, work, Y, rhs, jp)
         _unpack(jp, jac)
         f, t = _bit_loads(model, v1, contact, rhs, jac, b1)
         if controlled:
@@ -401,7 +455,7 @@ def _plan(M, C, K, ctl, m, h):
             kp[e] = keff[j, k]
             e += 1
     return Plan(keff, kp, np.array([la, lb, hc, hd]), np.empty(kp.size), np.empty((n, n)),
-                np.empty((2, n)), np.empty((2, m)))
+                np.empty((2, n)), np.empty((WORK_SIZE, m)), np.empty((2, n, m)))
 
 
 def prepare(model, h):

@@ -53,11 +53,12 @@ def wall_friction(u_dot: float, w_dot: float, normal: float, mu_k: float, mu_s: 
     f_u, f_w (N), df_u/du_dot, df_u/dw_dot, df_w/du_dot, df_w/dw_dot (N s/m; symmetric)
     """
     s = math.sqrt(u_dot * u_dot + w_dot * w_dot + eps * eps)
-    ex = math.exp(-s / v_s)
+    inv_s, inv_v = 1.0 / s, 1.0 / v_s           # two divisions (the dynamics' hot path)
+    ex = math.exp(-s * inv_v)
     mu = mu_k + (mu_s - mu_k) * ex
-    dmu = -(mu_s - mu_k) / v_s * ex
-    a = mu / s                                  # F = -N a w
-    b = (dmu / s - mu / (s * s)) / s            # d a / dw = b w
+    dmu = -(mu_s - mu_k) * inv_v * ex
+    a = mu * inv_s                              # F = -N a w
+    b = (dmu - a) * inv_s * inv_s               # d a / dw = b w = (mu'/s - mu/s^2) w / s
     fu, fw = -normal * a * u_dot, -normal * a * w_dot
     duu = -normal * (a + b * u_dot * u_dot)
     duw = -normal * b * u_dot * w_dot
