@@ -1,6 +1,6 @@
 """Benchmark: the cost per step of friction along a deviated string (issue 17).
 
-Run:  python bench/along_string.py  [--repeats N]  [--against SRC [--compare T]]
+Run:  python bench/along_string.py  [--repeats N]  [--against SRC [--compare T]]  [--parts]
 
 examples/s_shaped_well.toml drilling (60 RPM, f_c = 100 kN, 20 s, dt = 1e-3 s) with its
 survey, so the step with friction at every node (Newton on all the reduced coordinates,
@@ -16,6 +16,8 @@ with its compiled models, run their vertical and deviated cases in turn, back to
 order of the two trees swapped at every repeat), and the ratios are taken repeat by repeat.
 Both the wall time of the stepping and the CPU time of the worker's
 thread over the whole ``simulate`` call (the set-up included: a few ms) are given per step.
+``--parts``: the CPU time of the parts of a Newton iteration of the deviated step and of
+a whole step, each in a compiled loop from a state 0.2 s into the run (best of five).
 ``--compare T`` also runs T s of the deviated case in both trees and prints the largest
 difference of each series, relative to the series' largest magnitude.
 """
@@ -145,14 +147,92 @@ def _against(other: Path, repeats: int, compare: float) -> None:
             tree.close()
 
 
+def _parts() -> None:
+    import numpy as np
+    from numba import njit
+
+    from drillstring.dynamics.kernels import along_string as kernel
+
+    captured = []
+    bundle = kernel.bundle
+
+    def spy(*args, **kwargs):
+        captured.append(bundle(*args, **kwargs))
+        return captured[-1]
+    kernel.bundle = spy
+    r = _models()["deviated"].simulate(t_end=0.2)
+    kernel.bundle = bundle
+    model = captured[-1]
+    plan = kernel.prepare(model, 1e-3)
+    q, v = r.dataset["q"].values[-1].copy(), r.dataset["q_dot"].values[-1].copy()
+    n = q.size
+    a, c, q1, v1, a1, c1 = (np.zeros(n), np.zeros(8), np.empty(n), np.empty(n), np.empty(n),
+                            np.zeros(8))
+
+    @njit
+    def speeds(model, plan, v, count):
+        for _ in range(count):
+            kernel._node_speeds(model, v, plan.work[kernel.U], plan.work[kernel.W])
+
+    @njit
+    def laws(model, plan, count):
+        for _ in range(count):
+            kernel._wall_laws(model, plan.work, 2000.0)
+
+    @njit
+    def project(model, plan, count):
+        for _ in range(count):
+            kernel._project(model.PuT, model.PtT, plan.work, plan.Y, plan.vec[0], plan.jp)
+
+    @njit
+    def solve(plan, count):
+        for _ in range(count):
+            plan.jp[:] = plan.kp
+            kernel._unpack(plan.jp, plan.jac)
+            plan.vec[0, :] = 1.0
+            kernel._solve(plan.jac, plan.vec[0])
+
+    @njit
+    def steps(model, plan, q, v, a, c, q1, v1, a1, c1, count):
+        it = 0
+        for _ in range(count):
+            it += kernel._step(model, plan, q, v, a, c, 1e-3, 1e-9, 50, True, q1, v1, a1,
+                               c1)[3]
+        return it
+
+    steps(model, plan, q, v, a, c, q1, v1, a1, c1, 1)     # a consistent acceleration
+    q, v, a = q1.copy(), v1.copy(), a1.copy()
+    count = 5000
+    runs = {"node speeds": lambda: speeds(model, plan, v, count),
+            f"wall laws ({model.normal.size} nodes)": lambda: laws(model, plan, count),
+            "projection (loads, Jacobian)": lambda: project(model, plan, count),
+            f"unpack and solve ({n} x {n})": lambda: solve(plan, count),
+            "whole step": lambda: steps(model, plan, q, v, a, c, q1, v1, a1, c1, count)}
+    for name, run in runs.items():
+        run()
+        best = float("inf")
+        for _ in range(5):
+            start = time.thread_time()
+            run()
+            best = min(best, time.thread_time() - start)
+        print(f"{name:>30}: {1e6 * best / count:.2f} us (CPU)")
+    print(f"iterations per step: {steps(model, plan, q, v, a, c, q1, v1, a1, c1, 100) / 100}")
+    print(f"load average: {os.getloadavg()[0]:.1f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--against", type=Path, help="another source tree (its src folder)")
     parser.add_argument("--compare", type=float, default=0.0,
                         help="with --against: seconds of a deviated run to compare")
+    parser.add_argument("--parts", action="store_true",
+                        help="the CPU time of the parts of the deviated step")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.parts:
+        _parts()
+        return
     if args.worker:
         _worker()
         return
