@@ -23,6 +23,21 @@ top-drive motor torque, when a controller turns the top, is the PI law of
 surface torque tau_top1 = b_top . q1 before its clamp.  Convergence: max |b1 dq| <= tol
 (max |q1'| + v_scale), v_scale the generalised speed of the top speed, or a correction at
 the round-off of q1.
+
+Cost.  Newton stays on the n reduced coordinates: condensing the step onto the 2 m sliding
+speeds of the m wall nodes (the equation written in the nodal speeds, with the matrix
+P K_eff^-1 P^T) or a low-rank (Woodbury) update of K_eff would pay only with 2 m < n, and the
+example has m = 78 wall nodes for n = 9 coordinates.  An iteration costs the m laws and the
+friction's Jacobian, O(m n^2).  D_i is symmetric (d F_u / d w = d F_w / d u), so the
+Jacobian is the symmetric Gram product P^T (D P), P = [P_u; P_t] (2 m, n): Y = D P node by
+node, then the upper triangle of P_u^T Y_u + P_t^T Y_t, each entry a sum over the nodes of
+rows stored contiguously (vectorised: :func:`_project`, fastmath reassociation).  Also: the
+nodes' speeds read column by column (the transposed rows, vectorised over the nodes), the
+nodes without a normal force left out once for all (:func:`bundle`), the laws inlined, the
+buffers in the :class:`Plan` (no allocation in a step) and the n x n system solved in place
+(Gaussian elimination with partial pivoting).  Against the dense rank-2 update of each node,
+the allocations and np.linalg.solve of the first version: half the time per step at the same
+2.0 iterations (bench/along_string.py, docs/deviated-dynamics.md).
 """
 
 from __future__ import annotations
@@ -42,7 +57,8 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
-from drillstring.dynamics.kernels.newmark import _constants, _law
+from drillstring.dynamics.kernels.newmark import _constants
+from drillstring.dynamics.kernels.newmark import _law as _called_law
 from drillstring.dynamics.kernels.topdrive import (
     CTL_SIZE,
     KI,
@@ -65,9 +81,20 @@ from drillstring.interactions.wall.along_string import wall_friction
 __all__ = ["Model", "Output", "Plan", "State", "accept", "advance", "bundle", "initial_state",
            "prepare", "record", "step"]
 
+# the laws inlined into the step, as in kernels/topdrive.py: called, each evaluation stores
+# and reloads the step's live scalars around the call
+_law = njit(inline="always")(_called_law.py_func)
+_wall_friction = njit(inline="always")(wall_friction.py_func)
+
+
+# rows of the Plan's work: the wall nodes' u', omega, F_u, r F_w and b1 times the Jacobian
+# of (F_u, r F_w) by (u', omega): d/du', d/domega of F_u, d/domega of r F_w
+U, W, FU, TW, CUU, CUT, CTT, WORK_SIZE = range(8)
+
 
 class Model(NamedTuple):
-    """The reduced model with friction along the string, as the kernels take it."""
+    """The reduced model with friction along the string, as the kernels take it (the wall
+    nodes: those with a normal force)."""
 
     M: np.ndarray          # reduced mass (n, n)
     C: np.ndarray          # reduced damping (n, n)
@@ -75,8 +102,8 @@ class Model(NamedTuple):
     g: np.ndarray          # constant reduced source (n,)
     bu: np.ndarray         # row of the basis at the bit's axial DOF (n,)
     bt: np.ndarray         # row at the bit's rotation DOF (n,)
-    Pu: np.ndarray         # rows at the wall nodes' axial DOFs (m, n)
-    Pt: np.ndarray         # rows at their rotation DOFs (m, n)
+    PuT: np.ndarray        # the rows at the wall nodes' axial DOFs, transposed (n, m)
+    PtT: np.ndarray        # at their rotation DOFs (n, m)
     normal: np.ndarray     # normal force N of each wall node, N (m,)
     radius: np.ndarray     # contact radius r, m (m,)
     mu_k: np.ndarray       # kinetic friction coefficient (m,)
@@ -93,52 +120,136 @@ class Model(NamedTuple):
 
 
 class Plan(NamedTuple):
-    """What a step of size h needs: K_eff and the filters' coefficients."""
+    """What a step of size h needs: K_eff, the filters' coefficients and the buffers."""
 
     keff: np.ndarray       # K + b0 M + b1 C
+    kp: np.ndarray         # its upper triangle, packed row by row (n (n + 1) / 2,)
     coef: np.ndarray       # Tustin coefficients (a, b) low-pass, (c, d) high-pass
+    jp: np.ndarray         # buffer: the packed symmetric part of the Jacobian
+    jac: np.ndarray        # buffer: the Jacobian (n, n)
+    vec: np.ndarray        # buffers: the residual, f_eff (2, n)
+    work: np.ndarray       # buffers: the wall nodes' speeds and laws (WORK_SIZE, m)
+    Y: np.ndarray          # buffer: D P, (2, n, m) (:func:`_project`)
 
 
 def bundle(M, C, K, g, bu, bt, Pu, Pt, normal, radius, mu_k, mu_s, eps: float, v_s: float,
            v_scale: float, btop, omega_top: float, f_c: float, p, ctl, controlled: bool) -> Model:
-    """The :class:`Model` of these arrays (see its fields)."""
+    """The :class:`Model` of these arrays (see its fields); the nodes of zero normal force
+    carry no friction and are left out."""
     def arr(x):
         return np.ascontiguousarray(x, dtype=float)
-    return Model(arr(M), arr(C), arr(K), arr(g), arr(bu), arr(bt), arr(Pu), arr(Pt),
-                 arr(normal), arr(radius), arr(mu_k), arr(mu_s), float(eps), float(v_s),
-                 float(v_scale), arr(btop), float(omega_top), float(f_c), p, arr(ctl),
-                 bool(controlled))
+    wall = np.asarray(normal) != 0.0
+    return Model(arr(M), arr(C), arr(K), arr(g), arr(bu), arr(bt), arr(np.asarray(Pu)[wall].T),
+                 arr(np.asarray(Pt)[wall].T), arr(normal)[wall], arr(radius)[wall],
+                 arr(mu_k)[wall], arr(mu_s)[wall], float(eps), float(v_s), float(v_scale),
+                 arr(btop), float(omega_top), float(f_c), p, arr(ctl), bool(controlled))
 
 
-@njit(cache=True)
-def _loads(model, v1, contact, rhs, jac, b1):
-    """Add the friction and bit loads at the speeds v1 to ``rhs`` and, with jac's rows, b1
-    times their projected Jacobian to ``jac`` (subtracted: J = K_eff - b1 dG/dq').  Returns
-    (f_bit, t_bit)."""
-    n = v1.size
-    Pu, Pt = model.Pu, model.Pt
+@njit(cache=True, inline="always")
+def _node_speeds(model, v1, ud, wd):
+    """The wall nodes' axial speeds ud = P_u q' and rotation speeds wd = Omega + P_t q',
+    column by column (the loop over the nodes vectorises; each sum in the order of j)."""
+    PuT, PtT = model.PuT, model.PtT
+    m = ud.size
+    for i in range(m):
+        ud[i] = 0.0
+        wd[i] = model.omega_top
+    for j in range(v1.size):
+        vj = v1[j]
+        for i in range(m):
+            ud[i] += PuT[j, i] * vj
+            wd[i] += PtT[j, i] * vj
+
+
+@njit(cache=True, inline="always")
+def _wall_laws(model, work, b1):
+    """The wall friction at the nodes' speeds work[U], work[W]: the axial force work[FU],
+    the torque work[TW] and b1 times the Jacobian of (F_u, r F_w) by (u', omega), symmetric
+    (d F_u / d w = d F_w / d u): work[CUU], work[CUT], work[CTT]."""
     for i in range(model.normal.size):
-        if model.normal[i] == 0.0:
-            continue
         r = model.radius[i]
-        ud = 0.0
-        wd = model.omega_top
-        for j in range(n):
-            ud += Pu[i, j] * v1[j]
-            wd += Pt[i, j] * v1[j]
-        fu, fw, duu, duw, dwu, dww = wall_friction(ud, r * wd, model.normal[i], model.mu_k[i],
-                                                   model.mu_s[i], model.eps, model.v_s)
-        tw = r * fw
-        for j in range(n):
-            rhs[j] += Pu[i, j] * fu + Pt[i, j] * tw
-        # d(P_u F_u + r P_t F_w)/dq' = P_u (duu P_u + duw r P_t) + r P_t (dwu P_u + dww r P_t)
-        cuu, cut, ctu, ctt = b1 * duu, b1 * duw * r, b1 * dwu * r, b1 * dww * r * r
-        for j in range(n):
-            au = cuu * Pu[i, j] + ctu * Pt[i, j]
-            at = cut * Pu[i, j] + ctt * Pt[i, j]
-            for k in range(n):
-                jac[j, k] -= au * Pu[i, k] + at * Pt[i, k]
+        fu, fw, duu, duw, _, dww = _wall_friction(work[U, i], r * work[W, i], model.normal[i],
+                                                  model.mu_k[i], model.mu_s[i], model.eps,
+                                                  model.v_s)
+        work[FU, i] = fu
+        work[TW, i] = r * fw
+        work[CUU, i] = b1 * duu
+        work[CUT, i] = b1 * duw * r
+        work[CTT, i] = b1 * dww * r * r
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _project(PuT, PtT, work, Y, rhs, jp):
+    """rhs += P_u^T F_u + P_t^T (r F_w) and jp -= the packed upper triangle of
+    P^T D P = P_u^T Y_u + P_t^T Y_t with Y = D P (module docstring), every row of P^T and Y
+    contiguous over the nodes: sums over the nodes, vectorised (fastmath reassoc: the order
+    of the sums is the compiler's, a round-off change)."""
+    n, m = PuT.shape
+    cuu, cut, ctt = work[CUU], work[CUT], work[CTT]
+    for k in range(n):
+        for i in range(m):
+            Y[0, k, i] = cuu[i] * PuT[k, i] + cut[i] * PtT[k, i]
+            Y[1, k, i] = cut[i] * PuT[k, i] + ctt[i] * PtT[k, i]
+    fu, tw = work[FU], work[TW]
+    e = 0
+    for j in range(n):
+        s = 0.0
+        for i in range(m):
+            s += PuT[j, i] * fu[i] + PtT[j, i] * tw[i]
+        rhs[j] += s
+        # the row's entries four at a time: four independent sums, so that the vectorised
+        # sums over the nodes overlap instead of waiting on one another
+        k = j
+        while k < n:
+            s0 = s1 = s2 = s3 = 0.0
+            if k + 3 < n:
+                for i in range(m):
+                    pu, pt = PuT[j, i], PtT[j, i]
+                    s0 += pu * Y[0, k, i] + pt * Y[1, k, i]
+                    s1 += pu * Y[0, k + 1, i] + pt * Y[1, k + 1, i]
+                    s2 += pu * Y[0, k + 2, i] + pt * Y[1, k + 2, i]
+                    s3 += pu * Y[0, k + 3, i] + pt * Y[1, k + 3, i]
+                jp[e] -= s0
+                jp[e + 1] -= s1
+                jp[e + 2] -= s2
+                jp[e + 3] -= s3
+                e += 4
+                k += 4
+            elif k + 1 < n:
+                for i in range(m):
+                    pu, pt = PuT[j, i], PtT[j, i]
+                    s0 += pu * Y[0, k, i] + pt * Y[1, k, i]
+                    s1 += pu * Y[0, k + 1, i] + pt * Y[1, k + 1, i]
+                jp[e] -= s0
+                jp[e + 1] -= s1
+                e += 2
+                k += 2
+            else:
+                for i in range(m):
+                    s0 += PuT[j, i] * Y[0, k, i] + PtT[j, i] * Y[1, k, i]
+                jp[e] -= s0
+                e += 1
+                k += 1
+
+
+@njit(cache=True, inline="always")
+def _unpack(jp, jac):
+    """jac <- the symmetric matrix of the packed upper triangle jp."""
+    n = jac.shape[0]
+    e = 0
+    for j in range(n):
+        for k in range(j, n):
+            jac[j, k] = jp[e]
+            jac[k, j] = jp[e]
+            e += 1
+
+
+@njit(cache=True, inline="always")
+def _bit_loads(model, v1, contact, rhs, jac, b1):
+    """Add the bit load at the speeds v1 to ``rhs`` and subtract b1 times its projected
+    Jacobian from ``jac`` (on bottom).  Returns (f_bit, t_bit)."""
     bu, bt = model.bu, model.bt
+    n = v1.size
     x0 = 0.0
     x1 = model.omega_top
     for j in range(n):
@@ -156,36 +267,104 @@ def _loads(model, v1, contact, rhs, jac, b1):
 
 
 @njit(cache=True)
-def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
+def _loads(model, v1, contact, rhs, jac, b1):
+    """Add the friction and bit loads at the speeds v1 to ``rhs`` and b1 times their
+    projected Jacobian to ``jac`` (subtracted: J = K_eff - b1 dG/dq'), with buffers of its
+    own (off the stepping: the initial state).  Returns (f_bit, t_bit)."""
+    n, m = v1.size, model.normal.size
+    work, Y = np.empty((WORK_SIZE, m)), np.empty((2, n, m))
+    jp = np.zeros(n * (n + 1) // 2)
+    _node_speeds(model, v1, work[U], work[W])
+    _wall_laws(model, work, b1)
+    _project(model.PuT, model.PtT, work, Y, rhs, jp)
+    full = np.empty((n, n))
+    _unpack(jp, full)
+    for j in range(n):
+        for k in range(n):
+            jac[j, k] += full[j, k]
+    return _bit_loads(model, v1, contact, rhs, jac, b1)
+
+
+@njit(cache=True, inline="always")
+def _solve(A, b):
+    """b <- A^-1 b by Gaussian elimination with partial pivoting, in place (A destroyed).
+    A system with an infinite or NaN entry, or singular, raises LinAlgError, as
+    np.linalg.solve does (the integration reports it as a diverged response)."""
+    n = b.size
+    check = 0.0             # x - x is 0 for a finite x, NaN otherwise
+    for i in range(n):
+        check += b[i] - b[i]
+        for j in range(n):
+            check += A[i, j] - A[i, j]
+    if check != 0.0:
+        raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+    for k in range(n):
+        piv, big = k, abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                piv, big = i, abs(A[i, k])
+        if piv != k:
+            for j in range(k, n):
+                A[k, j], A[piv, j] = A[piv, j], A[k, j]
+            b[k], b[piv] = b[piv], b[k]
+        if big == 0.0:
+            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
+        inv = 1.0 / A[k, k]
+        for i in range(k + 1, n):
+            lik = A[i, k] * inv
+            if lik != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= lik * A[k, j]
+                b[i] -= lik * b[k]
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= A[k, j] * b[j]
+        b[k] = s / A[k, k]
+
+
+@njit(cache=True)
+def _step(model, plan, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h, Newton on all the coordinates
     (module docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Returns (converged, f_bit,
     t_bit, iterations, u_bit)."""
     b0, b1, b2, b3, b4, b5, b6, b7 = _constants(h)
     n = q.size
-    # f_eff = g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a)
-    fm = b0 * q + b2 * v + b3 * a
-    fcv = b1 * q + b4 * v + b5 * a
-    f_eff = model.g + model.bu * model.f_c + model.M @ fm + model.C @ fcv
+    keff, kp, jp, jac = plan.keff, plan.kp, plan.jp, plan.jac
+    rhs, f_eff = plan.vec[0], plan.vec[1]
+    work, Y = plan.work, plan.Y
+    ud, wd = work[U], work[W]
+    M, C, g, bu = model.M, model.C, model.g, model.bu
+    # f_eff = g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a); a1, v1 as buffers
+    for i in range(n):
+        a1[i] = b0 * q[i] + b2 * v[i] + b3 * a[i]
+        v1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
+    for i in range(n):
+        s = g[i] + bu[i] * model.f_c
+        for j in range(n):
+            s += M[i, j] * a1[j] + C[i, j] * v1[j]
+        f_eff[i] = s
     controlled = model.controlled
     ctl, btop = model.ctl, model.btop
     r = n - 1
     g_ = w_ = p0 = ly0 = 0.0
     if controlled:
-        g_, w_, p0, ly0, _ = motor_affine(ctl, coef, c, h)
+        g_, w_, p0, ly0, _ = motor_affine(ctl, plan.coef, c, h)
     for i in range(n):      # start from the speeds extrapolated over the step
         q1[i] = q[i] + h * v[i] + 0.5 * h * h * a[i]
-    rhs = np.empty(n)
-    jac = np.empty((n, n))
     f = t = tau = 0.0
     for it in range(1, max_iter + 1):
         for i in range(n):
             a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
             v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
-        for i in range(n):
             rhs[i] = f_eff[i]
-            for j in range(n):
-                jac[i, j] = keff[i, j]
-        f, t = _loads(model, v1, contact, rhs, jac, b1)
+        for e in range(kp.size):
+            jp[e] = kp[e]
+        _node_speeds(model, v1, ud, wd)
+        _wall_laws(model, work, b1)
+        _project(model.PuT, model.PtT, work, Y, rhs, jp)
+        _unpack(jp, jac)
+        f, t = _bit_loads(model, v1, contact, rhs, jac, b1)
         if controlled:
             tau_top = 0.0
             for j in range(n):
@@ -205,11 +384,11 @@ def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, 
             for j in range(n):
                 s += keff[i, j] * q1[j]
             rhs[i] = -s
-        dq = np.linalg.solve(jac, rhs)
+        _solve(jac, rhs)          # rhs <- the correction dq
         big = speed = size = 0.0
         for i in range(n):
-            q1[i] += dq[i]
-            big = max(big, abs(dq[i]))
+            q1[i] += rhs[i]
+            big = max(big, abs(rhs[i]))
             speed = max(speed, abs(v1[i]))
             size = max(size, abs(q1[i]))
         if not math.isfinite(big):
@@ -224,7 +403,7 @@ def _step(model, keff, coef, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, 
                 u_bit += model.bu[i] * q1[i]
                 tau_top += btop[i] * q1[i]
             if controlled:
-                controller_update(ctl, coef, c, c1, tau, tau_top, v1[r], ly0, h)
+                controller_update(ctl, plan.coef, c, c1, tau, tau_top, v1[r], ly0, h)
             else:
                 c1[TAU_TOP] = tau_top
             return True, f, t, it, u_bit
@@ -263,24 +442,32 @@ def initial_state(model, q, v, contact):
 
 
 @njit(cache=True)
-def _plan(M, C, K, ctl, h):
+def _plan(M, C, K, ctl, m, h):
     b0, b1 = _constants(h)[:2]
     la, lb = lowpass_coefficients(h, ctl[4])
     hc, hd = highpass_coefficients(h, ctl[3])
-    return K + b0 * M + b1 * C, np.array([la, lb, hc, hd])
+    keff = K + b0 * M + b1 * C
+    n = keff.shape[0]
+    kp = np.empty(n * (n + 1) // 2)
+    e = 0
+    for j in range(n):
+        for k in range(j, n):
+            kp[e] = keff[j, k]
+            e += 1
+    return Plan(keff, kp, np.array([la, lb, hc, hd]), np.empty(kp.size), np.empty((n, n)),
+                np.empty((2, n)), np.empty((WORK_SIZE, m)), np.empty((2, n, m)))
 
 
 def prepare(model, h):
     """The :class:`Plan` of a step of size h."""
-    keff, coef = _plan(model.M, model.C, model.K, model.ctl, h)
-    return Plan(keff, coef)
+    return _plan(model.M, model.C, model.K, model.ctl, model.normal.size, h)
 
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
-    ok, f, t, it, u_bit = _step(model, plan.keff, plan.coef, state.q, state.v, state.a,
-                                state.c, h, stepping.tolerance, stepping.max_iterations,
-                                contact, trial.q, trial.v, trial.a, trial.c)
+    ok, f, t, it, u_bit = _step(model, plan, state.q, state.v, state.a, state.c, h,
+                                stepping.tolerance, stepping.max_iterations, contact,
+                                trial.q, trial.v, trial.a, trial.c)
     st[ITERATIONS] += it
     return StepResult(ok, f, t, u_bit)
 
