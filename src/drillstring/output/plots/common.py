@@ -10,6 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only; no display is needed or assumed
 import matplotlib.pyplot as plt
+from matplotlib.layout_engine import TightLayoutEngine
 from matplotlib.ticker import LogFormatter
 
 __all__ = ["plain_log_labels", "plt"]
@@ -22,7 +23,9 @@ def _save(fig, path: str | Path, dpi: int = 120) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.set_dpi(dpi)  # lay out at the saving resolution: the draw reuses the text measured
-    fig.tight_layout()
+    # what fig.tight_layout() does, less the placeholder layout engine it leaves behind, for
+    # which savefig would lay the figure out once more (a whole draw, without pixels)
+    TightLayoutEngine().execute(fig)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
