@@ -124,3 +124,32 @@ def test_log_axes_of_the_simulate_figures_are_labelled_without_mathtext():
     assert not any("$" in label for label in labels)
     fmt = ax.yaxis.get_minor_formatter()
     assert fmt._num_to_string(2e-3, 1e-3, 1e-2) == "2×10⁻³"
+
+
+def test_responses_are_built_without_importing_dask_array_and_dask_arrays_still_work():
+    # xarray imports dask.array (~0.4 s) to ask whether data is a Dask array; the stand-in of
+    # drillstring.dynamics.xarray_dask answers no while dask.array is not imported, and
+    # xarray's own answer once it is.
+    out = _python("""
+import json, sys
+import numpy as np
+import xarray as xr
+from xarray.namedarray import pycompat
+from drillstring.dynamics.xarray_dask import defer_dask_array_import
+def dataset(data):
+    return xr.Dataset({"bit_speed": ("time", data, {"units": "rad/s"})},
+                      coords={"time": ("time", np.arange(4) * 0.01)})
+seen = [defer_dask_array_import()]
+dataset(np.ones(4)).bit_speed.values.sum()
+seen.append("dask.array" in sys.modules)
+own = pycompat._cached_duck_array_modules.pop("dask")     # xarray's own check, to compare
+dataset(np.ones(4))
+seen.append("dask.array" in sys.modules)
+pycompat._cached_duck_array_modules["dask"] = own         # installed before dask.array was
+import dask.array as da
+lazy = dataset(da.ones(4, chunks=2))
+seen += [type(lazy.bit_speed.variable._data).__name__, lazy.chunks["time"],
+         float(lazy.bit_speed.sum().compute()), defer_dask_array_import()]
+print(json.dumps(seen))
+""")
+    assert json.loads(out) == [True, False, True, "Array", [2, 2], 4.0, True]
