@@ -1,6 +1,6 @@
 """Benchmark: what a user waits for at start-up, and how honest ``wall_time_s`` is.
 
-Run:  python bench/startup.py [--runs 5] [--json bench/results/startup.json]
+Run:  python bench/startup.py [--runs 5] [--json bench/results/startup.json] [--vs OTHER_SRC]
 
 Every figure is measured in this run, on this machine, each process a fresh interpreter (the
 way a user starts the command line), the numba cache warm (one unmeasured run first).  On a
@@ -17,13 +17,18 @@ yardstick process (A B A B ...) and the ratio is taken pair by pair; the medians
 4. Writing ``response.nc`` in a fresh process by ``Dataset.to_netcdf`` (which imports
    ``dask.distributed`` to choose a lock) against ``drillstring.output.netcdf.write_netcdf``.
 5. Where one ``drillstring simulate`` spends its CPU time, phase by phase (process time, less
-   sensitive to the load than wall time).
+   sensitive to the load than wall time), and whether it imported ``dask.array``.
+6. With ``--vs OTHER_SRC`` (the ``src`` folder of another checkout, e.g. the tree before a
+   change): ``drillstring simulate`` of this tree and of that one in turn, whole processes, CPU
+   (user + system of the child) and wall, the medians and the median of the pairwise ratios.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -79,21 +84,46 @@ mark("the five figures")
 r.save(out / "folder", plot=False)
 mark("the rest of the run folder")
 print(json.dumps({"phases": [(n, t - p) for (_, p), (n, t) in zip(marks, marks[1:])],
-                  "wall_time_s": r.wall_time_s}))
+                  "wall_time_s": r.wall_time_s,
+                  "dask_array_imported": "dask.array" in sys.modules}))
 """
 
 
-def _env() -> dict:
-    import os
+def _env(src: Path = SRC) -> dict:
     return {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])])}
+        [str(src), *filter(None, [os.environ.get("PYTHONPATH")])])}
 
 
-def _wall(argv: list[str]) -> float:
+def _wall(argv: list[str], src: Path = SRC) -> float:
     started = time.perf_counter()
-    subprocess.run(argv, env=_env(), check=True, stdout=subprocess.DEVNULL,
+    subprocess.run(argv, env=_env(src), check=True, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL)
     return time.perf_counter() - started
+
+
+def _cpu_and_wall(argv: list[str], src: Path) -> tuple[float, float]:
+    """CPU (user + system of the finished child) and wall seconds of one whole process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall = _wall(argv, src)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime), wall
+
+
+def versus(argv: list[str], other: Path, runs: int) -> dict:
+    """``argv`` with this tree's ``src`` (A) and with ``other`` (B) in turn, ``runs`` times
+    after one unmeasured run of each: CPU and wall medians, medians of the ratios A/B."""
+    _wall(argv, SRC), _wall(argv, other)
+    a, b = [], []
+    for _ in range(runs):
+        a.append(_cpu_and_wall(argv, SRC))
+        b.append(_cpu_and_wall(argv, other))
+    out = {}
+    for i, what in enumerate(("cpu", "wall")):
+        out[what] = {"a_median_s": statistics.median(x[i] for x in a),
+                     "b_median_s": statistics.median(y[i] for y in b),
+                     "ratio_median": statistics.median(x[i] / y[i]
+                                                       for x, y in zip(a, b, strict=True))}
+    return out
 
 
 def _json(code: str, *args: str):
@@ -119,6 +149,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=5, help="measured runs of each (5)")
     parser.add_argument("--json", type=Path, help="also write the figures here")
+    parser.add_argument("--vs", type=Path, metavar="OTHER_SRC",
+                        help="also time drillstring simulate against the src folder of another "
+                             "checkout (A: this tree, B: that one)")
     args = parser.parse_args(argv)
     py = sys.executable
     results = {}
@@ -147,6 +180,10 @@ def main(argv: list[str] | None = None) -> int:
             "distributed_imported_(to_netcdf, write_netcdf)": imported[0],
             "same_bytes": Path(out + "_a.nc").read_bytes() == Path(out + "_b.nc").read_bytes()}
         results["simulate_cpu_phases_s"] = _json(PHASES, str(Path(tmp) / "phases"))
+        if args.vs:
+            results["simulate_vs_other_tree"] = versus(
+                [py, "-m", "drillstring", "simulate", "--out", out, "-q"], args.vs.resolve(),
+                args.runs)
     h, s = results["help_vs_bare_python"], results["simulate_vs_imports"]
     f, w = results["first_vs_next_wall_time_s"], results["to_netcdf_vs_write_netcdf"]
     print(f"drillstring --help          {h['a_median_s']:6.3f} s  "
@@ -163,6 +200,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"CPU time of one simulate, {total:.2f} s in all:")
     for name, t in phases["phases"]:
         print(f"  {t:6.3f} s  {100 * t / total:4.1f} %  {name}")
+    print(f"  dask.array imported: {phases['dask_array_imported']}")
+    if args.vs:
+        for what, v in results["simulate_vs_other_tree"].items():
+            print(f"simulate, this tree / {args.vs}: {what} {v['a_median_s']:.3f} s / "
+                  f"{v['b_median_s']:.3f} s, ratio {v['ratio_median']:.3f}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(results, indent=1) + "\n")
