@@ -153,3 +153,36 @@ seen += [type(lazy.bit_speed.variable._data).__name__, lazy.chunks["time"],
 print(json.dumps(seen))
 """)
     assert json.loads(out) == [True, False, True, "Array", [2, 2], 4.0, True]
+
+
+def test_a_saved_figure_is_laid_out_as_tight_layout_does_and_drawn_once(tmp_path, monkeypatch):
+    # Figure.tight_layout() leaves a placeholder layout engine behind, for which savefig lays
+    # the figure out once more before drawing it (~a fifth of the figures' time); _save lays
+    # out with the same engine without leaving it, so the only draw is the one that renders.
+    from matplotlib.figure import Figure
+
+    from drillstring.output.plots.common import _save, plt
+
+    def figure():
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+        a1.plot([0.0, 100.0], [0.0, 0.32])
+        a2.plot([0.0, 100.0], [3e3, -1e4])
+        a1.set_ylabel("bit displacement (m)")
+        a2.set_ylabel("ROP (m/h)")
+        a2.set_xlabel("time (s)")
+        a1.set_title("axial motion of the bit (Fig. 4.17)", fontsize=10)
+        fig.set_dpi(120)
+        return fig
+
+    reference = figure()
+    reference.tight_layout()
+    expected = vars(reference.subplotpars).copy()
+    plt.close(reference)
+    draws = []
+    draw = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, renderer: (draws.append(self),
+                                                                 draw(self, renderer))[1])
+    fig = figure()
+    _save(fig, tmp_path / "bit_axial.png")
+    assert vars(fig.subplotpars) == expected
+    assert len(draws) == 1
