@@ -124,3 +124,65 @@ def test_log_axes_of_the_simulate_figures_are_labelled_without_mathtext():
     assert not any("$" in label for label in labels)
     fmt = ax.yaxis.get_minor_formatter()
     assert fmt._num_to_string(2e-3, 1e-3, 1e-2) == "2×10⁻³"
+
+
+def test_responses_are_built_without_importing_dask_array_and_dask_arrays_still_work():
+    # xarray imports dask.array (~0.4 s) to ask whether data is a Dask array; the stand-in of
+    # drillstring.dynamics.xarray_dask answers no while dask.array is not imported, and
+    # xarray's own answer once it is.
+    out = _python("""
+import json, sys
+import numpy as np
+import xarray as xr
+from xarray.namedarray import pycompat
+from drillstring.dynamics.xarray_dask import defer_dask_array_import
+def dataset(data):
+    return xr.Dataset({"bit_speed": ("time", data, {"units": "rad/s"})},
+                      coords={"time": ("time", np.arange(4) * 0.01)})
+seen = [defer_dask_array_import()]
+dataset(np.ones(4)).bit_speed.values.sum()
+seen.append("dask.array" in sys.modules)
+own = pycompat._cached_duck_array_modules.pop("dask")     # xarray's own check, to compare
+dataset(np.ones(4))
+seen.append("dask.array" in sys.modules)
+pycompat._cached_duck_array_modules["dask"] = own         # installed before dask.array was
+import dask.array as da
+lazy = dataset(da.ones(4, chunks=2))
+seen += [type(lazy.bit_speed.variable._data).__name__, lazy.chunks["time"],
+         float(lazy.bit_speed.sum().compute()), defer_dask_array_import()]
+print(json.dumps(seen))
+""")
+    assert json.loads(out) == [True, False, True, "Array", [2, 2], 4.0, True]
+
+
+def test_a_saved_figure_is_laid_out_as_tight_layout_does_and_drawn_once(tmp_path, monkeypatch):
+    # Figure.tight_layout() leaves a placeholder layout engine behind, for which savefig lays
+    # the figure out once more before drawing it (~a fifth of the figures' time); _save lays
+    # out with the same engine without leaving it, so the only draw is the one that renders.
+    from matplotlib.figure import Figure
+
+    from drillstring.output.plots.common import _save, plt
+
+    def figure():
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+        a1.plot([0.0, 100.0], [0.0, 0.32])
+        a2.plot([0.0, 100.0], [3e3, -1e4])
+        a1.set_ylabel("bit displacement (m)")
+        a2.set_ylabel("ROP (m/h)")
+        a2.set_xlabel("time (s)")
+        a1.set_title("axial motion of the bit (Fig. 4.17)", fontsize=10)
+        fig.set_dpi(120)
+        return fig
+
+    reference = figure()
+    reference.tight_layout()
+    expected = vars(reference.subplotpars).copy()
+    plt.close(reference)
+    draws = []
+    draw = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, renderer: (draws.append(self),
+                                                                 draw(self, renderer))[1])
+    fig = figure()
+    _save(fig, tmp_path / "bit_axial.png")
+    assert vars(fig.subplotpars) == expected
+    assert len(draws) == 1
