@@ -39,6 +39,7 @@ response is the same to the last digit.
 from __future__ import annotations
 
 import math
+import types
 from typing import NamedTuple
 
 import numpy as np
@@ -56,12 +57,24 @@ from drillstring.dynamics.kernels.driver import (
 from drillstring.dynamics.kernels.newmark import _constants
 from drillstring.dynamics.kernels.newmark import _law as _called_law
 from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step_matrices
+from drillstring.interactions.bit.thesis import bit_force_torque, random_bit_force_torque
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
-# the bit law of the imposed-speed step, the same function inlined into the step: called,
-# each evaluation stored and reloaded the step's ~30 live scalars around the call (x86-64
-# keeps no float register across a call; the assembly shows it) and counted a reference to p
-_law = njit(inline="always")(_called_law.py_func)
+
+def _inlined(dispatcher, **callees):
+    """The function of the compiled ``dispatcher`` compiled again to be inlined into its
+    callers (``inline="always"``), the global functions it calls named in ``callees``
+    replaced by these (inlined ones): the same source, the same floats."""
+    f = dispatcher.py_func
+    return njit(inline="always")(types.FunctionType(
+        f.__code__, {**f.__globals__, **callees}, f.__name__, f.__defaults__, f.__closure__))
+
+
+# the bit law of the imposed-speed step, the same functions inlined into the step down to the
+# thesis' law: called, each evaluation stored and reloaded the step's ~30 live scalars around
+# the call (x86-64 keeps no float register across a call; the assembly shows it)
+_law = _inlined(_called_law, random_bit_force_torque=_inlined(
+    random_bit_force_torque, bit_force_torque=_inlined(bit_force_torque)))
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
            "controller_constants", "controller_update", "initial_controller", "initial_state",
