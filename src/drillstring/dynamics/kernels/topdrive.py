@@ -126,15 +126,17 @@ class Output(NamedTuple):
 
 
 class Plan(NamedTuple):
-    """What a step of size h needs (:func:`_step_matrices`)."""
+    """What a step of size h needs (:func:`_step_matrices`): two arrays and tuples of floats.
 
-    km_t: np.ndarray       # (K_eff^-1 M)^T, C-contiguous (the order _step reads it)
-    kc_t: np.ndarray       # (K_eff^-1 C)^T
-    c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
-    ku: np.ndarray         # K_eff^-1 U (n, 3)
-    S: np.ndarray          # b1 U^T K_eff^-1 U (3, 3)
-    T: np.ndarray          # btop^T K_eff^-1 U (3,): tau_top per load
-    coef: np.ndarray       # Tustin coefficients (a, b) low-pass, (c, d) high-pass
+    The driver's step takes the plan anew at each step and counts a reference to each of its
+    arrays (a call each, twice a step), so the small ones are tuples."""
+
+    lin: np.ndarray        # (2, n, n): (K_eff^-1 M)^T, (K_eff^-1 C)^T, C-contiguous (the
+    #                        order _step reads them)
+    loads: np.ndarray      # (n, 4): K_eff^-1 U (columns 0-2), K_eff^-1 (g + b_u f_c) (3)
+    S: tuple               # b1 U^T K_eff^-1 U (3, 3), row by row
+    T: tuple               # btop^T K_eff^-1 U (3,): tau_top per load
+    coef: tuple            # Tustin coefficients (a, b) low-pass, (c, d) high-pass
 
 
 def controller_constants(kp: float, ki: float, z: float, t_hp: float, t_lp: float,
@@ -154,14 +156,20 @@ def bundle(M, C, K, g, bu, bt, btop, omega_top: float, f_c: float, p, ctl) -> Mo
 
 @njit(cache=True)
 def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
-    """(K_eff^-1 M)^T, (K_eff^-1 C)^T, K_eff^-1 (g + b_u f_c), K_eff^-1 U,
-    S = b1 U^T K_eff^-1 U, T = btop^T K_eff^-1 U and the filters' coefficients, once per step
-    size (the transposes as in :func:`.newmark._plan`)."""
+    """The fields of :class:`Plan`: (K_eff^-1 M)^T and (K_eff^-1 C)^T, K_eff^-1 U and
+    K_eff^-1 (g + b_u f_c), S = b1 U^T K_eff^-1 U, T = btop^T K_eff^-1 U and the filters'
+    coefficients, once per step size (the transposes as in :func:`.newmark._plan`)."""
     km, kc, c0, ku, S = _imposed_step_matrices(M, C, K, g, U, f_c, h)
+    n = c0.size
+    lin = np.empty((2, n, n))
+    lin[0], lin[1] = km.T, kc.T
+    loads = np.empty((n, 4))
+    loads[:, :3], loads[:, 3] = ku, c0
+    T = btop @ ku
     la, lb = lowpass_coefficients(h, ctl[T_LP])
     hc, hd = highpass_coefficients(h, ctl[T_HP])
-    return (np.ascontiguousarray(km.T), np.ascontiguousarray(kc.T), c0, ku, S, btop @ ku,
-            np.array([la, lb, hc, hd]))
+    return (lin, loads, (S[0, 0], S[0, 1], S[0, 2], S[1, 0], S[1, 1], S[1, 2], S[2, 0],
+                         S[2, 1], S[2, 2]), (T[0], T[1], T[2]), (la, lb, hc, hd))
 
 
 @njit(cache=True, inline="always")
@@ -229,8 +237,8 @@ def initial_controller(demand, ctl, tau_top):
 
 
 @njit(cache=True, inline="always")
-def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
-          max_iter, newton, contact, q1, v1, a1, c1):
+def _step(lin, loads, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol, max_iter,
+          newton, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h with the controller (module
     docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Convergence: |dx_k| <= tol
     (|x_k| + s_k), s = (a1, e, |omega_sp| + e).  Returns (converged, f_bit, t_bit,
@@ -242,11 +250,11 @@ def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c
         a1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
     # column by column, as newmark._step: the same sums in the same order, vectorised over i
     for i in range(n):
-        v1[i] = c0[i]
+        v1[i] = loads[i, 3]
     for j in range(n):
         qj, aj = q1[j], a1[j]
         for i in range(n):
-            v1[i] += km_t[j, i] * qj + kc_t[j, i] * aj
+            v1[i] += lin[0, j, i] * qj + lin[1, j, i] * aj
     xl0 = xl1 = x0 = x1 = tl = 0.0
     for i in range(n):
         q1[i] = v1[i]
@@ -270,8 +278,7 @@ def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c
     t0, t1 = T[0], T[1]
     scale2 = abs(omega_top) + p[5]
     tau = 0.0
-    s00, s01, s02, s10, s11, s12 = S[0, 0], S[0, 1], S[0, 2], S[1, 0], S[1, 1], S[1, 2]
-    s20, s21, s22 = S[2, 0], S[2, 1], S[2, 2]
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = S
     for it in range(1, max_iter + 1):
         f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
         tau, m0, m1, m2 = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1,
@@ -318,7 +325,7 @@ def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c
             u_bit = 0.0
             tau_top = 0.0
             for i in range(n):
-                q1[i] += ku[i, 0] * f + ku[i, 1] * t + ku[i, 2] * tau
+                q1[i] += loads[i, 0] * f + loads[i, 1] * t + loads[i, 2] * tau
                 a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
                 u_bit += U[i, 0] * q1[i]
@@ -354,9 +361,9 @@ def prepare(model, h):
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
-    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, plan.T, plan.coef,
-                                model.U, model.btop, model.omega_top, model.p, model.ctl,
-                                state.q, state.v, state.a, state.c, h, stepping.tolerance,
+    ok, f, t, it, u_bit = _step(plan.lin, plan.loads, plan.S, plan.T, plan.coef, model.U,
+                                model.btop, model.omega_top, model.p, model.ctl, state.q,
+                                state.v, state.a, state.c, h, stepping.tolerance,
                                 stepping.max_iterations, stepping.newton, contact, trial.q,
                                 trial.v, trial.a, trial.c)
     st[ITERATIONS] += it
