@@ -109,6 +109,15 @@ def test_a_torque_limit_below_the_bit_torque_stalls_the_top_drive():
     assert abs(ds["top_drive_speed"].values[-1]) < 0.1 * SET_POINT
 
 
+def test_sweep_runs_the_full_model_with_a_top_drive(tmp_path, capsys):
+    sets = [a for o in [*SMALL, "simulation.window=[1.0, 2.0]"] for a in ("--set", o)]
+    assert main(["-q", "sweep", "--model", "full", "--top-drive", "stiff-pi", *sets,
+                 "--t-end", "2", "--workers", "1", "--json", "--out", str(tmp_path)]) == 0
+    rec = json.loads(capsys.readouterr().out)["records"][0]
+    assert rec["status"] == "ok" and rec["mean_rop_m_s"] > 0
+    assert 'controller = "stiff-pi"' in (tmp_path / "config.toml").read_text()
+
+
 @pytest.mark.slow
 def test_simulate_full_writes_the_top_of_the_string(tmp_path, capsys):
     sets = [a for o in SMALL for a in ("--set", o)]

@@ -24,16 +24,28 @@ in tau_m where it saturates).  Anti-windup by clamping: the integral stops while
 is saturated and the error pushes further into saturation.
 
 :func:`_step` is inlined into the loop (``inline="always"``): called, with its 27 arguments,
-it made the run 25-30 % slower than the imposed-speed one; inlined, it runs as fast
-(bench/top_drive.py).  numba's pedantic SSA check warns about its loop variables when it
-compiles the loop (NumbaIRAssumptionWarning, silenced by
+it made the run 25-30 % slower than the imposed-speed one (bench/top_drive.py).  numba's
+pedantic SSA check warns about its loop variables when it compiles the loop
+(NumbaIRAssumptionWarning, silenced by
 :func:`drillstring.dynamics.top_drive.integrate_top_drive`); the inlined and the called
 step give the same response to the last digit.
 
-The bit law is :func:`drillstring.dynamics.kernels.newmark._law`, the same function as in the
-imposed-speed step, inlined into the step (``_law``): called, it left the run with the
-controller 30-40 % slower than the imposed-speed one (bench/top_drive.py); inlined, the
-response is the same to the last digit.
+What else keeps the step near the imposed-speed one's cost (bench/top_drive.py; each change
+leaves the response the same to the last digit):
+
+* the bit law is :func:`drillstring.dynamics.kernels.newmark._law`, the same functions as in
+  the imposed-speed step, inlined into the step down to the thesis' law (``_law``): called,
+  the law left the run 30-40 % slower (a call stores and reloads the step's ~30 live
+  scalars: x86-64 keeps no float register across a call);
+* the :class:`Plan` is two arrays and tuples of floats: the driver's loop takes the plan
+  anew at every step and counts a reference to each array in it, a call each, twice a
+  step (seven arrays: 14 calls a step).
+
+With these two, the run with a controller takes 1.06-1.10 times the CPU time of the
+imposed-speed one, against 1.15-1.23 before them (medians of the rounds' ratios).
+
+What remains is the rigid coordinate: the two n x n products of a step grow as n^2 (13^2
+against 12^2 for Table 4.1).
 """
 
 from __future__ import annotations
@@ -71,8 +83,7 @@ def _inlined(dispatcher, **callees):
 
 
 # the bit law of the imposed-speed step, the same functions inlined into the step down to the
-# thesis' law: called, each evaluation stored and reloaded the step's ~30 live scalars around
-# the call (x86-64 keeps no float register across a call; the assembly shows it)
+# thesis' law (module docstring): a call stores and reloads the step's live scalars
 _law = _inlined(_called_law, random_bit_force_torque=_inlined(
     random_bit_force_torque, bit_force_torque=_inlined(bit_force_torque)))
 
@@ -126,10 +137,9 @@ class Output(NamedTuple):
 
 
 class Plan(NamedTuple):
-    """What a step of size h needs (:func:`_step_matrices`): two arrays and tuples of floats.
-
-    The driver's step takes the plan anew at each step and counts a reference to each of its
-    arrays (a call each, twice a step), so the small ones are tuples."""
+    """What a step of size h needs (:func:`_step_matrices`): two arrays and tuples of floats
+    (the driver counts a reference to each array of the plan at every step: module
+    docstring)."""
 
     lin: np.ndarray        # (2, n, n): (K_eff^-1 M)^T, (K_eff^-1 C)^T, C-contiguous (the
     #                        order _step reads them)
