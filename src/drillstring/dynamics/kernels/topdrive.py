@@ -41,8 +41,9 @@ leaves the response the same to the last digit):
   anew at every step and counts a reference to each array in it, a call each, twice a
   step (seven arrays: 14 calls a step).
 
-With these two, the run with a controller takes 1.06-1.10 times the CPU time of the
-imposed-speed one, against 1.15-1.23 before them (medians of the rounds' ratios).
+With these two, the run with a controller takes 1.02-1.11 times the CPU time of the
+imposed-speed one (medians of the rounds' ratios; docs/top-drive.md), against 1.09-1.23
+before them.
 
 What remains is the rigid coordinate: the two n x n products of a step grow as n^2 (13^2
 against 12^2 for Table 4.1).
