@@ -24,21 +24,35 @@ in tau_m where it saturates).  Anti-windup by clamping: the integral stops while
 is saturated and the error pushes further into saturation.
 
 :func:`_step` is inlined into the loop (``inline="always"``): called, with its 27 arguments,
-it made the run 25-30 % slower than the imposed-speed one; inlined, it runs as fast
-(bench/top_drive.py).  numba's pedantic SSA check warns about its loop variables when it
-compiles the loop (NumbaIRAssumptionWarning, silenced by
+it made the run 25-30 % slower than the imposed-speed one (bench/top_drive.py).  numba's
+pedantic SSA check warns about its loop variables when it compiles the loop
+(NumbaIRAssumptionWarning, silenced by
 :func:`drillstring.dynamics.top_drive.integrate_top_drive`); the inlined and the called
 step give the same response to the last digit.
 
-The bit law is :func:`drillstring.dynamics.kernels.newmark._law`, the same function as in the
-imposed-speed step, inlined into the step (``_law``): called, it left the run with the
-controller 30-40 % slower than the imposed-speed one (bench/top_drive.py); inlined, the
-response is the same to the last digit.
+What else keeps the step near the imposed-speed one's cost (bench/top_drive.py; each change
+leaves the response the same to the last digit):
+
+* the bit law is :func:`drillstring.dynamics.kernels.newmark._law`, the same functions as in
+  the imposed-speed step, inlined into the step down to the thesis' law (``_law``): called,
+  the law left the run 30-40 % slower (a call stores and reloads the step's ~30 live
+  scalars: x86-64 keeps no float register across a call);
+* the :class:`Plan` is two arrays and tuples of floats: the driver's loop takes the plan
+  anew at every step and counts a reference to each array in it, a call each, twice a
+  step (seven arrays: 14 calls a step).
+
+With these two, the run with a controller takes 1.02-1.11 times the CPU time of the
+imposed-speed one (medians of the rounds' ratios; docs/top-drive.md), against 1.09-1.23
+before them.
+
+What remains is the rigid coordinate: the two n x n products of a step grow as n^2 (13^2
+against 12^2 for Table 4.1).
 """
 
 from __future__ import annotations
 
 import math
+import types
 from typing import NamedTuple
 
 import numpy as np
@@ -56,12 +70,23 @@ from drillstring.dynamics.kernels.driver import (
 from drillstring.dynamics.kernels.newmark import _constants
 from drillstring.dynamics.kernels.newmark import _law as _called_law
 from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step_matrices
+from drillstring.interactions.bit.thesis import bit_force_torque, random_bit_force_torque
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
-# the bit law of the imposed-speed step, the same function inlined into the step: called,
-# each evaluation stored and reloaded the step's ~30 live scalars around the call (x86-64
-# keeps no float register across a call; the assembly shows it) and counted a reference to p
-_law = njit(inline="always")(_called_law.py_func)
+
+def _inlined(dispatcher, **callees):
+    """The function of the compiled ``dispatcher`` compiled again to be inlined into its
+    callers (``inline="always"``), the global functions it calls named in ``callees``
+    replaced by these (inlined ones): the same source, the same floats."""
+    f = dispatcher.py_func
+    return njit(inline="always")(types.FunctionType(
+        f.__code__, {**f.__globals__, **callees}, f.__name__, f.__defaults__, f.__closure__))
+
+
+# the bit law of the imposed-speed step, the same functions inlined into the step down to the
+# thesis' law (module docstring): a call stores and reloads the step's live scalars
+_law = _inlined(_called_law, random_bit_force_torque=_inlined(
+    random_bit_force_torque, bit_force_torque=_inlined(bit_force_torque)))
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
            "controller_constants", "controller_update", "initial_controller", "initial_state",
@@ -113,15 +138,16 @@ class Output(NamedTuple):
 
 
 class Plan(NamedTuple):
-    """What a step of size h needs (:func:`_step_matrices`)."""
+    """What a step of size h needs (:func:`_step_matrices`): two arrays and tuples of floats
+    (the driver counts a reference to each array of the plan at every step: module
+    docstring)."""
 
-    km_t: np.ndarray       # (K_eff^-1 M)^T, C-contiguous (the order _step reads it)
-    kc_t: np.ndarray       # (K_eff^-1 C)^T
-    c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
-    ku: np.ndarray         # K_eff^-1 U (n, 3)
-    S: np.ndarray          # b1 U^T K_eff^-1 U (3, 3)
-    T: np.ndarray          # btop^T K_eff^-1 U (3,): tau_top per load
-    coef: np.ndarray       # Tustin coefficients (a, b) low-pass, (c, d) high-pass
+    lin: np.ndarray        # (2, n, n): (K_eff^-1 M)^T, (K_eff^-1 C)^T, C-contiguous (the
+    #                        order _step reads them)
+    loads: np.ndarray      # (n, 4): K_eff^-1 U (columns 0-2), K_eff^-1 (g + b_u f_c) (3)
+    S: tuple               # b1 U^T K_eff^-1 U (3, 3), row by row
+    T: tuple               # btop^T K_eff^-1 U (3,): tau_top per load
+    coef: tuple            # Tustin coefficients (a, b) low-pass, (c, d) high-pass
 
 
 def controller_constants(kp: float, ki: float, z: float, t_hp: float, t_lp: float,
@@ -141,14 +167,20 @@ def bundle(M, C, K, g, bu, bt, btop, omega_top: float, f_c: float, p, ctl) -> Mo
 
 @njit(cache=True)
 def _step_matrices(M, C, K, g, U, btop, f_c, ctl, h):
-    """(K_eff^-1 M)^T, (K_eff^-1 C)^T, K_eff^-1 (g + b_u f_c), K_eff^-1 U,
-    S = b1 U^T K_eff^-1 U, T = btop^T K_eff^-1 U and the filters' coefficients, once per step
-    size (the transposes as in :func:`.newmark._plan`)."""
+    """The fields of :class:`Plan`: (K_eff^-1 M)^T and (K_eff^-1 C)^T, K_eff^-1 U and
+    K_eff^-1 (g + b_u f_c), S = b1 U^T K_eff^-1 U, T = btop^T K_eff^-1 U and the filters'
+    coefficients, once per step size (the transposes as in :func:`.newmark._plan`)."""
     km, kc, c0, ku, S = _imposed_step_matrices(M, C, K, g, U, f_c, h)
+    n = c0.size
+    lin = np.empty((2, n, n))
+    lin[0], lin[1] = km.T, kc.T
+    loads = np.empty((n, 4))
+    loads[:, :3], loads[:, 3] = ku, c0
+    T = btop @ ku
     la, lb = lowpass_coefficients(h, ctl[T_LP])
     hc, hd = highpass_coefficients(h, ctl[T_HP])
-    return (np.ascontiguousarray(km.T), np.ascontiguousarray(kc.T), c0, ku, S, btop @ ku,
-            np.array([la, lb, hc, hd]))
+    return (lin, loads, (S[0, 0], S[0, 1], S[0, 2], S[1, 0], S[1, 1], S[1, 2], S[2, 0],
+                         S[2, 1], S[2, 2]), (T[0], T[1], T[2]), (la, lb, hc, hd))
 
 
 @njit(cache=True, inline="always")
@@ -216,8 +248,8 @@ def initial_controller(demand, ctl, tau_top):
 
 
 @njit(cache=True, inline="always")
-def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol,
-          max_iter, newton, contact, q1, v1, a1, c1):
+def _step(lin, loads, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c, h, tol, max_iter,
+          newton, contact, q1, v1, a1, c1):
     """One average-acceleration Newmark step of size h with the controller (module
     docstring), from (q, v, a, c) into (q1, v1, a1, c1).  Convergence: |dx_k| <= tol
     (|x_k| + s_k), s = (a1, e, |omega_sp| + e).  Returns (converged, f_bit, t_bit,
@@ -229,11 +261,11 @@ def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c
         a1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
     # column by column, as newmark._step: the same sums in the same order, vectorised over i
     for i in range(n):
-        v1[i] = c0[i]
+        v1[i] = loads[i, 3]
     for j in range(n):
         qj, aj = q1[j], a1[j]
         for i in range(n):
-            v1[i] += km_t[j, i] * qj + kc_t[j, i] * aj
+            v1[i] += lin[0, j, i] * qj + lin[1, j, i] * aj
     xl0 = xl1 = x0 = x1 = tl = 0.0
     for i in range(n):
         q1[i] = v1[i]
@@ -257,8 +289,7 @@ def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c
     t0, t1 = T[0], T[1]
     scale2 = abs(omega_top) + p[5]
     tau = 0.0
-    s00, s01, s02, s10, s11, s12 = S[0, 0], S[0, 1], S[0, 2], S[1, 0], S[1, 1], S[1, 2]
-    s20, s21, s22 = S[2, 0], S[2, 1], S[2, 2]
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = S
     for it in range(1, max_iter + 1):
         f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
         tau, m0, m1, m2 = _motor(x0, x1, x2, f, t, dfu, dfw, dtu, dtw, pc, g_, w_, t0, t1,
@@ -305,7 +336,7 @@ def _step(km_t, kc_t, c0, ku, S, T, coef, U, btop, omega_top, p, ctl, q, v, a, c
             u_bit = 0.0
             tau_top = 0.0
             for i in range(n):
-                q1[i] += ku[i, 0] * f + ku[i, 1] * t + ku[i, 2] * tau
+                q1[i] += loads[i, 0] * f + loads[i, 1] * t + loads[i, 2] * tau
                 a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
                 u_bit += U[i, 0] * q1[i]
@@ -341,9 +372,9 @@ def prepare(model, h):
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`)."""
-    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, plan.T, plan.coef,
-                                model.U, model.btop, model.omega_top, model.p, model.ctl,
-                                state.q, state.v, state.a, state.c, h, stepping.tolerance,
+    ok, f, t, it, u_bit = _step(plan.lin, plan.loads, plan.S, plan.T, plan.coef, model.U,
+                                model.btop, model.omega_top, model.p, model.ctl, state.q,
+                                state.v, state.a, state.c, h, stepping.tolerance,
                                 stepping.max_iterations, stepping.newton, contact, trial.q,
                                 trial.v, trial.a, trial.c)
     st[ITERATIONS] += it
