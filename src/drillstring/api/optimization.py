@@ -274,11 +274,23 @@ def optimize(config: Config | None = None, *, robust: bool = False,
     def stage(name: str):
         return None if progress is None else (lambda k, n: progress(name, k, n))
 
-    out = opt.deterministic_study(cfg, rpms, fcs, refine, workers, stage("deterministic grid"))
     if robust:
-        out = opt.robust_study(cfg, unc, rpms, fcs, samples, seed, Path(store), p_risk, out,
-                               workers, scheduler, stage("robust grid"), tuple(notes))
+        from drillstring.stochastic.runner import dask_client
+
+        # one pool for both studies: the deterministic grid runs on the robust study's
+        # workers (no second set of processes to start), and its responses are the stores'
+        # deterministic responses (not simulated again)
+        with dask_client(workers, scheduler) as client:
+            responses: dict = {}
+            out = opt.deterministic_study(cfg, rpms, fcs, refine, workers,
+                                          stage("deterministic grid"), client, responses)
+            out = opt.robust_study(cfg, unc, rpms, fcs, samples, seed, Path(store), p_risk, out,
+                                   workers, scheduler, stage("robust grid"), tuple(notes),
+                                   client, responses)
         out["uncertainty"] = unc
+    else:
+        out = opt.deterministic_study(cfg, rpms, fcs, refine, workers,
+                                      stage("deterministic grid"))
     call = call_text(optimize, config is not None, values)
     return OptimizationResult.from_dict(
         out, config=cfg, rpm_grid=rpms, fc_grid=fcs,

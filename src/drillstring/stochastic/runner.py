@@ -153,7 +153,9 @@ def run_stores(jobs: list[StoreJob], workers: int | None = None, scheduler: str 
         try:
             if st.rows is not None:
                 st.rows.close()
-            status = open_store(st.path)["status"].values
+                status = st.rows.writer.status()   # its open arrays, not a new Dataset
+            else:
+                status = open_store(st.path)["status"].values
         finally:
             st.lock.release()
         out[k] = {"requested": st.samples, "done": int((status == DONE).sum()),
@@ -320,8 +322,17 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         import dask
 
         # Dask's statistical profiler samples every worker's threads every 10 ms: ~5 % of a
-        # core for a profile nobody reads here (workers inherit the setting from this process)
-        with dask.config.set({"distributed.worker.profile.enabled": False}):
+        # core for a profile nobody reads here (workers inherit the settings from this
+        # process).  Its system monitors (psutil: CPU, memory, disk, GIL) poll every 0.5 s in
+        # the scheduler, each nanny and each worker, and the nannies' memory monitors every
+        # 0.1 s, most of them in this process, which also writes the rows: a quarter of its
+        # event loop's time in a robust study (bench/robust.py), for a dashboard nobody
+        # opens here; polled every second, memory limits are still enforced.
+        with dask.config.set({"distributed.worker.profile.enabled": False,
+                              "distributed.admin.system-monitor.interval": "10s",
+                              "distributed.admin.system-monitor.disk": False,
+                              "distributed.admin.system-monitor.gil.enabled": False,
+                              "distributed.worker.memory.monitor-interval": "1s"}):
             # no dashboard; the scheduler's small HTTP server (health routes) on a free port
             # rather than 8787, so that runs side by side do not collide
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,

@@ -48,6 +48,10 @@ class _RowWriter:
         self.cache: dict[tuple[str, int], np.ndarray] = {}   # (array, chunk) -> its values
         self.pending = self.group["status"][:] == PENDING   # rows not yet on disk
 
+    def status(self) -> np.ndarray:
+        """The ``status`` flag of every sample, as on disk."""
+        return self.group["status"][:]
+
     @staticmethod
     def _run(coroutines) -> None:
         from zarr.core.sync import sync  # runs a coroutine on Zarr's own event loop

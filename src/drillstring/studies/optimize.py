@@ -71,25 +71,35 @@ def point_config(cfg: Config, rpm: float, fc: float) -> Config:
 
 def evaluate_point(config_toml: str, rpm: float, fc: float) -> dict:
     """Simulate one operating point and return its measures (one grid task)."""
+    return evaluate_point_response(config_toml, rpm, fc)[0]
+
+
+def evaluate_point_response(config_toml: str, rpm: float, fc: float) -> tuple[dict, object]:
+    """:func:`evaluate_point` and the point's deterministic response (its ``Response.dataset``;
+    None when the integration failed): the robust study's stores keep that response, so it
+    is not simulated a second time."""
     cfg = point_config(Config.from_toml(config_toml), rpm, fc)
     rec = {"rpm": float(rpm), "fc_n": float(fc)}
     model = AxialTorsionalString(cfg)
     try:
         response = model.simulate()       # with the top drive of cfg, if any
+    except (IntegrationError, ValueError) as err:
+        return {**rec, "error": str(err)}, None
+    try:
         s = summarize(model, response, cfg.integrity, tuple(cfg.simulation.window))
     except (IntegrationError, ValueError) as err:
-        return {**rec, "error": str(err)}
+        return {**rec, "error": str(err)}, response.dataset
     # a bit that does not drill (lifted off at the first step, off the rock, stuck) or a top
     # drive off its set point is no operating point
     status, reason = response_status(response, cfg)
     if reason is not None:
-        return {**rec, "error": f"{status}: {reason}"}
+        return {**rec, "error": f"{status}: {reason}"}, response.dataset
     return {**rec, "J_m_s": s["mean_rop_m_s"], "stick_slip": s["stick_slip_factor"],
             "damage": s["fatigue_damage"], "max_stress_pa": s["max_von_mises_pa"],
             "damage_by_cycles": s["fatigue_damage_by_cycles"],
             "stick_slip_by_definition": s["stick_slip_by_definition"],
             "bit_lift_off": s["bit_lift_off"], "fundamental_frequency_hz":
-            s["fundamental_frequency_hz"]}
+            s["fundamental_frequency_hz"]}, response.dataset
 
 
 def is_feasible(rec: dict, limits: Integrity, cycles: str | None = None,
@@ -123,18 +133,38 @@ def optima_by_choice(records: list[dict], limits: Integrity) -> list[dict]:
 
 
 def run_grid(cfg: Config, rpms: list[float], fcs: list[float], workers: int | None = None,
-             progress: Callable[[int, int], None] | None = None) -> list[dict]:
+             progress: Callable[[int, int], None] | None = None, client=None,
+             responses: dict | None = None) -> list[dict]:
     """Evaluate every (rpm, f_c) pair of the grid; ``workers`` processes (default: one per
-    core)."""
-    return run_pairs(cfg, list(itertools.product(rpms, fcs)), workers, progress)
+    core), or the Dask ``client``'s workers (:func:`run_pairs`)."""
+    return run_pairs(cfg, list(itertools.product(rpms, fcs)), workers, progress, client,
+                     responses)
 
 
 def run_pairs(cfg: Config, pairs: list[tuple[float, float]], workers: int | None = None,
-              progress: Callable[[int, int], None] | None = None) -> list[dict]:
-    """Evaluate the given (rpm, f_c) pairs, in order."""
+              progress: Callable[[int, int], None] | None = None, client=None,
+              responses: dict | None = None) -> list[dict]:
+    """Evaluate the given (rpm, f_c) pairs, in order: on the Dask ``client`` if given (the
+    robust study's pool, already started), else on ``workers`` processes.  ``responses``, if
+    given, receives each point's deterministic response: (rpm, fc) -> ``Response.dataset``
+    (None where the integration failed)."""
     text = cfg.to_toml()
     workers = workers or os.cpu_count() or 1
     out: list[dict] = []
+    if client is not None or responses is not None:
+        if client is None:
+            runs = (evaluate_point_response(text, r, f) for r, f in pairs)
+        else:
+            futures = [client.submit(evaluate_point_response, text, r, f, pure=False)
+                       for r, f in pairs]
+            runs = (fut.result() for fut in futures)
+        for k, ((r, f), (rec, dataset)) in enumerate(zip(pairs, runs, strict=True)):
+            out.append(rec)
+            if responses is not None:
+                responses[float(r), float(f)] = dataset
+            if progress:
+                progress(k + 1, len(pairs))
+        return out
     if workers == 1:
         for k, (r, f) in enumerate(pairs):
             out.append(evaluate_point(text, r, f))
@@ -161,19 +191,21 @@ def refined_axes(rpms: list[float], fcs: list[float], best: dict) -> tuple[list[
 
 def deterministic_study(cfg: Config, rpms: list[float], fcs: list[float], refine: bool = False,
                         workers: int | None = None,
-                        progress: Callable[[int, int], None] | None = None) -> dict:
+                        progress: Callable[[int, int], None] | None = None, client=None,
+                        responses: dict | None = None) -> dict:
     """The deterministic trial method (4-61) on the grid ``rpms`` x ``fcs`` (and, with
     ``refine``, a 3 x 3 grid of half spacing around the best point), as ``grid.json``: the
     limits, every point's measures and feasibility, the optimum, and the optimum under every
-    damage-cycle counting and stick-slip definition."""
+    damage-cycle counting and stick-slip definition.  ``client`` and ``responses``: see
+    :func:`run_pairs`."""
     limits = cfg.integrity
-    records = run_grid(cfg, rpms, fcs, workers, progress)
+    records = run_grid(cfg, rpms, fcs, workers, progress, client, responses)
     best = best_point(records, limits)
     if refine and best is not None:
         r2, f2 = refined_axes(rpms, fcs, best)
         seen = {(r["rpm"], r["fc_n"]) for r in records}
         extra = [(r, f) for r in r2 for f in f2 if (r, f) not in seen]
-        records += run_pairs(cfg, extra, workers, progress)
+        records += run_pairs(cfg, extra, workers, progress, client, responses)
         best = best_point(records, limits)
     feasible = [is_feasible(r, limits) for r in records]
     grid = [{"rpm": r["rpm"], "fc_n": r["fc_n"], "J_m_s": r.get("J_m_s"),
@@ -259,16 +291,22 @@ def run_robust_grid(cfg: Config, unc, rpms: list[float], fcs: list[float], sampl
                     seed: int, store_dir: Path, p_risk: float, workers: int | None = None,
                     scheduler: str | None = None,
                     progress: Callable[[int, int], None] | None = None,
-                    warnings: tuple[str, ...] = ()) -> list[dict]:
+                    warnings: tuple[str, ...] = (), client=None,
+                    deterministic: dict | None = None) -> list[dict]:
     """Robust trial method (4.7.4): one resumable Monte Carlo store per grid point, all with
-    the same seed (common random numbers: the same germs at every point), on one Dask client;
-    ``warnings`` (of the checks before the study) are recorded in every store."""
+    the same seed (common random numbers: the same germs at every point), on one Dask client
+    (``client`` if given, else one started from ``workers`` / ``scheduler``); ``warnings`` (of
+    the checks before the study) are recorded in every store.  ``deterministic``: (rpm, fc)
+    -> the point's deterministic response where already computed (:func:`run_pairs`), stored
+    as it is instead of being simulated again."""
     from drillstring.stochastic.runner import StoreJob, run_stores
     from drillstring.stochastic.store import open_store
 
     pairs = list(itertools.product(rpms, fcs))
     stores = [point_store(store_dir, rpm, fc) for rpm, fc in pairs]
+    known = deterministic or {}
     jobs = [StoreJob(point_config(cfg, rpm, fc), unc, samples, seed, store,
+                     deterministic=known.get((float(rpm), float(fc))),
                      warnings=tuple(warnings))
             for (rpm, fc), store in zip(pairs, stores, strict=True)]
     finished = 0
@@ -281,10 +319,12 @@ def run_robust_grid(cfg: Config, unc, rpms: list[float], fcs: list[float], sampl
 
     # every point's realisations on one pool, the next point's starting while the last tasks
     # of the current one run (no worker waits for a point's tail)
-    run_stores(jobs, workers, scheduler, finished=point_done)
+    run_stores(jobs, workers, scheduler, client, finished=point_done)
     out = []
     for (rpm, fc), store in zip(pairs, stores, strict=True):
         ds = open_store(store)
+        # the per-sample measures read once: the 7 evaluations below read each several times
+        ds = ds[[v for v in ds.data_vars if ds[v].dims == ("sample",)]].load()
         rec = {"rpm": float(rpm), "fc_n": float(fc), "store": str(store),
                **robust_measures(ds, cfg.integrity, p_risk)}
         rec["by_choice"] = {f"{c}/{d}": robust_measures(ds, cfg.integrity, p_risk, c, d)
@@ -316,16 +356,18 @@ def robust_study(cfg: Config, unc, rpms: list[float], fcs: list[float], samples:
                  seed: int, store_dir: Path, p_risk: float, deterministic: dict,
                  workers: int | None = None, scheduler: str | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 warnings: tuple[str, ...] = ()) -> dict:
+                 warnings: tuple[str, ...] = (), client=None,
+                 deterministic_responses: dict | None = None) -> dict:
     """The robust trial method (4-60) on the grid (:func:`run_robust_grid`), as ``grid.json``:
     every point's J = E{R} and chance constraints, the robust optimum, the optima under every
     choice, and beside them the deterministic study ``deterministic``
-    (:func:`deterministic_study` of the same grid)."""
+    (:func:`deterministic_study` of the same grid; ``deterministic_responses``: its points'
+    responses, kept in the stores, and ``client``: see :func:`run_robust_grid`)."""
     import dataclasses
 
     check_p_risk(p_risk)
     records = run_robust_grid(cfg, unc, rpms, fcs, samples, seed, store_dir, p_risk, workers,
-                              scheduler, progress, warnings)
+                              scheduler, progress, warnings, client, deterministic_responses)
     ok = [r for r in records if r["feasible"]]
     best = max(ok, key=lambda r: r["J_m_s"]) if ok else None
     return {"mode": "robust", "p_risk": p_risk, "samples": samples, "seed": seed,
