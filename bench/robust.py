@@ -1,51 +1,115 @@
-"""Benchmark: wall time of the robust optimisation (Section 4.8.3), projected to the thesis-size
-study (5 x 5 grid, 150 realisations per point, 100 s each) from a measured fraction.
+"""Benchmark: where the time of a whole robust optimisation (Section 4.8.3) goes, as
+`drillstring optimize --robust --out DIR` runs it (issue 19, item 4).
 
-Run:  python bench/robust.py [--samples 30] [--points 2] [--workers 1 2]
+Run:  python bench/robust.py [--samples 12] [--rpm 80:120:10] [--fc 90e3:110e3:5e3]
+                             [--workers 2] [--json FILE]
 
-Times `run_robust_grid` on the first ``--points`` points of the thesis grid with ``--samples``
-realisations each, for each worker count (a fresh store every time), and projects
-points x samples to 25 x 150.  The projection is linear in the number of realisations (each
-grid point also pays one deterministic reference run and, with Dask, the task start-up).
+Runs `optimize(robust=True, ...)` and `save` (grid.json and the figures) on a fresh folder and
+prints, for the whole run and for each phase, the wall time, the CPU time of this process (the
+driver: Dask's scheduler and nannies, the client, the stores' writers, the figures) and the CPU
+time of its child processes (the Dask workers, and the deterministic grid's processes where it
+runs on its own pool), with the load average before and after.  The phases are timed by
+wrapping the functions of `drillstring.studies.optimize` and `drillstring.stochastic` that the
+study calls (those missing in an older version are skipped), so the same script measures the
+code before and after a change: run it on both trees one after the other, alternating, on a
+shared machine.  The child CPU of a phase counts only the children reaped within it (the Dask
+workers are reaped when the pool closes: within ``run_stores`` before the pool was shared with
+the deterministic grid, at the end of ``optimize`` since).  The thesis-size study is
+``--samples 150`` on the default 5 x 5 grid.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import resource
 import tempfile
 import time
+from pathlib import Path
 
-from drillstring.config import axial_torsional_config
-from drillstring.stochastic.uncertainty import Uncertainty
-from drillstring.studies.optimize import run_robust_grid
+PHASES = (("drillstring.api.optimization", "check_runs"),
+          ("drillstring.studies.optimize", "deterministic_study"),
+          ("drillstring.studies.optimize", "run_robust_grid"),
+          ("drillstring.stochastic.runner", "run_stores"),
+          ("drillstring.stochastic.runner", "_prepare"),
+          ("drillstring.stochastic.writer", "_write"),
+          ("drillstring.studies.optimize", "robust_measures"))
 
-THESIS = {"points": 25, "samples": 150}
+
+def _children_cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _timed(module, name: str, totals: dict):
+    """Wrap ``module.name`` so that its calls add wall, driver CPU and child CPU to
+    ``totals[name]``."""
+    f = getattr(module, name)
+
+    def wrapper(*args, **kwargs):
+        wall, cpu, children = time.perf_counter(), time.process_time(), _children_cpu()
+        try:
+            return f(*args, **kwargs)
+        finally:
+            t = totals.setdefault(name, {"calls": 0, "wall_s": 0.0, "driver_cpu_s": 0.0,
+                                         "children_cpu_s": 0.0})
+            t["calls"] += 1
+            t["wall_s"] += time.perf_counter() - wall
+            t["driver_cpu_s"] += time.process_time() - cpu
+            t["children_cpu_s"] += _children_cpu() - children
+
+    setattr(module, name, wrapper)
 
 
 def main() -> None:
+    import importlib
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--samples", type=int, default=30)
-    p.add_argument("--points", type=int, default=2)
-    p.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--samples", type=int, default=12, help="realisations per grid point")
+    p.add_argument("--rpm", default="80:120:10")
+    p.add_argument("--fc", default="90e3:110e3:5e3")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--json", type=Path, help="write the figures to this file")
     args = p.parse_args()
-    cfg = axial_torsional_config()
-    unc = Uncertainty(bitrock=0.005, mass=0.001, damping=0.001, stiffness=0.001)
-    pairs = [(80.0 + 10 * i, 90e3) for i in range(args.points)]
-    print(f"{args.points} grid points x {args.samples} realisations of 100 s")
-    print(f"{'workers':>8} {'wall (s)':>9} {'per realisation (s)':>20} "
-          f"{'projected 25 x 150 (min)':>25} {'speed-up':>9}")
-    base = None
-    for w in args.workers:
-        with tempfile.TemporaryDirectory() as d:
-            start = time.perf_counter()
-            run_robust_grid(cfg, unc, [r for r, _ in pairs], [90e3], args.samples, 0, d, 0.1,
-                            workers=w)
-            wall = time.perf_counter() - start
-        per = wall / (args.points * args.samples)
-        projected = per * THESIS["points"] * THESIS["samples"] / 60
-        base = base or wall
-        print(f"{w:>8} {wall:>9.1f} {per:>20.3f} {projected:>25.1f} {base / wall:>9.2f}")
-    print("target: the thesis-size study under 60 min on 2 cores")
+    load_before = os.getloadavg()
+    wall0, cpu0, children0 = time.perf_counter(), time.process_time(), _children_cpu()
+    from drillstring.api.optimization import optimize
+
+    phases: dict = {}
+    for module, name in PHASES:
+        mod = importlib.import_module(module)
+        if hasattr(mod, name):
+            _timed(mod, name, phases)
+    imported = time.perf_counter()
+    with tempfile.TemporaryDirectory() as d:
+        result = optimize(robust=True, rpm=args.rpm, fc=args.fc, samples=args.samples,
+                          store=Path(d) / "stores", workers=args.workers)
+        studied, cpu_studied = time.perf_counter(), time.process_time()
+        result.save(Path(d) / "out")
+        saved, cpu_saved = time.perf_counter(), time.process_time()
+    n = len(result.grid) * args.samples
+    report = {
+        "grid_points": len(result.grid), "samples": args.samples, "realisations": n,
+        "workers": args.workers, "load_before": load_before, "load_after": os.getloadavg(),
+        "wall_s": saved - wall0, "imports_s": imported - wall0,
+        "study_wall_s": studied - imported, "save_wall_s": saved - studied,
+        "driver_cpu_s": time.process_time() - cpu0,
+        "save_driver_cpu_s": cpu_saved - cpu_studied,
+        "children_cpu_s": _children_cpu() - children0, "phases": phases}
+    report["cpu_per_realisation_s"] = (report["driver_cpu_s"] + report["children_cpu_s"]) / n
+    print(f"{len(result.grid)} grid points x {args.samples} realisations, {args.workers} "
+          f"workers; load {load_before[0]:.2f} -> {report['load_after'][0]:.2f}")
+    print(f"wall {report['wall_s']:.1f} s (imports {report['imports_s']:.1f}, study "
+          f"{report['study_wall_s']:.1f}, save {report['save_wall_s']:.1f}); CPU: driver "
+          f"{report['driver_cpu_s']:.1f} s, children {report['children_cpu_s']:.1f} s, "
+          f"{report['cpu_per_realisation_s']:.3f} s per realisation")
+    print(f"{'phase':>20} {'calls':>6} {'wall s':>8} {'driver CPU s':>13} {'child CPU s':>12}")
+    for name, t in phases.items():
+        print(f"{name:>20} {t['calls']:>6} {t['wall_s']:>8.2f} {t['driver_cpu_s']:>13.2f} "
+              f"{t['children_cpu_s']:>12.2f}")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -266,10 +266,12 @@ def _prepare(job: StoreJob, lock: Lock):
         _create_atomically(path, cfg, unc, seed, samples, det(), adapter.spec)
     if job.warnings:
         _record_warnings(path, job.warnings)
-    ds = open_store(path)
-    status = ds["status"].values
+    # the flags and the time axis straight from Zarr (the store was just created, or
+    # scanned and repaired above): opening it as a Dataset costs more than the rest here
+    arrays = open_group(path)[1]
+    status = arrays["status"][:]
     missing = [int(i) for i in np.flatnonzero(status == PENDING)]
-    return adapter, ds.sizes["time"], missing, int((status != PENDING).sum())
+    return adapter, arrays["time"].shape[0], missing, int((status != PENDING).sum())
 
 
 def _record_warnings(path: Path, messages: tuple[str, ...]) -> None:

@@ -11,6 +11,7 @@ optional refined grid around it follows.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import os
 from collections.abc import Callable
@@ -224,6 +225,7 @@ def deterministic_study(cfg: Config, rpms: list[float], fcs: list[float], refine
 
 # --- robust optimisation (4-49 to 4-60) ------------------------------------------------------
 
+@functools.lru_cache(maxsize=4096)   # a study asks for the same (k, n) at many points
 def wilson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion k/n (the confidence statement on an
     estimated probability given the sample size): scipy's ``binomtest(k, n).proportion_ci``;
