@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["dominant_frequency", "fourier_modulus", "time_window"]
+__all__ = ["dominant_frequency", "fourier_moduli", "fourier_modulus", "time_window"]
 
-_CHUNK = 2**22  # complex exponentials evaluated at once by fourier_modulus (64 MiB)
+_CHUNK = 2**22  # complex exponentials evaluated at once by fourier_modulus(i) (64 MiB)
 
 
 def time_window(t: ArrayLike, signal: ArrayLike, t0: float, t1: float, *,
@@ -117,17 +117,53 @@ def fourier_modulus(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float,
             raise ValueError("the FFT grid needs uniform sampling; pass `frequencies` instead")
         f = np.fft.rfftfreq(tw.size, d=float(np.mean(dt)))
         return f, np.abs(np.fft.rfft(w * xw))
+    f = _frequencies(frequencies)
+    return f, _moduli(tw, [w * xw], f)[0]
+
+
+def fourier_moduli(t: ArrayLike, signals: ArrayLike, t_i: float, t_f: float,
+                   frequencies: ArrayLike, *,
+                   remove_mean: bool = False) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`fourier_modulus` of each row of ``signals`` (shape (m, n), sampled at the same
+    times ``t``) on the grid ``frequencies`` (Eq. 4-20): the complex exponentials are
+    evaluated once for all the rows, and each row's modulus is bit for bit that of
+    :func:`fourier_modulus` (the same products, in the same order).  Returns (f, moduli of
+    shape (m, *f.shape))."""
+    f = _frequencies(frequencies)
+    rows = np.asarray(signals, dtype=float)
+    if rows.ndim != 2:
+        raise ValueError(f"signals must be 2-D (rows of samples), got shape {rows.shape}")
+    if rows.shape[0] == 0:
+        return f, np.empty((0, *f.shape))
+    weighted = []
+    for x in rows:
+        tw, xw = time_window(t, x, t_i, t_f, interpolate_ends=False)
+        w = _trapezoid_weights(tw)
+        if remove_mean:
+            xw = xw - np.sum(w * xw) / (tw[-1] - tw[0])
+        weighted.append(w * xw)
+    return f, _moduli(tw, weighted, f)
+
+
+def _frequencies(frequencies: ArrayLike) -> NDArray[np.float64]:
     f = np.asarray(frequencies, dtype=float)
     if not np.all(np.isfinite(f)) or np.any(f < 0.0):
         raise ValueError("frequencies must be finite and >= 0 Hz")
+    return f
+
+
+def _moduli(tw: NDArray[np.float64], weighted: list[NDArray[np.float64]],
+            f: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|sum_j exp(-2 pi i f t_j) (w x)_j| of each weighted signal (w x) at each frequency f:
+    the trapezoidal quadrature of (4-20), the exponentials in chunks of _CHUNK."""
     flat = f.ravel()
-    out = np.empty(flat.size)
-    wx = w * xw
+    out = np.empty((len(weighted), flat.size))
     step = max(1, _CHUNK // tw.size)
     for k in range(0, flat.size, step):
         phase = np.exp(-2j * np.pi * np.outer(flat[k:k + step], tw))
-        out[k:k + step] = np.abs(phase @ wx)
-    return f, out.reshape(f.shape)
+        for row, wx in enumerate(weighted):
+            out[row, k:k + step] = np.abs(phase @ wx)
+    return out.reshape((len(weighted), *f.shape))
 
 
 def dominant_frequency(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float, *,

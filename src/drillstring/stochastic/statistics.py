@@ -14,7 +14,7 @@ import json
 import numpy as np
 import xarray as xr
 
-from drillstring.post.spectra import fourier_modulus
+from drillstring.post.spectra import fourier_moduli, fourier_modulus
 from drillstring.stochastic.adapters import spec_of
 from drillstring.stochastic.store import DONE, FAILED, FAILURES, PENDING
 
@@ -69,8 +69,9 @@ def spectrum_envelopes(ds: xr.Dataset, quantity: str = "bit_speed", level: float
     t0, t1 = json.loads(ds.attrs["window"])
     t = ds["time"].values
     f = np.linspace(0.0, 3.0, 301) if frequencies is None else frequencies
-    mods = np.array([fourier_modulus(t, x, t0, t1, f, remove_mean=True)[1]
-                     for x in ds[quantity].values[_done(ds)]])
+    # one set of complex exponentials for every realisation (the same numbers as one
+    # fourier_modulus each: the figures' spectrum took a quarter of a robust study's save)
+    mods = fourier_moduli(t, ds[quantity].values[_done(ds)], t0, t1, f, remove_mean=True)[1]
     det = fourier_modulus(t, ds[f"deterministic_{quantity}"].values, t0, t1, f,
                           remove_mean=True)[1]
     lo, hi = np.quantile(mods, [(1 - level) / 2, (1 + level) / 2], axis=0)
