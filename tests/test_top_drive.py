@@ -311,3 +311,20 @@ def test_sweep_takes_the_top_drive(tmp_path, capsys):
     rec = json.loads(capsys.readouterr().out)["records"][0]
     assert rec["status"] == "ok" and rec["mean_rop_m_s"] > 0
     assert 'controller = "stiff-pi"' in (tmp_path / "config.toml").read_text()
+
+
+def test_the_map_table_shows_no_rate_of_penetration_off_bottom():
+    """Off bottom the bit's axial creep is not a rate of penetration: the operating-point
+    table shows '-' there, and the ROP in m/h on bottom."""
+    from drillstring.api.top_drive import TopDriveMapResult
+
+    record = {"controller": "imposed", "rpm": 60.0, "status": "ok", "stick_slip_factor": 0.5,
+              "mean_rop_m_s": -1e-6, "surface_torque_mean_n_m": 17e3,
+              "surface_torque_max_n_m": 18e3, "top_speed_min_rad_s": 2 * math.pi,
+              "top_speed_max_rad_s": 2 * math.pi}
+    lines = {}
+    for off in (False, True):
+        cfg = with_overrides(axial_torsional_config(), [f"operation.off_bottom={str(off).lower()}"])
+        result = TopDriveMapResult(cfg, [record], 60.0, (60.0, 100.0), np.zeros(1), {}, {})
+        lines[off] = result.text().splitlines()[-1].split()
+    assert lines[False][2] == "-0.00" and lines[True][2] == "-"

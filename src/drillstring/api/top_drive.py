@@ -157,8 +157,10 @@ class TopDriveMapResult(Result):
                 lines.append(f"{name:>12} {r['status']}: {r['error']}")
                 continue
             rpm = 60 / (2 * np.pi)
-            lines.append(f"{name:>12} {r['stick_slip_factor']:10.3f} "
-                         f"{r['mean_rop_m_s'] * 3600:10.2f} "
+            # off bottom the bit drills nothing: its axial creep is no rate of penetration
+            rop = ("-" if self.config.operation.off_bottom
+                   else f"{r['mean_rop_m_s'] * 3600:.2f}")
+            lines.append(f"{name:>12} {r['stick_slip_factor']:10.3f} {rop:>10} "
                          f"{r['surface_torque_mean_n_m'] / 1e3:6.2f} "
                          f"(max {r['surface_torque_max_n_m'] / 1e3:5.2f}) "
                          f"{r['top_speed_min_rad_s'] * rpm:7.1f}-"
