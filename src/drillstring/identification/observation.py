@@ -115,10 +115,31 @@ def observations(t: ArrayLike, signals: ArrayLike, window: tuple[float, float],
     w[:-1] += np.diff(tw) / 2.0
     w[1:] += np.diff(tw) / 2.0
     xw = xw - (xw @ w)[:, None] / (tw[-1] - tw[0])
-    phase = np.exp(-2j * np.pi * np.outer(tw, np.asarray(frequencies, dtype=float).ravel()))
+    phase = _phase(tw, np.asarray(frequencies, dtype=float).ravel())
     with threadpool_limits(limits=1):  # BLAS threads on busy cores spin: 5-40x slower
         out = np.abs((xw * w) @ phase)
     return out[0] if single else out
+
+
+# the last e^(-2πi t f) of :func:`observations`: every store of an identification, and each
+# of its quantities and its deterministic response, has the same window's times and the same
+# frequencies, and the exponentials (n_t x n_ω, 2.5 million at the thesis size) cost 10 times
+# the products with them
+_last_phase: tuple[NDArray, NDArray, NDArray] | None = None
+
+
+def _phase(tw: NDArray, frequencies: NDArray) -> NDArray:
+    """e^(-2πi t_j f_k) of the times ``tw`` and ``frequencies`` (4-20), reused while they are
+    those of the previous call (the same array, hence the same observations to the bit)."""
+    global _last_phase
+    last = _last_phase
+    if (last is not None and np.array_equal(last[0], tw)
+            and np.array_equal(last[1], frequencies)):
+        return last[2]
+    phase = np.exp(-2j * np.pi * np.outer(tw, frequencies))
+    phase.flags.writeable = False
+    _last_phase = (tw.copy(), frequencies.copy(), phase)
+    return phase
 
 
 def stacked_observations(t: ArrayLike, series: Mapping[str, ArrayLike],
