@@ -135,11 +135,12 @@ def component_cap(n_samples: int) -> int:
     return max(1, int(n_samples) // PER_COMPONENT)
 
 
-def silverman_bandwidth(sample: ArrayLike) -> float:
+def silverman_bandwidth(sample: ArrayLike, std: float | None = None) -> float:
     """Silverman's rule of thumb h = 0.9 min(s, IQR/1.349) n^(-1/5) for a Gaussian kernel
-    (s: sample standard deviation; s alone when the IQR vanishes)."""
+    (s: sample standard deviation, ``std`` when the caller has it; s alone when the IQR
+    vanishes)."""
     x = np.asarray(sample, dtype=float)
-    s = float(x.std(ddof=1))
+    s = float(x.std(ddof=1)) if std is None else float(std)
     q75, q25 = np.percentile(x, [75, 25])
     spread = min(s, (q75 - q25) / 1.349) if q75 > q25 else s
     if not spread > 0.0:
@@ -162,10 +163,10 @@ def kde_log10_density(sample: ArrayLike, y: ArrayLike, tail_weight: float | None
     yv = np.asarray(y, dtype=float)
     n = x.size
     eta = 1.0 / (n + 1) if tail_weight is None else float(tail_weight)
-    h = silverman_bandwidth(x)
+    scale = float(x.std(ddof=1))
+    h = silverman_bandwidth(x, scale)
     z = (yv[..., None] - x) / h
     log_kde = logsumexp(-0.5 * z**2, axis=-1) - np.log(n * h * np.sqrt(2.0 * np.pi))
-    scale = float(x.std(ddof=1))
     log_tail = -np.log(np.pi * scale * (1.0 + ((yv - np.median(x)) / scale) ** 2))
     out = np.logaddexp(np.log1p(-eta) + log_kde, np.log(eta) + log_tail) / LOG10
     return float(out) if out.ndim == 0 else out
