@@ -90,6 +90,25 @@ def test_observation_is_the_fourier_modulus_of_4_20():
         observations(t, x, (8.0, 45.0), f)
 
 
+def test_observations_reuse_the_exponentials_only_for_the_same_times_and_frequencies():
+    """The window's e^(-2πi t f) is kept between calls: a call on other times or frequencies
+    gives what a first call gives, and a repeated call the same numbers to the bit."""
+    from drillstring.identification import observation as obs
+
+    t = np.linspace(0.0, 10.0, 1001)
+    x = np.sin(2 * np.pi * 0.7 * t) + 0.3 * np.cos(2 * np.pi * 1.3 * t)
+    f1, f2 = np.linspace(0.0, 1.5, 40), np.linspace(0.1, 1.4, 40)
+    obs._last_phase = None
+    first = observations(t, x, (2.0, 10.0), f1)
+    assert np.array_equal(observations(t, x, (2.0, 10.0), f1), first)
+    other_window = observations(t, x, (1.0, 9.0), f1)
+    other_freqs = observations(t, x, (2.0, 10.0), f2)
+    for window, f, got in (((1.0, 9.0), f1, other_window), ((2.0, 10.0), f2, other_freqs)):
+        obs._last_phase = None
+        assert np.array_equal(observations(t, x, window, f), got)
+    assert np.array_equal(observations(t, x, (2.0, 10.0), f1), first)
+
+
 def test_kde_has_a_robust_tail_and_the_right_centre():
     x = np.random.default_rng(2).standard_normal(5000)
     assert 10 ** lk.kde_log10_density(x, 0.0) == pytest.approx(1 / np.sqrt(2 * np.pi),

@@ -120,12 +120,18 @@ def _wait_done(store: Path, at_least: int, timeout: float = 120.0) -> int:
     raise TimeoutError("the Monte Carlo run made no progress")
 
 
-def test_sigkill_then_rerun_gives_exactly_the_uninterrupted_store(cfg, reference, tmp_path):
+def test_sigkill_then_rerun_gives_exactly_the_uninterrupted_store(tmp_path):
+    # 200 s realisations (about 0.1 s each): with the 20 s ones of the other tests the last
+    # nine could finish between two polls of the store, before the kill
+    long = ["simulation.t_end=200.0", "simulation.window=[100.0, 200.0]"]
+    reference = tmp_path / "ref.zarr"
+    run_montecarlo(with_overrides(axial_torsional_config(), long), UNC, 12, 3, reference,
+                   workers=1)
     store = tmp_path / "killed.zarr"
     args = ["montecarlo", "--samples", "12", "--seed", "3", "--workers", "1", "--quiet",
             "--delta-bitrock", "0.05", "--delta-mass", "0.01", "--delta-damping", "0.01",
             "--delta-stiffness", "0.01", "--flush-interval", "0", "--out", str(store),
-            *CLI_SHORT]
+            *[a for s in long for a in ("--set", s)]]
     p = cli(*args)
     n = _wait_done(store, 3)
     os.kill(p.pid, signal.SIGKILL)

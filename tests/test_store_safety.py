@@ -288,8 +288,24 @@ def test_sigterm_and_ctrl_c_release_the_lock(tmp_path):
                              stderr=subprocess.PIPE, text=True)
         assert p.stdout.readline().strip() == "held" and path.exists()
         p.send_signal(sig)
-        p.communicate(timeout=30)
+        try:
+            p.communicate(timeout=30)
+        except subprocess.TimeoutExpired:   # say what the child was doing, for the record
+            state = _process_state(p.pid)
+            p.kill()
+            p.communicate()
+            pytest.fail(f"{sig.name}: the lock holder did not end within 30 s; {state}")
         assert p.returncode in rcs and not path.exists()
+
+
+def _process_state(pid: int) -> str:
+    """The signal masks, state and threads of process ``pid`` (Linux /proc; empty elsewhere)."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            lines = [x.strip() for x in f if x.startswith(("State", "Threads", "Sig"))]
+    except OSError:
+        return ""
+    return "; ".join(lines)
 
 
 def test_run_folder_written_by_one_command_at_a_time(tmp_path, monkeypatch):
