@@ -275,8 +275,11 @@ def test_lock_released_on_error_reentrant_heartbeat_and_lost(tmp_path, monkeypat
 
 def test_sigterm_and_ctrl_c_release_the_lock(tmp_path):
     path = tmp_path / "t.lock"
+    # Ctrl-C as in a terminal: a test run started as a background job of a shell inherits an
+    # ignored SIGINT (POSIX), and so would this child, which then sleeps through it
     code = textwrap.dedent(f"""
-        import sys, time
+        import signal, sys, time
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         sys.path.insert(0, {SRC!r})
         from drillstring.stochastic.lock import Lock
         with Lock({str(path)!r}, "t"):
