@@ -293,7 +293,7 @@ class Lock:
         with _held_guard:
             _held[self.path] = self
         self._thread = threading.Thread(target=self._beat, name="lock-heartbeat", daemon=True)
-        _start_without_signals(self._thread)
+        self._thread.start()
         _sigterm_on()
         return self
 
@@ -335,21 +335,6 @@ class Lock:
 
     def __exit__(self, *exc) -> None:
         self._owner.release()
-
-
-def _start_without_signals(thread: threading.Thread) -> None:
-    """Start ``thread`` with SIGINT and SIGTERM blocked in it (a thread inherits the mask),
-    so the kernel delivers them to another thread, the main one, whose handler releases the
-    locks: taken by this thread, a signal would wait until the main thread wakes from a
-    blocking call (a ``time.sleep``, a wait on a result) before its handler runs."""
-    if not hasattr(signal, "pthread_sigmask"):     # not on Windows: no per-thread masks
-        thread.start()
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        thread.start()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _sigterm_on() -> None:
