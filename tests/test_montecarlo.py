@@ -124,14 +124,16 @@ def test_sigkill_then_rerun_gives_exactly_the_uninterrupted_store(tmp_path):
     # 200 s realisations (about 0.1 s each): with the 20 s ones of the other tests the last
     # nine could finish between two polls of the store, before the kill
     long = ["simulation.t_end=200.0", "simulation.window=[100.0, 200.0]"]
-    reference = tmp_path / "ref.zarr"
-    run_montecarlo(with_overrides(axial_torsional_config(), long), UNC, 12, 3, reference,
-                   workers=1)
-    store = tmp_path / "killed.zarr"
-    args = ["montecarlo", "--samples", "12", "--seed", "3", "--workers", "1", "--quiet",
+    base = ["montecarlo", "--samples", "12", "--seed", "3", "--workers", "1", "--quiet",
             "--delta-bitrock", "0.05", "--delta-mass", "0.01", "--delta-damping", "0.01",
-            "--delta-stiffness", "0.01", "--flush-interval", "0", "--out", str(store),
+            "--delta-stiffness", "0.01", "--flush-interval", "0",
             *[a for s in long for a in ("--set", s)]]
+    # the uninterrupted reference from the same command line (same process environment)
+    reference = tmp_path / "ref.zarr"
+    r = cli(*base, "--out", str(reference))
+    assert r.wait(timeout=300) == 0, r.communicate()[1]
+    store = tmp_path / "killed.zarr"
+    args = [*base, "--out", str(store)]
     p = cli(*args)
     n = _wait_done(store, 3)
     os.kill(p.pid, signal.SIGKILL)
