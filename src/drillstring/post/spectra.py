@@ -107,18 +107,15 @@ def fourier_modulus(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float,
     A sinusoid A sin(2π f_0 t) observed over a whole number of periods T has the peak A T / 2 at
     f_0; the trapezoidal rule is then exact (to round-off) for any sampling above Nyquist.
     """
-    tw, xw = time_window(t, signal, t_i, t_f, interpolate_ends=False)
-    w = _trapezoid_weights(tw)
-    if remove_mean:
-        xw = xw - np.sum(w * xw) / (tw[-1] - tw[0])
+    tw, wx = _weighted(t, signal, t_i, t_f, remove_mean)
     if frequencies is None:
         dt = np.diff(tw)
         if np.ptp(dt) > 1e-6 * np.mean(dt):
             raise ValueError("the FFT grid needs uniform sampling; pass `frequencies` instead")
         f = np.fft.rfftfreq(tw.size, d=float(np.mean(dt)))
-        return f, np.abs(np.fft.rfft(w * xw))
+        return f, np.abs(np.fft.rfft(wx))
     f = _frequencies(frequencies)
-    return f, _moduli(tw, [w * xw], f)[0]
+    return f, _moduli(tw, [wx], f)[0]
 
 
 def fourier_moduli(t: ArrayLike, signals: ArrayLike, t_i: float, t_f: float,
@@ -137,12 +134,20 @@ def fourier_moduli(t: ArrayLike, signals: ArrayLike, t_i: float, t_f: float,
         return f, np.empty((0, *f.shape))
     weighted = []
     for x in rows:
-        tw, xw = time_window(t, x, t_i, t_f, interpolate_ends=False)
-        w = _trapezoid_weights(tw)
-        if remove_mean:
-            xw = xw - np.sum(w * xw) / (tw[-1] - tw[0])
-        weighted.append(w * xw)
+        tw, wx = _weighted(t, x, t_i, t_f, remove_mean)
+        weighted.append(wx)
     return f, _moduli(tw, weighted, f)
+
+
+def _weighted(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float, remove_mean: bool
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The window's times and the signal times its trapezoidal weights (4-20), the
+    window's time mean removed first if ``remove_mean``."""
+    tw, xw = time_window(t, signal, t_i, t_f, interpolate_ends=False)
+    w = _trapezoid_weights(tw)
+    if remove_mean:
+        xw = xw - np.sum(w * xw) / (tw[-1] - tw[0])
+    return tw, w * xw
 
 
 def _frequencies(frequencies: ArrayLike) -> NDArray[np.float64]:
