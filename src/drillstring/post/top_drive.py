@@ -89,8 +89,9 @@ def top_of_string(model, ds, window: tuple[float, float]) -> dict:
     t, top = ds["time"].values, model.config.top_drive
     set_point = 2 * math.pi * model.config.operation.top_speed_hz
     if not model.has_top_drive:
-        m = model.mesh
-        k0 = m.shear_modulus * float(m.polar_inertia[0]) / float(m.length[0])
+        from drillstring.dynamics.top_drive import top_element_stiffness
+
+        k0 = top_element_stiffness(model.mesh)
         rows = model.response_basis[[model.dof(0, "theta_x"), model.dof(1, "theta_x")]]
         ds["surface_torque"] = ("time", k0 * (ds["q"].values @ (rows[0] - rows[1])), {
             "units": "N m", "long_name": "torque at the top of the string (top element)"})
