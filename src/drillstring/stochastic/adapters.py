@@ -174,7 +174,8 @@ class AxialTorsionalAdapter:
 
         return off_bottom_status(response.dataset, tuple(cfg.simulation.window),
                                  time_step=cfg.simulation.time_step,
-                                 top_speed=2 * np.pi * cfg.operation.top_speed_hz)
+                                 top_speed=2 * np.pi * cfg.operation.top_speed_hz,
+                                 initial_rotation=cfg.operation.initial_rotation)
 
     def positions(self) -> np.ndarray | None:
         return None
