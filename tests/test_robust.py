@@ -140,3 +140,18 @@ def test_thesis_size_robust_study(tmp_path):
     # J increases with f_c at every top speed, as in the deterministic case (Fig. 4.27)
     by = {(g["rpm"], g["fc_n"]): g["J_m_s"] for g in out["grid"]}
     assert all(by[(r, 110e3)] > by[(r, 90e3)] for r in (80.0, 90.0, 100.0, 110.0, 120.0))
+
+
+def test_a_dispersion_out_of_range_is_refused_before_any_run(tmp_path):
+    """delta_bitrock outside SE+'s range (4-16) stops the robust optimisation before its
+    deterministic grid runs (no progress reported, no store), naming the parameter."""
+    import drillstring
+    from drillstring.config import ConfigError
+
+    calls = []
+    with pytest.raises(ConfigError) as err:
+        drillstring.optimize(robust=True, rpm=[100.0], fc=[100e3], samples=2,
+                             delta_bitrock=1.5, store=tmp_path / "stores",
+                             progress=lambda *a: calls.append(a))
+    assert err.value.parameter == "uncertainty.bitrock" and calls == []
+    assert not (tmp_path / "stores").exists()

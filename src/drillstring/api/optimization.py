@@ -270,6 +270,11 @@ def optimize(config: Config | None = None, *, robust: bool = False,
 
     notes = check_runs([opt.point_config(cfg, r, f) for r in rpms for f in fcs],
                        allow_implausible=allow_implausible)
+    if robust:   # the dispersions before any run, not once the grid is done (each store
+        #          checks them again; every point has the same reduced model's size)
+        from drillstring.stochastic.adapters import make_adapter
+
+        unc.check(make_adapter("axial-torsional", cfg).n_modes)
 
     def stage(name: str):
         return None if progress is None else (lambda k, n: progress(name, k, n))
