@@ -153,6 +153,7 @@ def _parts() -> None:
     from numba import njit
 
     from drillstring.dynamics.kernels import along_string as kernel
+    from drillstring.dynamics.kernels import along_string_loads as loads
 
     captured = []
     bundle = kernel.bundle
@@ -173,23 +174,23 @@ def _parts() -> None:
     @njit
     def speeds(model, plan, v, count):
         for _ in range(count):
-            kernel._node_speeds(model, v, plan.work[kernel.U], plan.work[kernel.W])
+            loads.node_speeds(model, v, plan.work[loads.U], plan.work[loads.W])
 
     @njit
     def laws(model, plan, count):
         for _ in range(count):
-            kernel._wall_laws(model, plan.work, 2000.0)
+            loads.wall_laws(model, plan.work, 2000.0)
 
     @njit
     def project(model, plan, count):
         for _ in range(count):
-            kernel._project(model.PuT, model.PtT, plan.work, plan.Y, plan.vec[0], plan.jp)
+            loads.project(model.PuT, model.PtT, plan.work, plan.Y, plan.vec[0], plan.jp)
 
     @njit
     def solve(plan, count):
         for _ in range(count):
             plan.jp[:] = plan.kp
-            kernel._unpack(plan.jp, plan.jac)
+            loads.unpack(plan.jp, plan.jac)
             plan.vec[0, :] = 1.0
             kernel._solve(plan.jac, plan.vec[0])
 

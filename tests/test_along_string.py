@@ -198,10 +198,10 @@ def test_montecarlo_on_a_deviated_well_with_random_friction(tmp_path):
 
 
 def test_the_steps_friction_jacobian_is_the_finite_difference_one():
-    """The projection of the step (kernels/along_string.py: the nodes' speeds column by
+    """The projection of the step (kernels/along_string_loads.py: the nodes' speeds column by
     column, the symmetric P^T D P assembled from the rows of P, the nodes without a normal
     force left out) against central differences of the projected loads."""
-    from drillstring.dynamics.kernels import along_string, topdrive
+    from drillstring.dynamics.kernels import along_string, along_string_loads, topdrive
 
     rng = np.random.default_rng(7)
     n, m = 6, 9
@@ -218,11 +218,11 @@ def test_the_steps_friction_jacobian_is_the_finite_difference_one():
 
     def loads(x):
         rhs = np.zeros(n)
-        along_string._loads(model, x, False, rhs, np.zeros((n, n)), 0.0)
+        along_string_loads.loads(model, x, False, rhs, np.zeros((n, n)), 0.0)
         return rhs
 
     jac = np.zeros((n, n))
-    along_string._loads(model, v, False, np.zeros(n), jac, 1.0)
+    along_string_loads.loads(model, v, False, np.zeros(n), jac, 1.0)
     h = 1e-7
     num = np.column_stack([(loads(v + h * e) - loads(v - h * e)) / (2 * h) for e in np.eye(n)])
     np.testing.assert_allclose(-jac, num, rtol=1e-5, atol=1e-6 * np.abs(num).max())

@@ -29,7 +29,7 @@ from drillstring.dynamics.integrate import (
     step_chunks,
     stepping_of,
 )
-from drillstring.dynamics.kernels import along_string, topdrive
+from drillstring.dynamics.kernels import along_string, along_string_loads, topdrive
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.fem.deviated import WallContact
 from drillstring.interactions.bit.laws import law_parameters, with_history
@@ -91,7 +91,7 @@ def integrate_along_string(red: ReducedModel, wall: WallContact, axial_dofs: np.
     v = (red.initial_velocity if initial_velocity is None else initial_velocity).copy()
     if wound_up:
         rhs = red.source + red.bit_axial * red.static_bit_force - red.damping @ v
-        along_string._loads(kernel, v, not off_bottom, rhs, np.zeros((n, n)), 0.0)
+        along_string_loads.loads(kernel, v, not off_bottom, rhs, np.zeros((n, n)), 0.0)
         q = np.linalg.lstsq(red.stiffness, rhs, rcond=1e-10)[0]
     n_out = n_steps // out_every + 1
     out = along_string.Output(q=np.zeros((n_out, n)), v=np.zeros((n_out, n)),
