@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drillstring.dynamics.kernels.newmark import _law as _called_law
+from drillstring.dynamics.kernels.topdrive import _law
 from drillstring.interactions.wall.along_string import wall_friction
 
 __all__ = [
@@ -47,9 +47,9 @@ __all__ = [
     "wall_laws",
 ]
 
-# the laws inlined into the step, as in kernels/topdrive.py: called, each evaluation stores
-# and reloads the step's live scalars around the call
-_law = njit(inline="always")(_called_law.py_func)
+# the laws inlined into the step: the bit-rock law of kernels/topdrive.py (inlined down to the
+# thesis' law) and the wall friction; called, each evaluation stores and reloads the step's
+# live scalars around the call
 _wall_friction = njit(inline="always")(wall_friction.py_func)
 
 
