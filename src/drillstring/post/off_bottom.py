@@ -12,7 +12,7 @@ import numpy as np
 
 from drillstring.post import integrity
 from drillstring.post.measures import fundamental_frequency
-from drillstring.post.status import STUCK_AT_START, STUCK_FRACTION, run_status
+from drillstring.post.status import STUCK_FRACTION, run_status
 
 __all__ = ["off_bottom_measures", "off_bottom_status"]
 
@@ -25,11 +25,9 @@ def off_bottom_status(ds, window: tuple[float, float], *, time_step: float,
     untwisted start (``initial_rotation``) has the cause in its reason
     (:data:`drillstring.post.status.STUCK_AT_START`)."""
     on_rock = ds.assign(in_contact=("time", np.ones(ds.sizes["time"], dtype=np.int8)))
-    status, reason = run_status(on_rock, window, stopped=False, lift_off_time=None,
-                                lift_off_count=0, time_step=time_step, top_speed=top_speed)
-    if status == "stuck" and initial_rotation == "turning":
-        reason = f"{reason}; {STUCK_AT_START}"
-    return status, reason
+    return run_status(on_rock, window, stopped=False, lift_off_time=None, lift_off_count=0,
+                      time_step=time_step, top_speed=top_speed,
+                      untwisted_start=initial_rotation == "turning")
 
 
 def off_bottom_measures(ds, von_mises: np.ndarray, window: tuple[float, float],

@@ -53,14 +53,16 @@ STUCK_FRACTION = 0.01
 
 def run_status(ds, window: tuple[float, float], *, stopped: bool,
                lift_off_time: float | None, lift_off_count: int, time_step: float,
-               top_speed: float) -> tuple[str, str | None]:
+               top_speed: float, untwisted_start: bool = False) -> tuple[str, str | None]:
     """(status, reason) of a response ``ds`` (with ``time``, ``bit_speed``, ``rop`` and
     ``in_contact``; with a top drive ``top_drive_speed``): the first of non-finite,
     lifted-off (``stopped``), off-bottom, lifted-off-at-start, top-drive-stalled,
     top-drive-runaway and stuck that applies, else ``("ok", None)``.
 
     ``window`` is the steady window (s), ``time_step`` the step (s) and ``top_speed`` the
-    imposed speed Omega (rad/s), the top drive's set point.
+    imposed speed Omega (rad/s), the top drive's set point.  ``untwisted_start``: a run with
+    friction along the string from the untwisted start of the thesis; a stuck one has the
+    likely cause in its reason (:data:`STUCK_AT_START`).
     """
     bad = [name for name, v in ds.data_vars.items()
            if np.issubdtype(v.dtype, np.number) and not np.isfinite(v.values).all()]
@@ -89,9 +91,10 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
     if steady.any():
         fastest = float(ds["bit_speed"].values[steady].max())
         if fastest < STUCK_FRACTION * abs(top_speed) + 1e-9:
-            return "stuck", (f"the bit turns at {fastest:.3g} rad/s at most in the steady "
-                             f"window: below {100 * STUCK_FRACTION:g} % of the top speed "
-                             f"{abs(top_speed):.4g} rad/s")
+            reason = (f"the bit turns at {fastest:.3g} rad/s at most in the steady window: "
+                      f"below {100 * STUCK_FRACTION:g} % of the top speed "
+                      f"{abs(top_speed):.4g} rad/s")
+            return "stuck", f"{reason}; {STUCK_AT_START}" if untwisted_start else reason
     return "ok", None
 
 
@@ -129,15 +132,13 @@ def response_status(response, cfg, window: tuple[float, float] | None = None,
     steady window): what a simulation, a Monte Carlo realisation and a study's run all call
     ``ok``.  A string stuck after the untwisted start of the thesis in a run with friction
     along the string has the cause in its reason (:data:`STUCK_AT_START`)."""
-    status, reason = run_status(
+    along_string = not cfg.trajectory.is_vertical or cfg.operation.off_bottom
+    return run_status(
         response.dataset, tuple(cfg.simulation.window) if window is None else tuple(window),
         stopped=response.status != "ok", lift_off_time=response.lift_off_time,
         lift_off_count=response.lift_off_count, time_step=cfg.simulation.time_step,
-        top_speed=2 * math.pi * cfg.operation.top_speed_hz)
-    along_string = not cfg.trajectory.is_vertical or cfg.operation.off_bottom
-    if status == "stuck" and along_string and cfg.operation.initial_rotation == "turning":
-        reason = f"{reason}; {STUCK_AT_START}"
-    return status, reason
+        top_speed=2 * math.pi * cfg.operation.top_speed_hz,
+        untwisted_start=along_string and cfg.operation.initial_rotation == "turning")
 
 
 #: why a string with friction along it sticks after the thesis' start (docs/deviated-dynamics.md)
