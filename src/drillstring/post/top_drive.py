@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-__all__ = ["SPEED_BAND", "STALL_FRACTION", "top_drive_status", "top_measures",
-           "top_of_string"]
+__all__ = ["SPEED_BAND", "STALL_FRACTION", "add_surface_torque", "top_drive_status",
+           "top_measures", "top_of_string"]
 
 #: the top drive has stalled when its speed at the end of the run is below this fraction of
 #: the set point
@@ -82,19 +82,28 @@ def top_measures(t: np.ndarray, surface_torque: np.ndarray, top_speed: np.ndarra
     return out
 
 
+def add_surface_torque(model, ds) -> None:
+    """Add the surface torque ``surface_torque`` (N m) to a response ``ds`` of an
+    imposed-speed run of the axial-torsional ``model`` that does not hold it yet: the
+    elastic torque of the top element, from q (a run with a top drive holds it from its
+    integration)."""
+    if model.has_top_drive or "surface_torque" in ds:
+        return
+    from drillstring.dynamics.top_drive import top_element_stiffness
+
+    k0 = top_element_stiffness(model.mesh)
+    rows = model.response_basis[[model.dof(0, "theta_x"), model.dof(1, "theta_x")]]
+    ds["surface_torque"] = ("time", k0 * (ds["q"].values @ (rows[0] - rows[1])), {
+        "units": "N m", "long_name": "torque at the top of the string (top element)"})
+
+
 def top_of_string(model, ds, window: tuple[float, float]) -> dict:
     """The summary keys of the top (:func:`top_measures`) of a response ``ds`` of the
-    axial-torsional ``model``; for an imposed-speed run the surface torque (the elastic
-    torque of the top element, from q) is added to ``ds`` first."""
+    axial-torsional ``model``; for an imposed-speed run the surface torque is added to ``ds``
+    first (:func:`add_surface_torque`)."""
     t, top = ds["time"].values, model.config.top_drive
     set_point = 2 * math.pi * model.config.operation.top_speed_hz
-    if not model.has_top_drive:
-        from drillstring.dynamics.top_drive import top_element_stiffness
-
-        k0 = top_element_stiffness(model.mesh)
-        rows = model.response_basis[[model.dof(0, "theta_x"), model.dof(1, "theta_x")]]
-        ds["surface_torque"] = ("time", k0 * (ds["q"].values @ (rows[0] - rows[1])), {
-            "units": "N m", "long_name": "torque at the top of the string (top element)"})
+    add_surface_torque(model, ds)
     speed = (ds["top_drive_speed"].values if model.has_top_drive
              else np.full(t.size, set_point))
     motor = ds["motor_torque"].values if model.has_top_drive else None

@@ -150,15 +150,15 @@ class AxialTorsionalAdapter:
     def simulate(self, germ=None, matrices=None, friction_factor: float = 1.0):
         """The response of the model with its friction coefficients along the string times
         ``friction_factor``; off bottom with the surface torque (``surface_torque``, the
-        elastic torque of the top element, :func:`drillstring.post.top_drive.top_of_string`)
+        elastic torque of the top element, :func:`drillstring.post.top_drive.add_surface_torque`)
         and the factor in the attribute ``friction_factor``."""
         model = (self.model if friction_factor == 1.0
                  else self.model.with_friction_factor(friction_factor))
         response = model.simulate(bitrock_germ=germ, matrices=matrices)
         if self.off_bottom:
-            from drillstring.post.top_drive import top_of_string
+            from drillstring.post.top_drive import add_surface_torque
 
-            top_of_string(model, response.dataset, tuple(self.config.simulation.window))
+            add_surface_torque(model, response.dataset)
             response.dataset.attrs["friction_factor"] = float(friction_factor)
         return response
 
