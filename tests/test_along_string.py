@@ -201,7 +201,8 @@ def test_the_steps_friction_jacobian_is_the_finite_difference_one():
     """The projection of the step (kernels/along_string_loads.py: the nodes' speeds column by
     column, the symmetric P^T D P assembled from the rows of P, the nodes without a normal
     force left out) against central differences of the projected loads."""
-    from drillstring.dynamics.kernels import along_string, along_string_loads, topdrive
+    from drillstring.dynamics.kernels import along_string, along_string_loads
+    from drillstring.interactions.top import controller
 
     rng = np.random.default_rng(7)
     n, m = 6, 9
@@ -211,7 +212,7 @@ def test_the_steps_friction_jacobian_is_the_finite_difference_one():
         np.eye(n), np.zeros((n, n)), np.eye(n), np.zeros(n), rng.normal(size=n),
         rng.normal(size=n), rng.normal(size=(m, n)) * 1e-2, rng.normal(size=(m, n)) * 1e-2,
         normal, rng.uniform(0.06, 0.09, m), np.full(m, 0.25), np.full(m, 0.35), 1e-3, 0.05,
-        1.0, np.zeros(n), 2.0, 0.0, np.zeros(12), topdrive.controller_constants(
+        1.0, np.zeros(n), 2.0, 0.0, np.zeros(12), controller.controller_constants(
             0.0, 0.0, 0.0, 1.0, 1.0, 0.0), False)
     assert model.normal.size == m - 2
     v = rng.normal(size=n) * 0.5

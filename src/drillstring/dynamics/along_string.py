@@ -29,10 +29,11 @@ from drillstring.dynamics.integrate import (
     step_chunks,
     stepping_of,
 )
-from drillstring.dynamics.kernels import along_string, along_string_loads, topdrive
+from drillstring.dynamics.kernels import along_string, along_string_loads
 from drillstring.dynamics.reduced import ReducedModel
 from drillstring.fem.deviated import WallContact
 from drillstring.interactions.bit.laws import law_parameters, with_history
+from drillstring.interactions.top import controller
 from drillstring.interactions.top.tuning import Gains
 
 __all__ = ["STUCK_BIT", "integrate_along_string"]
@@ -74,9 +75,9 @@ def integrate_along_string(red: ReducedModel, wall: WallContact, axial_dofs: np.
                      float(red.bit_axial @ red.initial_velocity),
                      float(red.top_speed + red.bit_rotation @ red.initial_velocity))
     if gains is None:
-        ctl = topdrive.controller_constants(0.0, 0.0, 0.0, 1.0, 1.0, 0.0)
+        ctl = controller.controller_constants(0.0, 0.0, 0.0, 1.0, 1.0, 0.0)
     else:
-        ctl = topdrive.controller_constants(gains.proportional, gains.integral,
+        ctl = controller.controller_constants(gains.proportional, gains.integral,
                                             gains.torque_feedback, gains.highpass_time,
                                             gains.lowpass_time, gains.max_torque,
                                             gains.min_torque)
@@ -105,7 +106,7 @@ def integrate_along_string(red: ReducedModel, wall: WallContact, axial_dofs: np.
     trial = along_string.State(np.empty(n), np.empty(n), np.empty(n), c.copy())
     out.q[0], out.v[0], out.f[0], out.t[0] = q, v, f0, t0
     out.contact[0] = 0 if off_bottom else 1
-    out.tau_m[0], out.tau_top[0] = c[topdrive.TAU_M], c[topdrive.TAU_TOP]
+    out.tau_m[0], out.tau_top[0] = c[controller.TAU_M], c[controller.TAU_TOP]
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**5)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaIRAssumptionWarning)

@@ -41,7 +41,7 @@ from drillstring.dynamics.integrate import (
     step_chunks,
     stepping_of,
 )
-from drillstring.dynamics.kernels import blocks, driver, topdrive
+from drillstring.dynamics.kernels import blocks, driver
 from drillstring.dynamics.kernels import full as kernel
 from drillstring.dynamics.kernels.full_regenerative import Regenerative
 from drillstring.dynamics.top_drive import (
@@ -53,6 +53,7 @@ from drillstring.fem import assembly
 from drillstring.fem.fluid import FluidTerms
 from drillstring.fem.linear_string import DrillString
 from drillstring.interactions.bit.laws import law_parameters, with_history
+from drillstring.interactions.top import controller
 from drillstring.interactions.top.tuning import Gains
 
 __all__ = ["FullString"]
@@ -147,7 +148,7 @@ class FullString:
             red = with_string_matrices(td, mass, damping, stiffness)
             mass, damping, stiffness = red.mass, red.damping, red.stiffness
             g = td.gains
-            ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
+            ctl = controller.controller_constants(g.proportional, g.integral, g.torque_feedback,
                                                 g.highpass_time, g.lowpass_time, g.max_torque,
                                                 g.min_torque)
         groups, group_ptr = blocks.coupled_groups((mass, damping, stiffness))
@@ -178,7 +179,7 @@ class FullString:
                              c=init.c.copy())
         st = init.st
         out.q[0], out.v[0], out.contact[0] = q, v, 1
-        out.tau_m[0], out.tau_top[0] = init.c[topdrive.TAU_M], init.c[topdrive.TAU_TOP]
+        out.tau_m[0], out.tau_top[0] = init.c[controller.TAU_M], init.c[controller.TAU_TOP]
         bounds = step_chunks(n_steps, out_every, most=200)
         stored, status, event, wall = run_chunks(
             kernel.advance, (model, state, trial, out), st, stepping, bounds,

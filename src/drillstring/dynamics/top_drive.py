@@ -48,6 +48,7 @@ from drillstring.dynamics.reduced import ReducedModel
 from drillstring.fem.geometry import Mesh
 from drillstring.fem.modes import Modes
 from drillstring.interactions.bit.laws import law_parameters
+from drillstring.interactions.top import controller
 from drillstring.interactions.top.tuning import Gains, controller_gains, torsional_impedance
 
 __all__ = ["TopDriveModel", "add_top_drive_outputs", "has_controller", "integrate_top_drive",
@@ -192,7 +193,7 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
     red, g = model.reduced, model.gains
     t_end, n_steps, stepping = stepping_of(sim, t_end)
     out_every = stepping.out_every
-    ctl = topdrive.controller_constants(g.proportional, g.integral, g.torque_feedback,
+    ctl = controller.controller_constants(g.proportional, g.integral, g.torque_feedback,
                                         g.highpass_time, g.lowpass_time, g.max_torque,
                                         g.min_torque)
     kernel = topdrive.bundle(red.mass, red.damping, red.stiffness, red.source, red.bit_axial,
@@ -212,7 +213,7 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
     state = topdrive.State(q, v, a, c)
     trial = topdrive.State(np.empty(n), np.empty(n), np.empty(n), c.copy())
     out.q[0], out.v[0], out.f[0], out.t[0], out.contact[0] = q, v, f0, t0, 1
-    out.tau_m[0], out.tau_top[0] = c[topdrive.TAU_M], c[topdrive.TAU_TOP]
+    out.tau_m[0], out.tau_top[0] = c[controller.TAU_M], c[controller.TAU_TOP]
     bounds = step_chunks(n_steps, out_every, 100 if progress else 1 + n_steps // 10**6)
     with warnings.catch_warnings():
         # the step is inlined into the loop (kernels/topdrive.py: a call costs 25 % of the

@@ -18,10 +18,10 @@ iterates on all the reduced coordinates q1 of the average-acceleration Newmark s
 with the exact Jacobian  J = K_eff - b1 dG/dq' [+ e_r dtau_m], b1 = delta_NM / (alpha_NM h)
 (the loads G of the wall and the bit and dG/dq': :mod:`.along_string_loads`).  The
 top-drive motor torque, when a controller turns the top, is the PI law of
-:mod:`drillstring.dynamics.kernels.topdrive` (the same helpers), affine in q1'_r and in the
-surface torque tau_top1 = b_top . q1 before its clamp.  Convergence: max |b1 dq| <= tol
-(max |q1'| + v_scale), v_scale the generalised speed of the top speed, or a correction at
-the round-off of q1.
+:mod:`drillstring.interactions.top.controller` (as in the top drive's step), affine in q1'_r
+and in the surface torque tau_top1 = b_top . q1 before its clamp.  Convergence:
+max |b1 dq| <= tol (max |q1'| + v_scale), v_scale the generalised speed of the top speed, or
+a correction at the round-off of q1.
 
 Cost.  Newton stays on the n reduced coordinates: condensing the step onto the 2 m sliding
 speeds of the m wall nodes (the equation written in the nodal speeds, with the matrix
@@ -66,6 +66,12 @@ from drillstring.dynamics.kernels.driver import (
 )
 from drillstring.dynamics.kernels.newmark import _constants
 from drillstring.dynamics.kernels.topdrive import (
+    Output,  # the top drive's state, output rows, accept and record: the same fields
+    State,
+    accept,
+    record,
+)
+from drillstring.interactions.top.controller import (
     CTL_SIZE,
     KI,
     LP,
@@ -74,12 +80,8 @@ from drillstring.dynamics.kernels.topdrive import (
     TAU_MIN,
     TAU_TOP,
     XI,
-    Output,  # the top drive's state, output rows, accept and record: the same fields
-    State,
-    accept,
     controller_update,
     motor_affine,
-    record,
 )
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 
@@ -110,7 +112,7 @@ class Model(NamedTuple):
     omega_top: float       # imposed top speed Omega or the set point, rad/s
     f_c: float             # static bit reaction, N
     p: np.ndarray          # bit-law constants (kernels/newmark.py)
-    ctl: np.ndarray        # controller constants (kernels/topdrive.py)
+    ctl: np.ndarray        # controller constants (interactions/top/controller.py)
     controlled: bool       # a top drive turns the top: the last coordinate is q_r
 
 

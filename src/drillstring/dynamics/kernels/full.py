@@ -24,10 +24,10 @@ within the step until no new node penetrates.
 With a top drive (``Model.top_drive``; issue 15) the last coordinate is the rigid rotation
 q_r, the PI loop's motor torque tau_m acts on it, and the interface holds two more rows, e_r
 (the unknown q_r') and b_top (the torque at the top tau_top): the motor torque of
-:func:`drillstring.dynamics.kernels.topdrive.motor_affine` is affine in both within a step, so
+:func:`drillstring.interactions.top.controller.motor_affine` is affine in both within a step, so
 the interface Newton solves it with the bit and the wall with its exact Jacobian, and the
 controller's state moves on once the step has converged
-(:func:`~drillstring.dynamics.kernels.topdrive.controller_update`).
+(:func:`~drillstring.interactions.top.controller.controller_update`).
 
 This module supplies the model's part of the time stepping (:func:`step`, :func:`prepare`,
 :func:`accept`, :func:`record`); the loop (step halving, lift-off and bounce, output sampling)
@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring.dynamics.kernels import blocks, driver, interface, topdrive
+from drillstring.dynamics.kernels import blocks, driver, interface
 from drillstring.dynamics.kernels.driver import (
     CONTACT,
     FIRST_LIFT,
@@ -56,6 +56,7 @@ from drillstring.dynamics.kernels.driver import (
 from drillstring.dynamics.kernels.full_plan import Plan, effective_inverse
 from drillstring.dynamics.kernels.newmark import _constants as coefficients
 from drillstring.dynamics.kernels.structural import nonlinear_force
+from drillstring.interactions.top import controller
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
 from drillstring.interactions.wall.contact import wall_contact
 
@@ -96,7 +97,7 @@ class Model(NamedTuple):
     nl_data: tuple           # the arrays of :func:`.structural.structural_force`
     # a top drive (issue 15; dynamics/full.py): the last coordinate is the rigid rotation
     # q_r, Wt's last two rows e_r and b_top (tau_top = b_top . q), ``ctl`` the controller
-    # constants of :func:`drillstring.dynamics.kernels.topdrive.controller_constants`
+    # constants of :func:`drillstring.interactions.top.controller.controller_constants`
     top_drive: bool = False
     ctl: np.ndarray = np.zeros(7)
 
@@ -112,7 +113,7 @@ class State(NamedTuple):
     fnl: np.ndarray          # reduced -Phi^T f_NL
     fnl_rate: np.ndarray     # its rate over the last step (unused in a trial)
     wall: np.ndarray
-    c: np.ndarray = np.zeros(topdrive.CTL_SIZE)   # the controller state (a top drive)
+    c: np.ndarray = np.zeros(controller.CTL_SIZE)   # the controller state (a top drive)
 
 
 class Output(NamedTuple):
@@ -179,11 +180,11 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     ly0 = 0.0
     if model.top_drive:     # the motor torque of the step, affine in q_r'1 and tau_top1
         coef = np.empty(4)
-        coef[0], coef[1] = lowpass_coefficients(h, model.ctl[topdrive.T_LP])
-        coef[2], coef[3] = highpass_coefficients(h, model.ctl[topdrive.T_HP])
-        g_, w_, pc, ly0, _ = topdrive.motor_affine(model.ctl, coef, state.c, h)
-        motor = interface.motor_row(Wt.shape[0] - 2, pc, g_, w_, model.ctl[topdrive.TAU_MIN],
-                                    model.ctl[topdrive.TAU_MAX])
+        coef[0], coef[1] = lowpass_coefficients(h, model.ctl[controller.T_LP])
+        coef[2], coef[3] = highpass_coefficients(h, model.ctl[controller.T_HP])
+        g_, w_, pc, ly0, _ = controller.motor_affine(model.ctl, coef, state.c, h)
+        motor = interface.motor_row(Wt.shape[0] - 2, pc, g_, w_, model.ctl[controller.TAU_MIN],
+                                    model.ctl[controller.TAU_MAX])
     f_now = fnl + h * fnl_rate       # f_NL extrapolated to the end of the step
     q_nl = np.zeros(n)
     if nonlinear_on:
@@ -244,7 +245,7 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     trial.fnl[:] = f_now
     trial.wall[0], trial.wall[1] = n_wall, f_max
     if model.top_drive:
-        topdrive.controller_update(model.ctl, coef, state.c, trial.c, F[F.size - 1],
+        controller.controller_update(model.ctl, coef, state.c, trial.c, F[F.size - 1],
                                    Wt[Wt.shape[0] - 1] @ q1, v1[n - 1], ly0, h)
     st[ITERATIONS] += iters
     st[OUTER] += outer
@@ -268,11 +269,11 @@ def initial_state(model, q, v):
             res = wall_contact(Wt[c] @ q, Wt[c + 1] @ q, clearance[k], model.k_ip, model.mu_ip,
                                model.r_out[k], spin)
             rhs += Wt[c] * res[0] + Wt[c + 1] * res[1] + Wt[c + 2] * res[2]
-    c = np.zeros(topdrive.CTL_SIZE)
+    c = np.zeros(controller.CTL_SIZE)
     if model.top_drive:     # the motor holds the torque on the rigid rotation at the start
         n = q.size
-        c = topdrive.initial_controller(-rhs[n - 1], model.ctl, Wt[Wt.shape[0] - 1] @ q)
-        rhs[n - 1] += c[topdrive.TAU_M]
+        c = controller.initial_controller(-rhs[n - 1], model.ctl, Wt[Wt.shape[0] - 1] @ q)
+        rhs[n - 1] += c[controller.TAU_M]
     a = np.linalg.solve(model.M, rhs)
     fnl = np.zeros(q.size)
     if model.nonlinear_on:
@@ -314,7 +315,7 @@ def record(model, out, row, src, f_bit, t_bit, contact):
     out.contact[row] = contact
     out.nodes_on_wall[row], out.wall_force[row] = src.wall[0], src.wall[1]
     if model.top_drive:
-        out.tau_m[row], out.tau_top[row] = src.c[topdrive.TAU_M], src.c[topdrive.TAU_TOP]
+        out.tau_m[row], out.tau_top[row] = src.c[controller.TAU_M], src.c[controller.TAU_TOP]
     src.wall[0] = src.wall[1] = 0.0
 
 

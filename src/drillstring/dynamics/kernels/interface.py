@@ -49,7 +49,7 @@ def radial(lateral, q, nc):
 
 #: layout of the ``motor`` array of :func:`solve` (:func:`motor_row`): on (1/0), the row of
 #: e_r in Wt (tau_top's is the next), pc, g_, w_ of
-#: :func:`drillstring.dynamics.kernels.topdrive.motor_affine`, tau_min, tau_max, N m, and
+#: :func:`drillstring.interactions.top.controller.motor_affine`, tau_min, tau_max, N m, and
 #: the scale of tau_top's convergence test, N m
 M_ON, M_ROW, M_PC, M_G, M_W, M_MIN, M_MAX, M_SCALE, MOTOR = range(9)
 
