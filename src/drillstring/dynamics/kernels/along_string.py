@@ -73,14 +73,13 @@ from drillstring.dynamics.kernels.topdrive import (
 )
 from drillstring.interactions.top.controller import (
     CTL_SIZE,
-    KI,
     LP,
     TAU_M,
     TAU_MAX,
     TAU_MIN,
     TAU_TOP,
-    XI,
     controller_update,
+    initial_controller,
     motor_affine,
 )
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
@@ -271,27 +270,24 @@ def _step(model, plan, q, v, a, c, h, tol, max_iter, contact, q1, v1, a1, c1):
 def initial_state(model, q, v, contact):
     """Acceleration at t = 0 from the equation of motion with the friction and bit loads at
     the initial speeds, the controller's state (the motor giving the torque of the steady
-    rotation, as :func:`drillstring.dynamics.kernels.topdrive.initial_state`) and the
-    driver's scalar state.  Returns (a, st, f_bit, t_bit, c)."""
+    rotation, :func:`drillstring.interactions.top.controller.initial_controller`, as
+    :func:`drillstring.dynamics.kernels.topdrive.initial_state`) and the driver's scalar
+    state.  Returns (a, st, f_bit, t_bit, c)."""
     n = q.size
     rhs = model.g + model.bu * model.f_c - model.C @ v - model.K @ q
     jac = np.zeros((n, n))
     before = rhs[n - 1]
     f, t = loads(model, v, contact, rhs, jac, 0.0)
-    c = np.zeros(CTL_SIZE)
-    ctl = model.ctl
     if model.controlled:
         # the torque of the steady rotation: the friction and bit torques on the rigid
         # rotation and its damping (-t_bit - g_r without friction, as kernels/topdrive.py)
-        tau = min(max(-(rhs[n - 1] - before) - model.g[n - 1], ctl[TAU_MIN]), ctl[TAU_MAX])
-        if ctl[KI] > 0.0:
-            c[XI] = tau / ctl[KI]
-        else:
-            tau = 0.0
-        c[TAU_M] = tau
-        rhs[n - 1] += tau
-    c[TAU_TOP] = model.btop @ q
-    c[LP] = c[TAU_TOP]       # the low-passed torque starts at the surface torque
+        c = initial_controller(-(rhs[n - 1] - before) - model.g[n - 1], model.ctl,
+                               model.btop @ q)
+        rhs[n - 1] += c[TAU_M]
+    else:
+        c = np.zeros(CTL_SIZE)
+        c[TAU_TOP] = model.btop @ q
+        c[LP] = c[TAU_TOP]       # the low-passed torque starts at the surface torque
     a = np.linalg.solve(model.M, rhs)
     st = np.zeros(ST_SIZE)
     st[CONTACT], st[HOLE], st[FIRST_LIFT] = (1.0 if contact else 0.0), model.bu @ q, -1.0
