@@ -24,7 +24,8 @@ The Jacobian, with ds/dw = w / s,
                                                                          exp(-s / v_s),
 
 is continuous (s >= eps > 0): the Newton step of
-:mod:`drillstring.dynamics.kernels.along_string` uses it exactly.
+:mod:`drillstring.dynamics.kernels.along_string` uses it exactly
+(:mod:`drillstring.dynamics.kernels.along_string_loads`).
 """
 
 from __future__ import annotations
