@@ -149,8 +149,8 @@ class FullString:
             mass, damping, stiffness = red.mass, red.damping, red.stiffness
             g = td.gains
             ctl = controller.controller_constants(g.proportional, g.integral, g.torque_feedback,
-                                                g.highpass_time, g.lowpass_time, g.max_torque,
-                                                g.min_torque)
+                                                  g.highpass_time, g.lowpass_time, g.max_torque,
+                                                  g.min_torque)
         groups, group_ptr = blocks.coupled_groups((mass, damping, stiffness))
         model = kernel.Model(
             M=mass, C=damping, K=stiffness, W=np.ascontiguousarray(fr.interface.T),

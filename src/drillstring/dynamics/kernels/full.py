@@ -246,7 +246,7 @@ def _step(model, plan, stepping, state, trial, h, bit_contact, st):
     trial.wall[0], trial.wall[1] = n_wall, f_max
     if model.top_drive:
         controller.controller_update(model.ctl, coef, state.c, trial.c, F[F.size - 1],
-                                   Wt[Wt.shape[0] - 1] @ q1, v1[n - 1], ly0, h)
+                                     Wt[Wt.shape[0] - 1] @ q1, v1[n - 1], ly0, h)
     st[ITERATIONS] += iters
     st[OUTER] += outer
     return StepResult(True, f, t, Wt[0] @ q1)

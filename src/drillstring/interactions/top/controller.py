@@ -39,7 +39,6 @@ def controller_constants(kp: float, ki: float, z: float, t_hp: float, t_lp: floa
     return np.array([kp, ki, z, t_hp, t_lp, tau_max, tau_min], dtype=float)
 
 
-
 @njit(cache=True, inline="always")
 def motor_affine(ctl, coef, c, h):
     """The PI law of a step of size h from the controller state c, before its clamp:
