@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from drillstring.stochastic.random_matrices import (
+    Factors,
     dispersion_bound,
     factorize,
     random_reduced_matrices,
@@ -156,3 +157,20 @@ def test_reproducible():
                                  np.random.default_rng(9))
     for x, y in zip(r1, r2, strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+def test_kept_factors_draw_the_matrices_of_fresh_ones():
+    # A Monte Carlo adapter keeps the factors (4-1) for all its realisations: each draw from
+    # kept factors is bit for bit the draw that factorizes afresh, and nothing is factorized
+    # for a matrix without dispersion (the damping here, which could not be).
+    A, _ = _psd_with_null(4, np.random.default_rng(0))
+    factors = Factors(np.eye(4) + 0.1, np.zeros((4, 4)), A)
+    for seed in (3, 4):
+        kept = random_reduced_matrices(*factors.matrices, (0.1, 0.0, 0.3),
+                                       np.random.default_rng(seed), factors=factors)
+        fresh = random_reduced_matrices(*factors.matrices, (0.1, 0.0, 0.3),
+                                        np.random.default_rng(seed))
+        for x, y in zip(kept, fresh, strict=True):
+            np.testing.assert_array_equal(x, y)
+    assert sorted(factors._factors) == [0, 2]
+    np.testing.assert_array_equal(factors.factor(2), factorize(A))

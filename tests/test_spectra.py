@@ -1,5 +1,7 @@
 """Fourier-transform modulus (Eq. 4-20) and dominant frequency: sums of sinusoids."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,20 @@ def test_time_window_interpolates_or_snaps_the_ends():
     assert tw.tolist() == [3, 4, 5, 6, 7]
     with pytest.raises(ValueError, match="fewer than two"):
         time_window(t, t, 2.2, 2.8, interpolate_ends=False)
+
+
+def test_dominant_frequency_is_the_same_with_scipy_fft_imported_or_not(monkeypatch):
+    # The transform goes through scipy.fft where a process has imported it (it keeps its
+    # plans): the same pocketfft, so the same numbers bit for bit, on the prime-length
+    # window of a realisation (60-100 s at 0.01 s: 4001 samples) as on a composite one.
+    import scipy.fft
+
+    noisy = SIGNAL + 0.3 * np.random.default_rng(2).standard_normal(T.size)
+    for t, x in ((T, noisy), (T[::10], noisy[::10])):
+        with_scipy = dominant_frequency(t, x, 60.0, 100.0, f_min=0.02)
+        monkeypatch.delitem(sys.modules, "scipy.fft")
+        assert dominant_frequency(t, x, 60.0, 100.0, f_min=0.02) == with_scipy
+        monkeypatch.setitem(sys.modules, "scipy.fft", scipy.fft)
+    w = noisy[::10][6000:]
+    assert w.size == 4001
+    assert np.fft.rfft(w, n=4 * w.size).tobytes() == scipy.fft.rfft(w, n=4 * w.size).tobytes()

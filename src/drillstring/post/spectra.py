@@ -7,6 +7,8 @@ signal's unit times s.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -171,6 +173,17 @@ def _moduli(tw: NDArray[np.float64], weighted: list[NDArray[np.float64]],
     return out.reshape((len(weighted), *f.shape))
 
 
+def _rfft(x: NDArray[np.float64], n: int) -> NDArray[np.complex128]:
+    """``numpy.fft.rfft(x, n=n)``, through ``scipy.fft`` where a process has imported it: the
+    same pocketfft transform, bit for bit (tests/test_spectra.py), but scipy keeps the plan of
+    each length between calls where numpy rebuilds it at every call (on the 4001-sample window
+    of a Monte Carlo realisation, a prime length, a Bluestein plan: 60 % of the transform's
+    cost).  Not imported here: the import costs more than a single run saves (the Monte Carlo
+    adapters import it)."""
+    fft = sys.modules.get("scipy.fft")
+    return np.fft.rfft(x, n=n) if fft is None else fft.rfft(x, n=n)
+
+
 def dominant_frequency(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float, *,
                        f_min: float = 0.0, f_max: float | None = None,
                        zero_padding: int = 4) -> float:
@@ -214,7 +227,7 @@ def dominant_frequency(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float, 
         raise ValueError("the signal is constant in the window: no dominant frequency")
     n_fft = zero_padding * tw.size
     f = np.fft.rfftfreq(n_fft, d=float(np.mean(dt)))
-    mag = np.abs(np.fft.rfft(xw, n=n_fft))
+    mag = np.abs(_rfft(xw, n_fft))
     hi = f[-1] if f_max is None else f_max
     if not 0.0 <= f_min < hi:
         raise ValueError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={hi}")

@@ -30,12 +30,14 @@ full (Sections 3.7 and 4.6, :class:`drillstring.dynamics.full.FullString`)
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from drillstring.config import Config, ConfigError
+from drillstring.stochastic.random_matrices import Factors
 
 __all__ = ["AXIAL_TORSIONAL_OFF_BOTTOM", "LAYOUTS", "MODELS", "SPECS", "AxialTorsionalAdapter",
            "FullAdapter", "StoreSpec", "adapter_for", "make_adapter", "spec_of"]
@@ -147,6 +149,11 @@ class AxialTorsionalAdapter:
         red = self.model.reduced()
         return red.mass, red.damping, red.stiffness
 
+    @cached_property
+    def factors(self) -> Factors:
+        """The factors (4-1) of :meth:`matrices`, kept for all the realisations."""
+        return Factors(*self.matrices())
+
     def simulate(self, germ=None, matrices=None, friction_factor: float = 1.0):
         """The response of the model with its friction coefficients along the string times
         ``friction_factor``; off bottom with the surface torque (``surface_torque``, the
@@ -182,6 +189,8 @@ class AxialTorsionalAdapter:
 
     def summarize(self, response) -> dict:
         """The summary measures (raises ValueError when undefined in the window)."""
+        import scipy.fft  # noqa: F401  (then the spectra's transform keeps its plans)
+
         from drillstring.post.measures import summarize
 
         cfg = self.config
@@ -248,6 +257,11 @@ class FullAdapter:
         red = self.model.reduced_model.reduced
         return red.mass, red.damping, red.stiffness
 
+    @cached_property
+    def factors(self) -> Factors:
+        """The factors (4-1) of :meth:`matrices`, kept for all the realisations."""
+        return Factors(*self.matrices())
+
     def simulate(self, germ=None, matrices=None, friction_factor: float = 1.0):
         # the full model runs a vertical well: no friction along the string (factor unused)
         with threadpool_limits(limits=1):
@@ -263,6 +277,8 @@ class FullAdapter:
         return np.asarray(self.model.reduced_model.positions, dtype=float)
 
     def summarize(self, response) -> dict:
+        import scipy.fft  # noqa: F401  (then the spectra's transform keeps its plans)
+
         from drillstring.post.full_summary import summarize_full
 
         s = summarize_full(response.dataset, tuple(self.config.simulation.window))

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["dispersion_bound", "factorize", "random_reduced_matrices", "random_reduced_samples",
-           "rigid_dimension", "se_plus", "valid_dispersion"]
+__all__ = ["Factors", "dispersion_bound", "factorize", "random_reduced_matrices",
+           "random_reduced_samples", "rigid_dimension", "se_plus", "valid_dispersion"]
 
 RTOL_NULL = 1e-9
 """Eigenvalues |lambda| <= RTOL_NULL * max(lambda) count as null (rigid) directions."""
@@ -145,7 +145,8 @@ def factorize(A: np.ndarray, mu_rig: int | None = None, rtol: float = RTOL_NULL)
 
 
 def random_reduced_samples(A: np.ndarray, delta: float, size: int, rng: np.random.Generator,
-                           mu_rig: int | None = None, rtol: float = RTOL_NULL) -> np.ndarray:
+                           mu_rig: int | None = None, rtol: float = RTOL_NULL, *,
+                           factor: np.ndarray | None = None) -> np.ndarray:
     """Samples of the random reduced matrix [L_A]^T [G_A] [L_A] (Eq. 4-2).
 
     Parameters
@@ -160,6 +161,8 @@ def random_reduced_samples(A: np.ndarray, delta: float, size: int, rng: np.rando
         Source of randomness.
     mu_rig, rtol
         Null-space dimension and detection tolerance, see :func:`factorize`.
+    factor : numpy.ndarray, optional
+        [L_A] = ``factorize(A, mu_rig, rtol)`` when already computed (:class:`Factors`).
 
     Returns
     -------
@@ -170,14 +173,36 @@ def random_reduced_samples(A: np.ndarray, delta: float, size: int, rng: np.rando
     A = np.asarray(A, dtype=float)
     if delta == 0.0:   # nothing random: no factorisation (a Monte Carlo run pays it per sample)
         return np.broadcast_to(A, (size, *A.shape)).copy()
-    LA = factorize(A, mu_rig, rtol)
+    LA = factorize(A, mu_rig, rtol) if factor is None else factor
     S = LA.T @ se_plus(LA.shape[0], delta, size, rng) @ LA
     return 0.5 * (S + np.swapaxes(S, 1, 2))
 
 
+class Factors:
+    """The factors [L_M], [L_C], [L_K] (4-1) of deterministic reduced matrices [M_r], [C_r]
+    (positive definite) and [K_r] (null space of dimension ``mu_rig``, detected when None),
+    each computed by :func:`factorize` when first asked for and kept: every realisation of a
+    Monte Carlo run is drawn about the same matrices, and the factorisations (their checks
+    included) are three quarters of the cost of drawing a 12 x 12 model's matrices."""
+
+    def __init__(self, mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray,
+                 mu_rig: int | None = None, rtol: float = RTOL_NULL):
+        self.matrices = (mass, damping, stiffness)
+        self._rigid = (0, 0, mu_rig)
+        self.rtol = rtol
+        self._factors: dict[int, np.ndarray] = {}
+
+    def factor(self, i: int) -> np.ndarray:
+        """[L_A] of matrix ``i`` (0: mass, 1: damping, 2: stiffness)."""
+        if i not in self._factors:
+            self._factors[i] = factorize(self.matrices[i], self._rigid[i], self.rtol)
+        return self._factors[i]
+
+
 def random_reduced_matrices(mass: np.ndarray, damping: np.ndarray, stiffness: np.ndarray,
                             deltas: tuple[float, float, float], rng: np.random.Generator,
-                            mu_rig: int | None = None, rtol: float = RTOL_NULL,
+                            mu_rig: int | None = None, rtol: float = RTOL_NULL, *,
+                            factors: Factors | None = None,
                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One realisation ([M], [C], [K]) of the random reduced matrices (Eq. 4-2).
 
@@ -196,9 +221,12 @@ def random_reduced_matrices(mass: np.ndarray, damping: np.ndarray, stiffness: np
         Null-space dimension of [K_r] (detected when None; 1 for the prescribed top rotation).
     rtol : float
         Relative eigenvalue tolerance of the null-space detection.
+    factors : Factors, optional
+        The factors of these three matrices (with this ``mu_rig`` and ``rtol``) kept from
+        earlier draws; computed here when None.
     """
-    d_m, d_c, d_k = deltas
-    M = random_reduced_samples(mass, d_m, 1, rng, 0)[0]
-    C = random_reduced_samples(damping, d_c, 1, rng, 0)[0]
-    K = random_reduced_samples(stiffness, d_k, 1, rng, mu_rig, rtol)[0]
-    return M, C, K
+    if factors is None:
+        factors = Factors(mass, damping, stiffness, mu_rig, rtol)
+    return tuple(random_reduced_samples(A, d, 1, rng, factor=factors.factor(i) if d else None)[0]
+                 for i, (A, d) in enumerate(zip((mass, damping, stiffness), deltas,
+                                                strict=True)))

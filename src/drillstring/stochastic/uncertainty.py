@@ -100,7 +100,8 @@ def draws(adapter, uncertainty: Uncertainty, seed: int, index: int
         germ = se_plus(2, uncertainty.bitrock, 1, rng)[0]
         matrices = random_reduced_matrices(mass, damping, stiffness,
                                            (uncertainty.mass, uncertainty.damping,
-                                            uncertainty.stiffness), rng)
+                                            uncertainty.stiffness), rng,
+                                           factors=adapter.factors)
     return germ, matrices, friction_factor(uncertainty.friction, rng)
 
 
