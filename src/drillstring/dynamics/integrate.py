@@ -73,9 +73,32 @@ def load_compiled(kernel, *args) -> None:
 
     Called before the clock of ``wall_time_s`` starts, so that it measures the time stepping
     only: in a fresh process the first call of a cached kernel spends ~0.2 s loading it, five
-    times the 100 s axial-torsional run itself.
+    times the 100 s axial-torsional run itself.  Once loaded for arguments of the same kinds
+    (:func:`_kinds`) nothing is done: numba's typing of the arguments alone costs about 1 % of
+    a Monte Carlo realisation.
     """
-    kernel.compile(tuple(numba.typeof(x) for x in args))
+    key = (id(kernel), _kinds(args))
+    if key not in _LOADED:
+        kernel.compile(tuple(numba.typeof(x) for x in args))
+        _LOADED.add(key)
+
+
+#: (id of a kernel, kinds of its arguments) already loaded by :func:`load_compiled`
+_LOADED: set[tuple] = set()
+
+
+def _kinds(x) -> tuple | type:
+    """What numba's type of ``x`` depends on (an array's dtype, dimensions, layout, whether
+    it is writeable and aligned; a tuple's class and items; a scalar's class, and an int's
+    size), at least as finely: a kind met before has the same numba type."""
+    if isinstance(x, np.ndarray):
+        f = x.flags
+        return (x.dtype, x.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    if isinstance(x, tuple):
+        return (type(x), *(_kinds(item) for item in x))
+    if type(x) is int:     # int64, or uint64 from 2**63 on
+        return (int, x.bit_length() < 64)
+    return type(x)
 
 
 def not_converged(event: float, sim: Simulation, hint: str) -> IntegrationError:

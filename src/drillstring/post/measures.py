@@ -103,11 +103,10 @@ def critical_stress(model: AxialTorsionalString, response: Response, limits: Int
     """Von Mises stress (Pa) at y = z = r_o cos(pi/4) of the critical section, the axial force
     (N) and torque (N m) there, and the element used."""
     e = critical_element(model, limits.critical_point_x, limits.critical_side)
-    ds = response.dataset
     dofs = [model.dof(e, "u"), model.dof(e, "theta_x"), model.dof(e + 1, "u"),
             model.dof(e + 1, "theta_x")]
     # only the element's four nodal histories: u1, theta1, u2, theta2
-    u = ds["q"].values @ model.response_basis[dofs].T
+    u = response.dataset.variables["q"].values @ model.response_basis[dofs].T
     axial, torque = model.element_forces(u[:, 2] - u[:, 0], u[:, 3] - u[:, 1], e)
     do, di = model.mesh.outer_diameter[e], model.mesh.inner_diameter[e]
     y = z = do / 2 * np.cos(np.pi / 4)
@@ -127,20 +126,21 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
     The stress, the axial force and the torque are those of the critical section at
     ``critical_point_x_m`` (:func:`critical_stress`).
     """
-    ds = response.dataset
-    t = ds["time"].values
+    # the arrays read from the Variables: a DataArray each would cost ~25 us (a realisation)
+    v = response.dataset.variables
+    t = v["time"].values
     t0, t1 = window
     if response.status != "ok" or t[-1] < t1:
         raise ValueError(f"the run ended at t = {t[-1]:.3f} s ({response.status}), before the "
                          f"end of the window ({t0}, {t1}) s")
-    rop = integrity.mean_rate_of_penetration(t, ds["rop"].values, t0, t1)
-    omega = ds["bit_speed"].values
+    rop = integrity.mean_rate_of_penetration(t, v["rop"].values, t0, t1)
+    omega = v["bit_speed"].values
     ss = {d: integrity.stick_slip_factor(t, omega, t0, t1, definition=d)
           for d in ("thesis", "field")}
     sigma, _, _, e = critical_stress(model, response, limits)
     red = model.reduced_model
-    node_speed = red.top_speed + ds["q_dot"].values @ model.response_basis[model.dof(e + 1,
-                                                                          "theta_x")]
+    node_speed = red.top_speed + v["q_dot"].values @ model.response_basis[model.dof(e + 1,
+                                                                         "theta_x")]
     damage = {}
     for c in CYCLE_CHOICES:
         d_window = integrity.fatigue_damage(
@@ -167,7 +167,7 @@ def summarize(model: AxialTorsionalString, response: Response, limits: Integrity
         "critical_point_x_m": limits.critical_point_x,
         "fundamental_frequency_hz": fundamental,
         "fundamental_frequency_reason": why,
-        "mean_weight_on_bit_n": float(ds["weight_on_bit"].values[w].mean()),
+        "mean_weight_on_bit_n": float(v["weight_on_bit"].values[w].mean()),
         "mean_bit_speed_rad_s": float(omega[w].mean()),
         "bit_lift_off": response.lift_off_time is not None,
         "lift_off_time_s": response.lift_off_time,

@@ -44,7 +44,7 @@ def time_window(t: ArrayLike, signal: ArrayLike, t0: float, t1: float, *,
     if t.ndim != 1 or x.shape != t.shape:
         raise ValueError(f"t and signal must be 1-D of the same length, got {t.shape} and "
                          f"{x.shape}")
-    if t.size < 2 or np.any(np.diff(t) <= 0.0):
+    if t.size < 2 or not np.all(t[1:] > t[:-1]):
         raise ValueError("t must hold at least two strictly increasing times")
     if not np.all(np.isfinite(x)):
         raise ValueError("signal holds NaN or infinite values")
@@ -55,8 +55,10 @@ def time_window(t: ArrayLike, signal: ArrayLike, t0: float, t1: float, *,
         raise ValueError(f"window ({t0}, {t1}) s lies outside the signal's time range "
                          f"[{t[0]}, {t[-1]}] s")
     t0, t1 = max(t0, t[0]), min(t1, t[-1])
-    inside = (t >= t0 - tol) & (t <= t1 + tol)
-    tw, xw = t[inside], x[inside]
+    # t increases: the samples in [t0 - tol, t1 + tol] are a slice (copied: callers own them)
+    inside = slice(np.searchsorted(t, t0 - tol, side="left"),
+                   np.searchsorted(t, t1 + tol, side="right"))
+    tw, xw = t[inside].copy(), x[inside].copy()
     if interpolate_ends:
         if tw.size == 0 or tw[0] > t0 + tol:
             tw, xw = np.concatenate([[t0], tw]), np.concatenate([[np.interp(t0, t, x)], xw])

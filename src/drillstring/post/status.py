@@ -62,15 +62,16 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
     ``window`` is the steady window (s), ``time_step`` the step (s) and ``top_speed`` the
     imposed speed Omega (rad/s), the top drive's set point.
     """
-    bad = [name for name, v in ds.data_vars.items()
-           if np.issubdtype(v.dtype, np.number) and not np.isfinite(v.values).all()]
+    v = ds.variables    # the arrays, without a DataArray each (~25 us: a Monte Carlo run)
+    bad = [name for name in ds.data_vars
+           if np.issubdtype(v[name].dtype, np.number) and not np.isfinite(v[name].values).all()]
     if bad:
         return "non-finite", f"NaN or infinite values in {', '.join(bad)}"
     if stopped:
         return "lifted-off", f"the bit left the rock at t = {lift_off_time:.6g} s"
-    t = ds["time"].values
+    t = v["time"].values
     steady = (t >= window[0]) & (t <= window[1])
-    contact = ds["in_contact"].values
+    contact = v["in_contact"].values
     if lift_off_time is not None and contact[-1] == 0 and lift_off_count <= 1:
         return "off-bottom", (f"the bit left the rock at t = {lift_off_time:.6g} s and did "
                               "not come back")
@@ -87,7 +88,7 @@ def run_status(ds, window: tuple[float, float], *, stopped: bool,
         if status[0] != "ok":
             return status
     if steady.any():
-        fastest = float(ds["bit_speed"].values[steady].max())
+        fastest = float(v["bit_speed"].values[steady].max())
         if fastest < STUCK_FRACTION * abs(top_speed) + 1e-9:
             return "stuck", (f"the bit turns at {fastest:.3g} rad/s at most in the steady "
                              f"window: below {100 * STUCK_FRACTION:g} % of the top speed "

@@ -125,12 +125,12 @@ def realisation(model, uncertainty: Uncertainty, seed: int, index: int) -> dict:
     except IntegrationError as err:
         return {**out, "status": FAILED, "failure": INTEGRATION_FAILED, "reason": str(err)}
     ds = response.dataset
-    out["series"] = {q: ds[q].values for q in (*spec.series, *spec.fields)}
+    out["series"] = {q: ds.variables[q].values for q in (*spec.series, *spec.fields)}
     if response.status != "ok":
         return {**out, "status": FAILED, "failure": LIFTED_OFF,
                 "reason": f"bit lifted off at t = {response.lift_off_time:.4g} s"}
     cfg = adapter.config        # with a top drive: is it holding its set point?
-    _, reason = top_drive_status(ds["time"].values, ds.get("top_drive_speed"),
+    _, reason = top_drive_status(ds.variables["time"].values, ds.get("top_drive_speed"),
                                  tuple(cfg.simulation.window),
                                  2 * math.pi * cfg.operation.top_speed_hz)
     if reason is not None:
