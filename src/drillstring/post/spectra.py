@@ -7,6 +7,8 @@ signal's unit times s.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -42,7 +44,7 @@ def time_window(t: ArrayLike, signal: ArrayLike, t0: float, t1: float, *,
     if t.ndim != 1 or x.shape != t.shape:
         raise ValueError(f"t and signal must be 1-D of the same length, got {t.shape} and "
                          f"{x.shape}")
-    if t.size < 2 or np.any(np.diff(t) <= 0.0):
+    if t.size < 2 or not np.all(t[1:] > t[:-1]):
         raise ValueError("t must hold at least two strictly increasing times")
     if not np.all(np.isfinite(x)):
         raise ValueError("signal holds NaN or infinite values")
@@ -53,8 +55,10 @@ def time_window(t: ArrayLike, signal: ArrayLike, t0: float, t1: float, *,
         raise ValueError(f"window ({t0}, {t1}) s lies outside the signal's time range "
                          f"[{t[0]}, {t[-1]}] s")
     t0, t1 = max(t0, t[0]), min(t1, t[-1])
-    inside = (t >= t0 - tol) & (t <= t1 + tol)
-    tw, xw = t[inside], x[inside]
+    # t increases: the samples in [t0 - tol, t1 + tol] are a slice (copied: callers own them)
+    inside = slice(np.searchsorted(t, t0 - tol, side="left"),
+                   np.searchsorted(t, t1 + tol, side="right"))
+    tw, xw = t[inside].copy(), x[inside].copy()
     if interpolate_ends:
         if tw.size == 0 or tw[0] > t0 + tol:
             tw, xw = np.concatenate([[t0], tw]), np.concatenate([[np.interp(t0, t, x)], xw])
@@ -171,6 +175,17 @@ def _moduli(tw: NDArray[np.float64], weighted: list[NDArray[np.float64]],
     return out.reshape((len(weighted), *f.shape))
 
 
+def _rfft(x: NDArray[np.float64], n: int) -> NDArray[np.complex128]:
+    """``numpy.fft.rfft(x, n=n)``, through ``scipy.fft`` where a process has imported it: the
+    same pocketfft transform, bit for bit (tests/test_spectra.py), but scipy keeps the plan of
+    each length between calls where numpy rebuilds it at every call (on the 4001-sample window
+    of a Monte Carlo realisation, a prime length, a Bluestein plan: 60 % of the transform's
+    cost).  Not imported here: the import costs more than a single run saves (the Monte Carlo
+    adapters import it)."""
+    fft = sys.modules.get("scipy.fft")
+    return np.fft.rfft(x, n=n) if fft is None else fft.rfft(x, n=n)
+
+
 def dominant_frequency(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float, *,
                        f_min: float = 0.0, f_max: float | None = None,
                        zero_padding: int = 4) -> float:
@@ -214,7 +229,7 @@ def dominant_frequency(t: ArrayLike, signal: ArrayLike, t_i: float, t_f: float, 
         raise ValueError("the signal is constant in the window: no dominant frequency")
     n_fft = zero_padding * tw.size
     f = np.fft.rfftfreq(n_fft, d=float(np.mean(dt)))
-    mag = np.abs(np.fft.rfft(xw, n=n_fft))
+    mag = np.abs(_rfft(xw, n_fft))
     hi = f[-1] if f_max is None else f_max
     if not 0.0 <= f_min < hi:
         raise ValueError(f"need 0 <= f_min < f_max, got f_min={f_min}, f_max={hi}")
