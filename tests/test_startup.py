@@ -186,3 +186,104 @@ def test_a_saved_figure_is_laid_out_as_tight_layout_does_and_drawn_once(tmp_path
     _save(fig, tmp_path / "bit_axial.png")
     assert vars(fig.subplotpars) == expected
     assert len(draws) == 1
+
+
+def _series_dataset():
+    """A response with the variables and attributes plot_simulation draws, in the ranges of
+    the Table 4.1 run (bit speed 0 to 230 RPM, weight on bit about 100 kN)."""
+    import numpy as np
+    import xarray as xr
+
+    t = np.linspace(0.0, 100.0, 2001)
+    speed = 10.5 * (1.0 + np.sin(2 * np.pi * 0.37 * t))
+    return xr.Dataset(
+        {"bit_displacement": ("time", 3.2e-3 * t), "rop": ("time", 1e-3 * (1.5 + np.sin(t))),
+         "bit_speed": ("time", speed), "weight_on_bit": ("time", 1e5 + 2e4 * np.sin(t))},
+        coords={"time": t}, attrs={"top_speed_rad_s": 10.47, "static_bit_force_n": 1e5})
+
+
+def _counting_draws(monkeypatch) -> list:
+    from matplotlib.figure import Figure
+
+    draws = []
+    draw = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, renderer: (draws.append(self),
+                                                                 draw(self, renderer))[1])
+    return draws
+
+
+def _inside(fig) -> bool:
+    # matplotlib's own extent of everything drawn (what bbox_inches="tight" crops to)
+    return fig.bbox.padded(0.5).count_contains(fig.get_tightbbox().get_points() * fig.dpi) == 2
+
+
+def test_simulation_figures_are_drawn_once_in_fixed_margins_that_cut_no_label(tmp_path,
+                                                                              monkeypatch):
+    # tight_layout measures every tick label in a pass of its own before the draw (a third
+    # of the figures' time); the simulation's figures have fixed margins instead, and the
+    # draw itself shows whether every label fits them
+    import numpy as np
+
+    from drillstring.output.plots.simulation import SERIES_MARGINS, plot_simulation
+
+    draws = _counting_draws(monkeypatch)
+    ds = _series_dataset()
+    paths = plot_simulation(ds, 2e8 + 3e7 * np.sin(ds.time.values), (60.0, 100.0), tmp_path,
+                            {"stress_limit": 2.5e8})
+    assert [p.name for p in paths] == ["bit_axial.png", "bit_speed.png", "weight_on_bit.png",
+                                       "von_mises.png", "bit_speed_spectrum.png"]
+    assert len(draws) == len(paths)                        # no measuring pass, no second draw
+    for fig in draws:
+        width, height = fig.get_size_inches()
+        assert fig.subplotpars.left * width == pytest.approx(SERIES_MARGINS.left)
+        assert (1.0 - fig.subplotpars.top) * height == pytest.approx(SERIES_MARGINS.top)
+        assert _inside(fig)
+
+
+@pytest.mark.parametrize("case", ["wide tick labels", "rows touching"])
+def test_a_label_that_does_not_fit_the_fixed_margins_gets_tight_layout(tmp_path, monkeypatch,
+                                                                       case):
+    from matplotlib.ticker import FuncFormatter
+
+    from drillstring.output.plots.common import Margins, _save, figure
+
+    def make():
+        fig, (a1, a2) = figure(2, 1, figsize=(6, 4), sharex=True)
+        for ax in (a1, a2):
+            ax.plot([0.0, 1.0], [0.0, 1.0])
+            ax.set_ylim(0.0, 1.0)       # tick labels at the axes' top and bottom edges
+            ax.set_ylabel("y (m)")
+            if case == "wide tick labels":
+                ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:.1f} (a long label)"))
+        a1.set_title("title")
+        fig.set_dpi(120)
+        return fig
+
+    reference = make()
+    reference.tight_layout()
+    expected = vars(reference.subplotpars).copy()
+    draws = _counting_draws(monkeypatch)
+    fig = make()
+    gap = 0.3 if case == "wide tick labels" else 0.0
+    _save(fig, tmp_path / "f.png", margins=Margins(left=0.8, right=0.15, bottom=0.6, top=0.35,
+                                                   gap=gap))
+    assert len(draws) == 2                # the fixed margins' draw, then tight_layout's
+    assert vars(fig.subplotpars) == pytest.approx(expected)
+    assert _inside(fig)
+
+
+def test_simulation_figures_need_no_pyplot():
+    # pyplot's own imports cost ~0.15 s of a `drillstring simulate`; its figures are drawn
+    # by the Agg canvas directly, and drillstring.output.plots imports no other figure module
+    out = _python("""
+import json, sys, tempfile
+sys.path.insert(0, TESTS)
+from test_startup import _series_dataset
+from drillstring.output.plots import plot_simulation
+with tempfile.TemporaryDirectory() as tmp:
+    n = len(plot_simulation(_series_dataset(), None, (60.0, 100.0), tmp))
+print(json.dumps([n, "matplotlib.pyplot" in sys.modules,
+                  sorted(m for m in sys.modules if m.startswith("drillstring.output.plots."))]))
+""".replace("TESTS", repr(str(Path(__file__).parent))))
+    assert json.loads(out) == [4, False, ["drillstring.output.plots.common",
+                                          "drillstring.output.plots.simulation"]]

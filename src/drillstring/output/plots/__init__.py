@@ -1,19 +1,26 @@
 """Figures (matplotlib, PNG), one module per analysis; every function writes its files into
-the folder it is given and returns their paths."""
+the folder it is given and returns their paths.
 
-from drillstring.output.plots.full import (
-    plot_full_comparison,
-    plot_full_simulation,
-    plot_radial_envelopes,
-)
-from drillstring.output.plots.identification import plot_identification
-from drillstring.output.plots.modes import plot_mac, plot_mode_shapes, plot_prestress
-from drillstring.output.plots.montecarlo import plot_montecarlo
-from drillstring.output.plots.simulation import plot_optimization, plot_simulation
-from drillstring.output.plots.studies import plot_convergence, plot_sweep
-from drillstring.output.plots.torque_drag import plot_torque_drag
+The modules are imported when one of their functions is first asked for (PEP 562): a
+command imports the figures it draws, not the others (nor pyplot, which most of them use)."""
 
-__all__ = ["plot_convergence", "plot_full_comparison", "plot_full_simulation",
-           "plot_identification", "plot_mac", "plot_mode_shapes", "plot_montecarlo",
-           "plot_optimization", "plot_prestress", "plot_radial_envelopes", "plot_simulation",
-           "plot_sweep", "plot_torque_drag"]
+import importlib
+
+_MODULES = {"plot_full_comparison": "full", "plot_full_simulation": "full",
+            "plot_radial_envelopes": "full", "plot_identification": "identification",
+            "plot_mac": "modes", "plot_mode_shapes": "modes", "plot_prestress": "modes",
+            "plot_montecarlo": "montecarlo", "plot_optimization": "simulation",
+            "plot_simulation": "simulation", "plot_convergence": "studies",
+            "plot_sweep": "studies", "plot_torque_drag": "torque_drag"}
+
+__all__ = sorted(_MODULES)
+
+
+def __getattr__(name: str):
+    if name in _MODULES:
+        return getattr(importlib.import_module(f"{__name__}.{_MODULES[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_MODULES])

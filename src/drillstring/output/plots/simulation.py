@@ -6,7 +6,13 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring.output.plots.common import _save, plain_log_labels, plt
+from drillstring.output.plots.common import Margins, _save, figure, plain_log_labels
+
+# the simulation's figures, 8 in wide: room for tick labels of up to about six characters and
+# the axis label on the left, the tick labels and the axis label below, the title above (what
+# tight_layout gave them, 0.67 to 0.82 in on the left); a label that does not fit is caught
+# after the draw and the figure laid out by tight_layout instead (common._save)
+SERIES_MARGINS = Margins(left=0.85, right=0.15, bottom=0.6, top=0.35, gap=0.21)
 
 
 def _series(ax, t, y, window, ylabel):
@@ -30,14 +36,14 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
     limits = limits or {}
     figs = []
 
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    fig, (a1, a2) = figure(2, 1, figsize=(8, 5.5), sharex=True)
     _series(a1, t, ds["bit_displacement"].values, window, "bit displacement (m)")
     _series(a2, t, ds["rop"].values * 3600, window, "ROP (m/h)")
     a2.set_xlabel("time (s)")
     a1.set_title("axial motion of the bit (Fig. 4.17)", fontsize=10)
     figs.append((fig, "bit_axial.png"))
 
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    fig, ax = figure(figsize=(8, 3.5))
     _series(ax, t, ds["bit_speed"].values * 60 / (2 * np.pi), window, "bit speed (RPM)")
     top = ds.attrs.get("top_speed_rad_s")
     if top is not None:
@@ -47,7 +53,7 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
     ax.legend(fontsize=8, loc="upper right")
     figs.append((fig, "bit_speed.png"))
 
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    fig, ax = figure(figsize=(8, 3.5))
     _series(ax, t, ds["weight_on_bit"].values / 1e3, window, "weight on bit (kN)")
     f_c = ds.attrs.get("static_bit_force_n")
     if f_c is not None:
@@ -58,7 +64,7 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
     figs.append((fig, "weight_on_bit.png"))
 
     if stress is not None:
-        fig, ax = plt.subplots(figsize=(8, 3.5))
+        fig, ax = figure(figsize=(8, 3.5))
         _series(ax, t, stress / 1e6, window, "von Mises stress (MPa)")
         if "stress_limit" in limits:
             ax.axhline(limits["stress_limit"] / 1e6, color="C3", ls="--", lw=1,
@@ -71,7 +77,7 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
     if window is not None:
         f, mod = fourier_modulus(t, ds["bit_speed"].values, window[0], window[1],
                                  np.linspace(0.0, 3.0, 600), remove_mean=True)
-        fig, ax = plt.subplots(figsize=(8, 3.5))
+        fig, ax = figure(figsize=(8, 3.5))
         ax.semilogy(f, mod)
         plain_log_labels(ax.yaxis)
         ax.set_xlabel("frequency (Hz)")
@@ -81,7 +87,7 @@ def plot_simulation(ds, stress: np.ndarray | None, window, out_dir: str | Path,
         ax.grid(alpha=0.3)
         figs.append((fig, "bit_speed_spectrum.png"))
 
-    return [_save(fig, out_dir / name) for fig, name in figs]
+    return [_save(fig, out_dir / name, margins=SERIES_MARGINS) for fig, name in figs]
 
 
 def plot_optimization(records: list[dict], limits, optimum: dict | None, feasible: list[bool],
@@ -108,7 +114,7 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
               ("damage", d, 1.0, limits.damage_limit, "damage_vs_rpm.png", f"Fig. {figs[2]}"),
               ("max_stress_pa", st, 1e-6, limits.stress_limit, "stress_vs_rpm.png", "stress"))
     for key, label, scale, limit, name, ref in panels:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = figure(figsize=(6, 4))
         for fc in fcs:
             pts = sorted((r["rpm"], r[key]) for r in ok if r["fc_n"] == fc)
             x, y = zip(*pts, strict=True)
@@ -124,7 +130,7 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
         ax.legend(fontsize=7)
         paths.append(_save(fig, out_dir / name))
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = figure(figsize=(6, 4.5))
     for r, good in zip(records, feasible, strict=True):
         ax.plot(r["rpm"], r["fc_n"] / 1e3, "o" if good else "x", color="C2" if good else "C3",
                 ms=7 if good else 8)
