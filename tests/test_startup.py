@@ -287,3 +287,30 @@ print(json.dumps([n, "matplotlib.pyplot" in sys.modules,
 """.replace("TESTS", repr(str(Path(__file__).parent))))
     assert json.loads(out) == [4, False, ["drillstring.output.plots.common",
                                           "drillstring.output.plots.simulation"]]
+
+
+def test_responses_are_built_and_written_without_importing_dask(tmp_path):
+    # xarray asks whether an index, or a variable it writes, is a Dask collection, and that
+    # imports dask (dask.base with psutil, Jinja2, toolz: ~0.15 s); the stand-in of
+    # drillstring.dynamics.xarray_dask says no while dask is not imported, and xarray's own
+    # function answers once it is
+    out = _python(f"""
+import json, sys
+import numpy as np
+import xarray as xr
+from xarray.namedarray import utils
+from drillstring.dynamics.xarray_dask import defer_dask_array_import, defer_dask_import
+from drillstring.output.netcdf import write_netcdf
+seen = [defer_dask_array_import(), defer_dask_import(), defer_dask_import()]
+ds = xr.Dataset({{"bit_speed": ("time", np.ones(4), {{"units": "rad/s"}})}},
+                coords={{"time": ("time", np.arange(4) * 0.01), "mode": np.arange(2)}})
+write_netcdf(ds, {str(tmp_path / "a.nc")!r})
+seen.append("dask" in sys.modules)
+import dask.array as da
+lazy = xr.Dataset({{"bit_speed": ("time", da.ones(4, chunks=2))}},
+                  coords={{"time": ("time", da.arange(4, chunks=2) * 0.01)}})
+seen += [utils.is_dask_collection(da.ones(2)), utils.is_dask_collection(np.ones(2)),
+         lazy.chunks["time"], float(lazy.bit_speed.sum().compute())]
+print(json.dumps(seen))
+""")
+    assert json.loads(out) == [True, True, True, False, True, False, [2, 2], 4.0]

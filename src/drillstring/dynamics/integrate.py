@@ -22,10 +22,11 @@ from tqdm.auto import tqdm
 from drillstring.config import BitRock, Simulation
 from drillstring.dynamics.kernels import driver, newmark
 from drillstring.dynamics.reduced import ReducedModel
-from drillstring.dynamics.xarray_dask import defer_dask_array_import
+from drillstring.dynamics.xarray_dask import defer_dask_array_import, defer_dask_import
 from drillstring.interactions.bit.laws import law_parameters, with_history
 
 defer_dask_array_import()   # the responses are NumPy arrays: no dask.array import for them
+defer_dask_import()         # nor a dask import, while nothing else imports it
 
 __all__ = ["IntegrationError", "Response", "diverged", "finished", "integrate", "load_compiled",
            "not_converged", "output_times", "progress_bar", "response_dataset", "run_chunks",

@@ -12,13 +12,22 @@ used from then on, and Dask arrays are recognised as before.
 The record is xarray's cache of the array libraries it knows
 (``xarray.namedarray.pycompat._cached_duck_array_modules``, a private name): where a later
 xarray has no such cache, :func:`defer_dask_array_import` leaves xarray as it is.
+
+The same holds one level down: before it asks whether an index or a variable written to a
+file is a Dask array, xarray asks whether it is a Dask collection
+(``xarray.namedarray.utils.is_dask_collection``), and that imports ``dask`` itself
+(``dask.base``, with psutil, Jinja2 and toolz: about 0.15 s).  A Dask collection has a task
+graph, and every one comes from a library that imports ``dask`` (Dask's arrays, data frames,
+bags and delayed objects; an xarray object has a graph only when it holds one of those), so
+while ``dask`` is not imported the answer is no without the import
+(:func:`defer_dask_import`); once it is, xarray's own function answers.
 """
 
 from __future__ import annotations
 
 import sys
 
-__all__ = ["defer_dask_array_import"]
+__all__ = ["defer_dask_array_import", "defer_dask_import"]
 
 
 class _DaskOnceImported:
@@ -70,4 +79,26 @@ def defer_dask_array_import() -> bool:
     if not isinstance(cache, dict):
         return False
     cache.setdefault("dask", _DaskOnceImported(pycompat))
+    return True
+
+
+def defer_dask_import() -> bool:
+    """Let xarray ask whether an object is a Dask collection without importing ``dask``
+    while ``dask`` is not imported (the module docstring says why); xarray's own function
+    answers once it is.  True when installed (or already installed); False where this xarray
+    has no such function, which is then left as it is."""
+    try:
+        from xarray.namedarray import utils
+        own = utils.is_dask_collection
+    except (ImportError, AttributeError):
+        return False
+    if getattr(own, "_before_dask", False):
+        return True
+
+    def is_dask_collection(x: object) -> bool:
+        return "dask" in sys.modules and own(x)
+
+    is_dask_collection._before_dask = True
+    is_dask_collection.__doc__ = own.__doc__
+    utils.is_dask_collection = is_dask_collection
     return True
