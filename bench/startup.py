@@ -38,7 +38,7 @@ from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 IMPORTS = ("import numpy, scipy.sparse, scipy.linalg, pydantic, numba, xarray, netCDF4, "
-           "matplotlib.pyplot")
+           "matplotlib.figure, matplotlib.backends.backend_agg")   # the figures need no pyplot
 
 FIRST_AND_NEXT = """
 import json
@@ -77,7 +77,7 @@ out.mkdir(parents=True, exist_ok=True)
 from drillstring.output.netcdf import write_netcdf
 write_netcdf(r.dataset, out / "response.nc")
 mark("response.nc")
-import matplotlib.pyplot
+import matplotlib.figure, matplotlib.backends.backend_agg
 mark("matplotlib import")
 r.plot(out)
 mark("the five figures")
