@@ -156,9 +156,9 @@ def _write_ms(ad, samples: int) -> float:
 @njit
 def _step_loop(n, plan, model, state, trial, h, tol, max_iter):
     for _ in range(n):
-        newmark._step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, model.U, model.omega_top,
-                      model.p, state.q, state.v, state.a, h, tol, max_iter, True, True,
-                      trial.q, trial.v, trial.a)
+        newmark._step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, plan.b, plan.law, model.U,
+                      model.omega_top, model.p, state.q, state.v, state.a, h, tol, max_iter, True,
+                      True, trial.q, trial.v, trial.a)
 
 
 @njit

@@ -235,14 +235,14 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
         remaining, units, depth = full, full, 0
         while remaining > 0:
             units = min(units, remaining)
-            h = dt * units / full
+            h = dt if units == full else dt * units / full     # the same float: full = 2^k
             plan = borrow(plan_dt) if units == full else prepare(model, h)
             res = step(model, plan, stepping, state, trial, h, contact, st)
             ok = res.converged
             if ok and stepping.bit_rock:
                 switch = False
-                now = st[TIME] + dt * (full - remaining + units) / full
                 if contact and res.f_bit > 0.0:      # the law would pull: the bit lifts off
+                    now = st[TIME] + dt * (full - remaining + units) / full
                     if st[FIRST_LIFT] < 0.0:
                         st[FIRST_LIFT] = now
                     st[N_LIFT] += 1

@@ -18,6 +18,7 @@ output rows (:func:`record`); the loop (step halving, lift-off and bounce, outpu
 from __future__ import annotations
 
 import math
+import types
 from typing import NamedTuple
 
 import numpy as np
@@ -32,9 +33,10 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
+from drillstring.dynamics.kernels.simd import transposed_products
 from drillstring.interactions.bit import rgd
 from drillstring.interactions.bit.laws import bit_law
-from drillstring.interactions.bit.thesis import random_bit_force_torque
+from drillstring.interactions.bit.thesis import bit_force_torque, random_bit_force_torque
 
 __all__ = ["Model", "Output", "Plan", "Regenerative", "Start", "State", "accept",
            "accept_regenerative", "advance", "bundle", "initial_state", "prepare", "record",
@@ -82,6 +84,8 @@ class Plan(NamedTuple):
     c0: np.ndarray         # K_eff^-1 (g + b_u f_c)
     ku: np.ndarray         # K_eff^-1 U
     S: np.ndarray          # b1 U^T K_eff^-1 U
+    b: tuple               # the Newmark constants b0..b7 of h (:func:`_constants`)
+    law: tuple             # p[0:10], the law's constants and code (constant over a run)
 
 
 class Start(NamedTuple):
@@ -114,6 +118,20 @@ def _law(u_dot, omega, contact, p):
     return bit_law(u_dot, omega, p)
 
 
+def _inlined(dispatcher, **callees):
+    """The function of the compiled ``dispatcher`` compiled again to be inlined into its
+    callers (``inline="always"``), the global functions it calls named in ``callees``
+    replaced by these (inlined ones): the same source, the same floats."""
+    f = dispatcher.py_func
+    return njit(inline="always")(types.FunctionType(
+        f.__code__, {**f.__globals__, **callees}, f.__name__, f.__defaults__, f.__closure__))
+
+
+# the thesis' law of the step, inlined: a call stores and reloads the step's live scalars,
+# and inlined, the last evaluation of a step computes no derivatives
+_thesis_law = _inlined(random_bit_force_torque, bit_force_torque=_inlined(bit_force_torque))
+
+
 @njit(cache=True)
 def _constants(h):
     """Newmark constants b0..b7 of Appendix D, average acceleration (alpha = 1/4, delta = 1/2)."""
@@ -137,8 +155,20 @@ def _step_matrices(M, C, K, g, U, f_c, h):
 
 
 @njit(cache=True, inline="always")
-def _step(km_t, kc_t, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, newton, contact,
-          q1, v1, a1):
+def _plan_law(u_dot, omega, contact, p, c):
+    """:func:`_law` with p[0:10] given as the values c (:attr:`Plan.law`): read once per
+    step size, not at each call, they are loop invariants of the driver's loop, and so is
+    what the law computes from them alone (a1/a2, e^2, the cross term's floors)."""
+    if not contact:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if c[9] == 0.0:
+        return _thesis_law(u_dot, omega, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8])
+    return bit_law(u_dot, omega, p)
+
+
+@njit(cache=True, inline="always")
+def _step(km_t, kc_t, c0, ku, S, bc, lc, U, omega_top, p, q, v, a, h, tol, max_iter, newton,
+          contact, q1, v1, a1):
     """One implicit average-acceleration Newmark step of size h (Appendix D), from (q, v, a)
     into the buffers (q1, v1, a1).
 
@@ -148,38 +178,37 @@ def _step(km_t, kc_t, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, new
     Newton solves this 2x2 system with the exact Jacobian of the law; the fixed-point scheme of
     Appendix D iterates it (the same iterates as re-solving the full system with the previous
     load).  Convergence: |dx_k| <= tol (|x_k| + s_k) with the law's scales s = (a1, e).
-    Written as explicit loops: no temporary arrays in the hot path.
+    Written as explicit loops: no temporary arrays in the hot path.  bc = _constants(h) and
+    lc = p[0:10], computed once per step size (:class:`Plan`).
     Returns (converged, f_bit, t_bit, iterations, u_bit = b_u . q1).
     """
-    b0, b1, b2, b3, b4, b5, b6, b7 = _constants(h)
+    b0, b1, b2, b3, b4, b5, b6, b7 = bc
     n = q.size
     # q_lin = K_eff^-1 (g + b_u f_c + M (b0 q + b2 v + b3 a) + C (b1 q + b4 v + b5 a)), into q1
     for i in range(n):
         q1[i] = b0 * q[i] + b2 * v[i] + b3 * a[i]      # M-part of f_eff, then C-part
         a1[i] = b1 * q[i] + b4 * v[i] + b5 * a[i]
     xl0 = xl1 = x0 = x1 = 0.0
-    # column by column (km_t, kc_t: the transposes): each v1[i] takes the same sums in the
-    # same order as a row-by-row product, but the loop over i is independent, so it vectorises
-    for i in range(n):
-        v1[i] = c0[i]
-    for j in range(n):
-        qj, aj = q1[j], a1[j]
-        for i in range(n):
-            v1[i] += km_t[j, i] * qj + kc_t[j, i] * aj
+    # column by column from the transposes, in vector registers (kernels/simd.py): each
+    # v1[i] takes the same sums in the same order as a row-by-row product
+    transposed_products(km_t, kc_t, c0, q1, a1, v1)
+    # the updates apart from the sums over i (which keep their order, one term at a time):
+    # the updates then vectorise.  a1 holds v1_lin, v1 the extrapolated speeds, until the end
     for i in range(n):
         q1[i] = v1[i]
         # v1_lin = v + b6 a + b7 (b0 (q_lin - q) - b2 v - b3 a); x_lin = U^T v1_lin
-        vl = v[i] + b6 * a[i] + b7 * (b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i])
-        xl0 += U[i, 0] * vl
-        xl1 += U[i, 1] * vl
-        ve = v[i] + h * a[i]    # start from the bit speeds extrapolated over the step
-        x0 += U[i, 0] * ve
-        x1 += U[i, 1] * ve
+        a1[i] = v[i] + b6 * a[i] + b7 * (b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i])
+        v1[i] = v[i] + h * a[i]    # start from the bit speeds extrapolated over the step
+    for i in range(n):
+        xl0 += U[i, 0] * a1[i]
+        xl1 += U[i, 1] * a1[i]
+        x0 += U[i, 0] * v1[i]
+        x1 += U[i, 1] * v1[i]
     xl1 += omega_top
     x1 += omega_top
     s00, s01, s10, s11 = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
     for it in range(1, max_iter + 1):
-        f, t, dfu, dfw, dtu, dtw = _law(x0, x1, contact, p)
+        f, t, dfu, dfw, dtu, dtw = _plan_law(x0, x1, contact, p, lc)
         r0 = x0 - xl0 - (s00 * f + s01 * t)
         r1 = x1 - xl1 - (s10 * f + s11 * t)
         if newton:
@@ -196,13 +225,14 @@ def _step(km_t, kc_t, c0, ku, S, U, omega_top, p, q, v, a, h, tol, max_iter, new
         x1 += d1
         if not (math.isfinite(x0) and math.isfinite(x1)):
             break
-        if abs(d0) <= tol * (abs(x0) + p[0]) and abs(d1) <= tol * (abs(x1) + p[5]):
-            f, t, _, _, _, _ = _law(x0, x1, contact, p)
-            u_bit = 0.0
+        if abs(d0) <= tol * (abs(x0) + lc[0]) and abs(d1) <= tol * (abs(x1) + lc[5]):
+            f, t, _, _, _, _ = _plan_law(x0, x1, contact, p, lc)
             for i in range(n):
                 q1[i] += ku[i, 0] * f + ku[i, 1] * t
                 a1[i] = b0 * (q1[i] - q[i]) - b2 * v[i] - b3 * a[i]
                 v1[i] = v[i] + b6 * a[i] + b7 * a1[i]
+            u_bit = 0.0
+            for i in range(n):
                 u_bit += U[i, 0] * q1[i]
             return True, f, t, it, u_bit
     return False, 0.0, 0.0, max_iter, 0.0
@@ -231,16 +261,18 @@ def _plan(M, C, K, g, U, f_c, h):
 
 def prepare(model, h):
     """The :class:`Plan` of a step of size h."""
-    return Plan(*_plan(model.M, model.C, model.K, model.g, model.U, model.f_c, h))
+    p = model.p
+    return Plan(*_plan(model.M, model.C, model.K, model.g, model.U, model.f_c, h), _constants(h),
+                (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9]))
 
 
 def step(model, plan, stepping, state, trial, h, contact, st):
     """One step of size h from ``state`` into ``trial`` (:func:`_step`); counts its
     iterations in st.  Returns :class:`~drillstring.dynamics.kernels.driver.StepResult`."""
-    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, model.U,
-                                model.omega_top, model.p, state.q, state.v, state.a, h,
-                                stepping.tolerance, stepping.max_iterations, stepping.newton,
-                                contact, trial.q, trial.v, trial.a)
+    ok, f, t, it, u_bit = _step(plan.km_t, plan.kc_t, plan.c0, plan.ku, plan.S, plan.b,
+                                plan.law, model.U, model.omega_top, model.p, state.q, state.v,
+                                state.a, h, stepping.tolerance, stepping.max_iterations,
+                                stepping.newton, contact, trial.q, trial.v, trial.a)
     st[ITERATIONS] += it
     return StepResult(ok, f, t, u_bit)
 
