@@ -52,7 +52,6 @@ against 12^2 for Table 4.1).
 from __future__ import annotations
 
 import math
-import types
 from typing import NamedTuple
 
 import numpy as np
@@ -67,26 +66,14 @@ from drillstring.dynamics.kernels.driver import (
     ST_SIZE,
     StepResult,
 )
-from drillstring.dynamics.kernels.newmark import _constants
+from drillstring.dynamics.kernels.newmark import _constants, _inlined, _thesis_law
 from drillstring.dynamics.kernels.newmark import _law as _called_law
 from drillstring.dynamics.kernels.newmark import _step_matrices as _imposed_step_matrices
-from drillstring.interactions.bit.thesis import bit_force_torque, random_bit_force_torque
 from drillstring.interactions.top.filters import highpass_coefficients, lowpass_coefficients
-
-
-def _inlined(dispatcher, **callees):
-    """The function of the compiled ``dispatcher`` compiled again to be inlined into its
-    callers (``inline="always"``), the global functions it calls named in ``callees``
-    replaced by these (inlined ones): the same source, the same floats."""
-    f = dispatcher.py_func
-    return njit(inline="always")(types.FunctionType(
-        f.__code__, {**f.__globals__, **callees}, f.__name__, f.__defaults__, f.__closure__))
-
 
 # the bit law of the imposed-speed step, the same functions inlined into the step down to the
 # thesis' law (module docstring): a call stores and reloads the step's live scalars
-_law = _inlined(_called_law, random_bit_force_torque=_inlined(
-    random_bit_force_torque, bit_force_torque=_inlined(bit_force_torque)))
+_law = _inlined(_called_law, random_bit_force_torque=_thesis_law)
 
 __all__ = ["CTL_SIZE", "Model", "Output", "Plan", "State", "accept", "advance", "bundle",
            "controller_constants", "controller_update", "initial_controller", "initial_state",
