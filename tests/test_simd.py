@@ -38,3 +38,17 @@ def test_the_same_bits_as_the_ordered_sums(n):
     _vector(np.ascontiguousarray(a.T), np.ascontiguousarray(b.T), c, x, z, y)
     assert np.array_equal(y, _row_by_row(a, b, c, x, z))
     np.testing.assert_allclose(y, c + a @ x + b @ z, rtol=1e-12, atol=1e-12)
+
+
+def test_arrays_that_are_not_c_contiguous_are_refused():
+    """The vector loads read 4 consecutive entries: a strided array would give wrong sums, so
+    it does not compile."""
+    from numba.core.errors import TypingError
+
+    n = 8
+    rng = np.random.default_rng(0)
+    a_t = rng.standard_normal((n, 2 * n))[:, ::2]          # rows strided: layout "A"
+    b_t, c, x, z = np.eye(n), np.zeros(n), np.ones(n), np.ones(n)
+    with pytest.raises(TypingError, match="C-contiguous"):
+        njit(lambda a_t, b_t, c, x, z, y: transposed_products(a_t, b_t, c, x, z, y))(
+            a_t, b_t, c, x, z, np.empty(n))
