@@ -51,9 +51,19 @@ def test_wilson_interval_textbook_values():
 
 
 @pytest.mark.parametrize("level", [0.9, 0.95, 0.99])
+def test_wilson_interval_is_scipys_to_the_bit(level):
+    # the robust study's confidence intervals in grid.json stay those of scipy's binomtest
+    from scipy.stats import binomtest
+
+    for n in (1, 2, 7, 10, 12, 150, 151, 4000):
+        for k in range(n + 1) if n <= 151 else (0, 1, n // 3, n - 1, n):
+            ci = binomtest(k, n).proportion_ci(confidence_level=level, method="wilson")
+            assert wilson_interval(k, n, level) == (float(ci.low), float(ci.high)), (k, n)
+
+
+@pytest.mark.parametrize("level", [0.9, 0.95, 0.99])
 def test_wilson_interval_is_the_closed_form_to_round_off(level):
-    # Wilson's closed form (centre +- half width of the score interval) against scipy's
-    # binomtest(...).proportion_ci(method="wilson"), which wilson_interval calls.
+    # Wilson's closed form (centre +- half width of the score interval, Wilson 1927)
     from scipy.stats import norm
 
     z = norm.ppf(0.5 + level / 2)

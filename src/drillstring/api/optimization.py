@@ -180,7 +180,9 @@ class OptimizationResult(Record):
         centre = self.grid[len(self.grid) // 2]
         if not centre.n_done:       # no realisation to draw (every one failed)
             return paths
-        return paths + plot_montecarlo(open_store(centre.store), Path(out_dir) / "centre_point")
+        # in memory once: the figures read the same arrays several times each
+        return paths + plot_montecarlo(open_store(centre.store).load(),
+                                       Path(out_dir) / "centre_point")
 
     def save(self, out_dir: str | Path, *, plot: bool = True, report: bool = False,
              provenance: Provenance | None = None) -> list[Path]:

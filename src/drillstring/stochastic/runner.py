@@ -350,9 +350,29 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             # it as an error with a traceback: nothing is wrong, so keep it off the terminal
             with suppress(Exception):
                 client.run(_quiet_worker_logs)
+                client.run(_exit_without_teardown)
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _exit_without_teardown() -> None:
+    """Make this worker process end at once when it exits, without tearing down its modules.
+
+    Registered last, this runs first at exit: the worker has closed by then (its results are
+    in, its queues to the nanny closed), but the interpreter would still spend 2-4 s of a core
+    unloading numba, xarray, pandas and the rest, longer than the nanny's 4 s wait, after
+    which the nanny kills it with a warning; the study waits for that (bench/robust.py)."""
+    import atexit
+    import sys
+
+    def now() -> None:
+        for stream in (sys.stdout, sys.stderr):
+            with suppress(Exception):
+                stream.flush()
+        os._exit(0)
+
+    atexit.register(now)
 
 
 def _quiet_worker_logs() -> None:

@@ -34,7 +34,7 @@ from drillstring.stochastic.lock import StoreError
 __all__ = ["DONE", "FAILED", "FAILURES", "FORMATS", "FORMAT_VERSION", "INTEGRATION_FAILED",
            "LIFTED_OFF", "MEASURES_UNDEFINED", "NOT_DRILLING", "NO_FAILURE", "PENDING",
            "QUANTITIES", "SUMMARY", "TOP_DRIVE_OFF", "DamagedStoreError", "StoreFormatError",
-           "format_version", "is_store", "open_store"]
+           "format_version", "is_store", "open_store", "per_sample"]
 
 QUANTITIES = AXIAL_TORSIONAL.series   # the axial-torsional layout (the full one: SPECS["full"])
 SUMMARY = AXIAL_TORSIONAL.summary
@@ -228,6 +228,36 @@ def open_store(path: str | Path) -> xr.Dataset:
     split = {str(m): ds["measures"].sel(measure=m, drop=True).assign_attrs(units=units[str(m)])
              for m in ds["measure"].values}
     return ds.drop_vars(["measures", "measure"]).assign(split)
+
+
+def per_sample(path: str | Path) -> xr.Dataset:
+    """The per-realisation scalars of a store in memory: ``status``, ``failure``, each summary
+    measure and (where random) ``friction_factor``, as (sample,) variables with their units:
+    the (sample,) variables of :func:`open_store`, loaded.  Read straight from Zarr (a few
+    ms), not through the lazy Dataset (0.15 s of a core per store: a robust study reads 25);
+    a store of format 1 or one that cannot be read this way goes through :func:`open_store`,
+    whose errors name the damaged realisations."""
+    import zarr
+
+    p = Path(path)
+    try:
+        group = zarr.open_group(str(p), mode="r")
+        if format_version(group.attrs, p) < 2 or "measures" not in group:
+            raise LookupError("an older layout")
+        names = [str(m) for m in group["measure"][:]]
+        measures = group["measures"][:]
+        units = json.loads(group["measures"].attrs["units"])
+        data = {name: ("sample", group[name][:], dict(group[name].attrs))
+                for name in ("failure", "status", "friction_factor") if name in group}
+    except StoreError:
+        raise
+    except Exception:
+        ds = open_store(p)
+        return ds[[v for v in ds.data_vars if ds[v].dims == ("sample",)]].load()
+    for attrs in (a for _, _, a in data.values()):
+        attrs.pop("_ARRAY_DIMENSIONS", None)
+    data |= {m: ("sample", measures[:, j], {"units": units[m]}) for j, m in enumerate(names)}
+    return xr.Dataset(data, coords={"sample": np.arange(measures.shape[0])})
 
 
 def _create_store(path: Path, cfg: Config, unc, seed: int, samples: int,
