@@ -81,13 +81,15 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
                    workers: int | None = None, scheduler: str | None = None,
                    progress: Callable[[str, int, int], None] | None = None,
                    model: str = "axial-torsional",
-                   warnings: Sequence[str] = ()) -> list[dict]:
+                   warnings: Sequence[str] = (),
+                   finished: Callable[[int, dict], None] | None = None) -> list[dict]:
     """Create or resume the stores (δ, samples, seed, path) of ``jobs`` on one Dask pool
     (Monte Carlo stores of ``model``, :func:`drillstring.stochastic.runner.run_stores`: the
     realisations of all the stores in one stream of tasks, so no worker waits for a store's
     tail).  They share one configuration, hence one deterministic response, computed once if
     a store does not exist yet; ``warnings`` are recorded in each store
-    (:class:`~drillstring.stochastic.runner.StoreJob`)."""
+    (:class:`~drillstring.stochastic.runner.StoreJob`); ``finished(k, counts)`` is called as
+    soon as store k is complete, while the pool computes the next ones."""
     from drillstring.stochastic.adapters import make_adapter
     from drillstring.stochastic.runner import StoreJob, run_stores
     from drillstring.stochastic.uncertainty import Uncertainty
@@ -99,7 +101,8 @@ def compute_stores(cfg: Config, jobs: list[tuple[float, int, int, Path]],
                                 model, det, None if progress is None else
                                 (lambda k, n, _r, p=Path(path).name: progress(p, k, n)),
                                 tuple(warnings))
-                       for delta, samples, seed, path in jobs], workers, scheduler)
+                       for delta, samples, seed, path in jobs], workers, scheduler,
+                      finished=finished)
 
 
 def _usable(ds) -> NDArray:

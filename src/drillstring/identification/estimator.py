@@ -307,9 +307,19 @@ def run(cfg: Config, deltas: list[float], samples: int, seed: int, directory: st
         jobs.append((float(synthetic_delta), experiments, es,
                      experiment_store(directory, synthetic_delta, experiments, es, model)))
     start = time.perf_counter()
-    compute_stores(cfg, jobs, workers, scheduler, progress, model, warnings)
+    loaded: dict[int, Ensemble] = {}
+
+    def store_done(k: int, _counts: dict) -> None:
+        # each candidate's observations (4-20) as soon as its store is complete, while the
+        # workers compute the next stores, not one after another once the pool is idle
+        if k < len(grid):
+            d, _, _, p = jobs[k]
+            loaded[k] = load_ensemble(p, d, f, observe)
+
+    compute_stores(cfg, jobs, workers, scheduler, progress, model, warnings, store_done)
     simulated = time.perf_counter() - start
-    ens = [load_ensemble(p, d, f, observe) for d, _, _, p in jobs[: len(grid)]]
+    ens = [loaded[k] if k in loaded else load_ensemble(p, d, f, observe)
+           for k, (d, _, _, p) in enumerate(jobs[: len(grid)])]
     if synthetic_delta is not None:
         exps = synthetic_experiments(jobs[-1][3], synthetic_delta, f, observe)
     else:
