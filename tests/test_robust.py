@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from drillstring.config import axial_torsional_config, with_overrides
-from drillstring.stochastic.store import open_store
+from drillstring.stochastic.store import open_store, per_sample
 from drillstring.stochastic.uncertainty import Uncertainty
 from drillstring.studies.optimize import (
     chance_constraint,
@@ -106,6 +106,15 @@ def test_common_random_numbers_same_germs_at_every_point(cfg, tmp_path):
     assert not np.allclose(germs[0][0], np.eye(2))     # really random
     # the points differ, the germs do not: the differences are not sampling noise
     assert len({r["J_m_s"] for r in rob}) == 4
+    # the robust measures read each store's scalars straight from Zarr: the same variables,
+    # values and types as the (sample,) variables of open_store
+    for r, s in zip(rob, stores, strict=True):
+        fast = per_sample(r["store"])
+        slow = s[[v for v in s.data_vars if s[v].dims == ("sample",)]].load()
+        assert sorted(fast.data_vars) == sorted(slow.data_vars)
+        for v in slow.data_vars:
+            assert fast[v].dtype == slow[v].dtype, v
+            np.testing.assert_array_equal(fast[v].values, slow[v].values)
 
 
 def test_optimize_robust_end_to_end_3x3(tmp_path):
