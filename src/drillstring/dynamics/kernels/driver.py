@@ -237,10 +237,17 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
             units = min(units, remaining)
             h = dt if units == full else dt * units / full     # the same float: full = 2^k
             plan = borrow(plan_dt) if units == full else prepare(model, h)
-            res = step(model, plan, stepping, state, trial, h, contact, st)
-            ok = res.converged
-            if ok and stepping.bit_rock:
-                switch = False
+            # the step, and once more with the other contact state if the bit lifts off or
+            # lands in it: one call site, so each model's step is inlined (compiled) once
+            for redo in range(2):
+                res = step(model, plan, stepping, state, trial, h, contact, st)
+                ok = res.converged
+                if redo:
+                    if not ok:
+                        contact = not contact
+                    break
+                if not (ok and stepping.bit_rock):
+                    break
                 if contact and res.f_bit > 0.0:      # the law would pull: the bit lifts off
                     now = st[TIME] + dt * (full - remaining + units) / full
                     if st[FIRST_LIFT] < 0.0:
@@ -250,15 +257,12 @@ def advance(model, state, trial, out, st, rows, n_steps, stepping):
                         record(model, out, rows, trial, 0.0, 0.0, True)
                         st[TIME] = now
                         return Advance(STEP_LIFTED_OFF, rows + 1, now)
-                    contact, switch = False, True
+                    contact = False
                     st[HOLE] = res.u_bit
                 elif not contact and res.u_bit >= st[HOLE]:    # back on the rock
-                    contact, switch = True, True
-                if switch:  # redo the step with the new contact state
-                    res = step(model, plan, stepping, state, trial, h, contact, st)
-                    ok = res.converged
-                    if not ok:
-                        contact = not contact
+                    contact = True
+                else:
+                    break
             if ok:
                 accept(model, state, trial, h, st)
                 f, t = res.f_bit, res.t_bit
