@@ -228,24 +228,14 @@ def deterministic_study(cfg: Config, rpms: list[float], fcs: list[float], refine
 @functools.lru_cache(maxsize=4096)   # a study asks for the same (k, n) at many points
 def wilson_interval(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion k/n (the confidence statement on an
-    estimated probability given the sample size), in Newcombe's (1998) form: centre
-    (2 n p + z^2) / (2 (n + z^2)) +- z sqrt(4 n p q + z^2) / (2 (n + z^2)), clipped to 0 at
-    k = 0 and 1 at k = n; (0, 1) for n = 0.  The same operations as scipy's
-    ``binomtest(k, n).proportion_ci(method="wilson")``, hence the same bits
-    (tests/test_robust.py), without importing ``scipy.stats`` (a second of a core in the
-    driver, after the pool's work)."""
-    from math import sqrt
-
-    from scipy.special import ndtri
+    estimated probability given the sample size): scipy's ``binomtest(k, n).proportion_ci``;
+    (0, 1) for n = 0."""
+    from scipy.stats import binomtest
 
     if n == 0:
         return 0.0, 1.0
-    p = k / n
-    z = ndtri(0.5 + 0.5 * level)
-    denom = 2 * (n + z**2)
-    centre = (2 * n * p + z**2) / denom
-    delta = z / denom * sqrt(4 * n * p * (1 - p) + z**2)
-    return (0.0 if k == 0 else float(centre - delta)), (1.0 if k == n else float(centre + delta))
+    ci = binomtest(k, n).proportion_ci(confidence_level=level, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def chance_constraint(samples: np.ndarray, limit: float, n_total: int, p_risk: float) -> dict:
