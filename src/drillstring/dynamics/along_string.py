@@ -77,10 +77,7 @@ def integrate_along_string(red: ReducedModel, wall: WallContact, axial_dofs: np.
     if gains is None:
         ctl = controller.controller_constants(0.0, 0.0, 0.0, 1.0, 1.0, 0.0)
     else:
-        ctl = controller.controller_constants(gains.proportional, gains.integral,
-                                              gains.torque_feedback, gains.highpass_time,
-                                              gains.lowpass_time, gains.max_torque,
-                                              gains.min_torque)
+        ctl = controller.constants_of(gains)
     basis = red.basis
     kernel = along_string.bundle(
         red.mass, red.damping, red.stiffness, red.source, red.bit_axial, red.bit_rotation,

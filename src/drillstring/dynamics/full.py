@@ -147,10 +147,7 @@ class FullString:
         if td is not None:      # the string's matrices (maybe random) within [Phi r]
             red = with_string_matrices(td, mass, damping, stiffness)
             mass, damping, stiffness = red.mass, red.damping, red.stiffness
-            g = td.gains
-            ctl = controller.controller_constants(g.proportional, g.integral, g.torque_feedback,
-                                                  g.highpass_time, g.lowpass_time, g.max_torque,
-                                                  g.min_torque)
+            ctl = controller.constants_of(td.gains)
         groups, group_ptr = blocks.coupled_groups((mass, damping, stiffness))
         model = kernel.Model(
             M=mass, C=damping, K=stiffness, W=np.ascontiguousarray(fr.interface.T),

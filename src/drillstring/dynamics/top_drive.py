@@ -193,9 +193,7 @@ def integrate_top_drive(model: TopDriveModel, sim: Simulation, bitrock: BitRock,
     red, g = model.reduced, model.gains
     t_end, n_steps, stepping = stepping_of(sim, t_end)
     out_every = stepping.out_every
-    ctl = controller.controller_constants(g.proportional, g.integral, g.torque_feedback,
-                                          g.highpass_time, g.lowpass_time, g.max_torque,
-                                          g.min_torque)
+    ctl = controller.constants_of(g)
     kernel = topdrive.bundle(red.mass, red.damping, red.stiffness, red.source, red.bit_axial,
                              red.bit_rotation, model.top_torque_row, red.top_speed,
                              red.static_bit_force, law_parameters(bitrock, bitrock_germ), ctl)

@@ -23,8 +23,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["CTL_SIZE", "ERR", "HP", "KI", "KP", "LP", "SAT", "TAU_M", "TAU_MAX", "TAU_MIN",
-           "TAU_TOP", "T_HP", "T_LP", "XI", "ZF", "controller_constants", "controller_update",
-           "initial_controller", "motor_affine"]
+           "TAU_TOP", "T_HP", "T_LP", "XI", "ZF", "constants_of", "controller_constants",
+           "controller_update", "initial_controller", "motor_affine"]
 
 # layout of the controller state c: integral xi (rad), error e (rad/s), low-passed torque y,
 # high-passed torque z (N m), motor torque tau_m, torque at the top tau_top (N m), saturated
@@ -37,6 +37,13 @@ def controller_constants(kp: float, ki: float, z: float, t_hp: float, t_lp: floa
                          tau_max: float, tau_min: float = 0.0) -> np.ndarray:
     """The controller constants ``ctl`` of the layout above (SI units)."""
     return np.array([kp, ki, z, t_hp, t_lp, tau_max, tau_min], dtype=float)
+
+
+def constants_of(g) -> np.ndarray:
+    """:func:`controller_constants` of the gains ``g``
+    (:class:`~drillstring.interactions.top.tuning.Gains`)."""
+    return controller_constants(g.proportional, g.integral, g.torque_feedback, g.highpass_time,
+                                g.lowpass_time, g.max_torque, g.min_torque)
 
 
 @njit(cache=True, inline="always")
