@@ -391,3 +391,17 @@ def test_statistics_state_what_they_exclude(reference):
         assert attrs["n_pending"] == 0
     kept = int((ds["lift_off_count"].values[ds["status"].values == DONE] > 0).sum())
     assert s["n_lifted_off_kept"] == kept
+
+
+def test_a_model_scattered_to_every_local_worker_stays_there():
+    # dispatch scatters each store's model to all workers when the store is opened, a few
+    # seconds before most of its tasks run; Dask's active memory manager (on by default,
+    # every 2 s) would drop all copies but one, and a worker would then fetch the model from
+    # a busy worker at its first task of the store (0.4-0.8 s idle per store and worker in a
+    # robust study): our local cluster runs without it
+    from drillstring.stochastic.runner import dask_client
+
+    with dask_client(workers=2) as client:
+        future = client.scatter(np.arange(1000.0), broadcast=True)
+        time.sleep(3.0)   # longer than the manager's 2 s interval
+        assert len(client.who_has([future])[future.key]) == 2

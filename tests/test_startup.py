@@ -314,3 +314,24 @@ seen += [utils.is_dask_collection(da.ones(2)), utils.is_dask_collection(np.ones(
 print(json.dumps(seen))
 """)
     assert json.loads(out) == [True, True, True, False, True, False, [2, 2], 4.0]
+
+
+def test_the_command_collects_garbage_less_often_and_skips_the_final_collections(monkeypatch):
+    # console() (the `drillstring` script and `python -m drillstring`) sets the collector
+    # for a process that imports much and then computes, and freezes the heap before the
+    # interpreter's teardown; main(), which tests and scripts call, leaves the collector alone
+    import gc
+
+    from drillstring import cli
+
+    before = gc.get_threshold()
+    monkeypatch.setattr(cli, "main", lambda: 3)
+    try:
+        with pytest.raises(SystemExit) as ended:
+            cli.console()
+        assert ended.value.code == 3
+        assert gc.get_threshold() == (10_000, *before[1:])
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+        gc.set_threshold(*before)

@@ -1,5 +1,3 @@
-import sys
+from drillstring.cli import console
 
-from drillstring.cli import main
-
-sys.exit(main())
+console()

@@ -148,5 +148,28 @@ def main(argv: list[str] | None = None) -> int:
         return 2 if isinstance(err, ConfigError) else 1
 
 
+def console() -> None:
+    """The ``drillstring`` command (and ``python -m drillstring``): :func:`main`, with the
+    garbage collector set for a process that imports much and then computes.
+
+    - The youngest generation is collected every 10 000 allocations, not every 700: with the
+      default, importing NumPy, numba, xarray, pandas and matplotlib triggers four full
+      collections of the growing heap (0.2 s of a 2.9 s ``simulate``); cyclic garbage is
+      still collected young, so memory does not grow.
+    - Before the interpreter ends, every object is moved out of the collector's reach
+      (``gc.freeze``): the collections of its final teardown would otherwise walk the whole
+      heap once more (0.4-0.5 s).  Exit handlers and the modules' own cleanup still run; only
+      the memory of reference cycles is left to the operating system.
+
+    ``bench/startup.py`` measures both.  Not done in :func:`main`, which tests and scripts
+    call in their own process."""
+    import gc
+
+    gc.set_threshold(10_000, *gc.get_threshold()[1:])
+    status = main()
+    gc.freeze()
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -329,12 +329,17 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         # the scheduler, each nanny and each worker, and the nannies' memory monitors every
         # 0.1 s, most of them in this process, which also writes the rows: a quarter of its
         # event loop's time in a robust study (bench/robust.py), for a dashboard nobody
-        # opens here; polled every second, memory limits are still enforced.
+        # opens here; polled every second, memory limits are still enforced.  The active
+        # memory manager would drop the copies of each store's model that dispatch scatters
+        # to every worker ahead of the store's tasks, leaving a worker to fetch it from a
+        # busy one at its first task of each store (0.4-0.8 s idle each time: 9 % of the
+        # thesis-size robust study); our own workers' memory holds a few models at most.
         with dask.config.set({"distributed.worker.profile.enabled": False,
                               "distributed.admin.system-monitor.interval": "10s",
                               "distributed.admin.system-monitor.disk": False,
                               "distributed.admin.system-monitor.gil.enabled": False,
-                              "distributed.worker.memory.monitor-interval": "1s"}):
+                              "distributed.worker.memory.monitor-interval": "1s",
+                              "distributed.scheduler.active-memory-manager.start": False}):
             # no dashboard; the scheduler's small HTTP server (health routes) on a free port
             # rather than 8787, so that runs side by side do not collide
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
