@@ -174,3 +174,28 @@ def test_a_dispersion_out_of_range_is_refused_before_any_run(tmp_path):
                              progress=lambda *a: calls.append(a))
     assert err.value.parameter == "uncertainty.bitrock" and calls == []
     assert not (tmp_path / "stores").exists()
+
+
+def test_robust_study_figures_are_drawn_once_in_fixed_margins_that_cut_no_label(tmp_path,
+                                                                                 monkeypatch):
+    # the twelve figures of a robust study (the grid's five, the centre point's Monte Carlo
+    # seven) are laid out by fixed margins and drawn once, as simulate's are: tight_layout
+    # would draw each twice, at the study's end, while the workers are idle
+    import drillstring
+    from drillstring.output.plots.common import SERIES_MARGINS
+    from test_startup import _counting_draws, _inside
+
+    cfg = with_overrides(axial_torsional_config(), SHORT)
+    res = drillstring.optimize(cfg, robust=True, rpm=[90, 110], fc=[95e3, 105e3], samples=3,
+                               seed=2, store=tmp_path / "stores", workers=1,
+                               delta_bitrock=0.05)
+    draws = _counting_draws(monkeypatch)
+    paths = res.plot(tmp_path / "figures")
+    assert {p.name for p in paths} >= {"objective_vs_rpm.png", "damage_vs_rpm.png",
+                                        "feasibility.png", "envelope_rop.png",
+                                        "spectrum_bit_speed.png", "convergence.png"}
+    assert len(draws) == len(paths)                        # no measuring pass, no second draw
+    for fig in draws:
+        width, _ = fig.get_size_inches()
+        assert fig.subplotpars.left * width == pytest.approx(SERIES_MARGINS.left)
+        assert _inside(fig)

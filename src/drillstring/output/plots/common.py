@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.layout_engine import TightLayoutEngine
 from matplotlib.ticker import LogFormatter
 
-__all__ = ["Margins", "figure", "plain_log_labels"]   # and ``plt``, lazily
+__all__ = ["SERIES_MARGINS", "Margins", "figure", "plain_log_labels"]   # and ``plt``, lazily
 
 log = logging.getLogger(__name__)
 
@@ -57,6 +57,14 @@ class Margins:
         fig.subplots_adjust(left=self.left / width, right=1.0 - self.right / width,
                             bottom=self.bottom / height, top=1.0 - self.top / height,
                             hspace=self.gap / axes_height)
+
+
+# the margins of the figures of the simulations and studies, 6 to 8 in wide: room for tick
+# labels of up to about six characters and the axis label on the left, the tick labels and
+# the axis label below, the title above (what tight_layout gave the simulation's figures, 0.67
+# to 0.82 in on the left); a label that does not fit is caught after the draw and the figure
+# laid out by tight_layout instead (_save)
+SERIES_MARGINS = Margins(left=0.85, right=0.15, bottom=0.6, top=0.35, gap=0.21)
 
 
 def figure(nrows: int = 1, ncols: int = 1, **kwargs):

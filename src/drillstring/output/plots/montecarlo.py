@@ -6,7 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring.output.plots.common import _save, plt
+from drillstring.output.plots.common import (
+    SERIES_MARGINS,
+    _save,
+    figure,
+    plain_log_labels,
+)
 
 _LABELS = {"rop": ("ROP (m/h)", 3600.0), "bit_speed": ("bit speed (RPM)", 60 / (2 * np.pi)),
            "weight_on_bit": ("weight on bit (kN)", 1e-3),
@@ -32,19 +37,19 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
     t0, t1 = json.loads(ds.attrs["window"])
     paths = []
     conv = convergence(ds)
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = figure(figsize=(6, 4))
     ax.plot(np.arange(1, conv.size + 1), conv, "-")
     ax.set_xlabel("number of realisations n_s")
     ax.set_ylabel("conv(n_s) (rad²/s)")
     ax.set_title("mean-square convergence (Eq. 4-19, Fig. 4.2)", fontsize=9)
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "convergence.png"))
+    paths.append(_save(fig, out_dir / "convergence.png", margins=SERIES_MARGINS))
     t = ds["time"].values
     w = (t >= t0) & (t <= t1)
     for q in spec_of(ds).series:
         label, scale = _LABELS[q]
         env = envelopes(ds, q, level)
-        fig, ax = plt.subplots(figsize=(8, 3.8))
+        fig, ax = figure(figsize=(8, 3.8))
         ax.fill_between(t[w], env["lower"].values[w] * scale, env["upper"].values[w] * scale,
                         color="C0", alpha=0.25, label=f"{level:.0%} envelope")
         ax.plot(t[w], env["mean"].values[w] * scale, "C0", lw=1, label="mean")
@@ -56,9 +61,9 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
                      "realisations)", fontsize=9)
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.3)
-        paths.append(_save(fig, out_dir / f"envelope_{q}.png"))
+        paths.append(_save(fig, out_dir / f"envelope_{q}.png", margins=SERIES_MARGINS))
     done = np.flatnonzero(ds["status"].values == DONE)[:n_realisations]
-    fig, ax = plt.subplots(figsize=(8, 3.8))
+    fig, ax = figure(figsize=(8, 3.8))
     for i in done:
         ax.plot(t[w], ds["bit_speed"].values[i][w] * 60 / (2 * np.pi), lw=0.7,
                 label=f"realisation {i}")
@@ -67,21 +72,22 @@ def plot_montecarlo(ds, out_dir: str | Path, level: float = 0.95,
     ax.set_title("realisations of the bit speed (Fig. 4.14a)", fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "realisations_bit_speed.png"))
+    paths.append(_save(fig, out_dir / "realisations_bit_speed.png", margins=SERIES_MARGINS))
     sp = spectrum_envelopes(ds, "bit_speed", level)
-    fig, ax = plt.subplots(figsize=(8, 3.8))
+    fig, ax = figure(figsize=(8, 3.8))
     f = sp["frequency"].values
     ax.fill_between(f, sp["lower"].values, sp["upper"].values, color="C0", alpha=0.25,
                     label=f"{level:.0%} envelope")
     ax.plot(f, sp["mean"].values, "C0", lw=1, label="mean")
     ax.plot(f, sp["deterministic"].values, "k--", lw=0.8, label="deterministic")
     ax.set_yscale("log")
+    plain_log_labels(ax.yaxis)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("|FT of bit speed| (rad)")
     ax.set_title("spectrum of the bit speed", fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "spectrum_bit_speed.png"))
+    paths.append(_save(fig, out_dir / "spectrum_bit_speed.png", margins=SERIES_MARGINS))
     if "radial" in ds:   # a full-model store: the radial displacement at each position
         from drillstring.output.plots.full import plot_radial_envelopes
 

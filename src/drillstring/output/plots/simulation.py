@@ -6,13 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring.output.plots.common import Margins, _save, figure, plain_log_labels
-
-# the simulation's figures, 8 in wide: room for tick labels of up to about six characters and
-# the axis label on the left, the tick labels and the axis label below, the title above (what
-# tight_layout gave them, 0.67 to 0.82 in on the left); a label that does not fit is caught
-# after the draw and the figure laid out by tight_layout instead (common._save)
-SERIES_MARGINS = Margins(left=0.85, right=0.15, bottom=0.6, top=0.35, gap=0.21)
+from drillstring.output.plots.common import (
+    SERIES_MARGINS,
+    _save,
+    figure,
+    plain_log_labels,
+)
 
 
 def _series(ax, t, y, window, ylabel):
@@ -123,12 +122,13 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
             ax.axhline(limit * scale, color="k", ls="--", lw=1, label="limit")
         if key == "damage":
             ax.set_yscale("log")
+            plain_log_labels(ax.yaxis)
         ax.set_xlabel("top speed (RPM)")
         ax.set_ylabel(label)
         ax.set_title(f"{label} against top speed ({ref})", fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-        paths.append(_save(fig, out_dir / name))
+        paths.append(_save(fig, out_dir / name, margins=SERIES_MARGINS))
 
     fig, ax = figure(figsize=(6, 4.5))
     for r, good in zip(records, feasible, strict=True):
@@ -150,5 +150,5 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
     ax.set_title(f"feasible points (o), infeasible (x) (Fig. {'4.30' if robust else '4.24'})",
                  fontsize=9)
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "feasibility.png"))
+    paths.append(_save(fig, out_dir / "feasibility.png", margins=SERIES_MARGINS))
     return paths
