@@ -16,11 +16,16 @@ shared machine.  The child CPU of a phase counts only the children reaped within
 workers are reaped when the pool closes: within ``run_stores`` before the pool was shared with
 the deterministic grid, at the end of ``optimize`` since).  The thesis-size study is
 ``--samples 150`` on the default 5 x 5 grid.
+
+It also records Dask's task stream of the pool and prints how busy each worker was between
+its first and last task, and its idle gaps between tasks (the gaps of 0.4-0.8 s at each store
+of a worker waiting for a model that Dask's active memory manager had dropped were found so).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import resource
@@ -62,6 +67,47 @@ def _timed(module, name: str, totals: dict):
     setattr(module, name, wrapper)
 
 
+def _record_task_stream(streams: list) -> None:
+    """Make ``runner.dask_client`` record its pool's task stream into ``streams``."""
+    import contextlib
+
+    from drillstring.stochastic import runner
+
+    opened = runner.dask_client
+
+    @contextlib.contextmanager
+    def recorded(*args, **kwargs):
+        with opened(*args, **kwargs) as client:
+            if client is None:
+                yield client
+                return
+            client.get_task_stream()          # installs the scheduler's task-stream plugin
+            started = time.time()
+            try:
+                yield client
+            finally:
+                streams.extend(client.get_task_stream(start=started))
+
+    runner.dask_client = recorded
+
+
+def _worker_use(streams: list) -> dict:
+    """Per worker: its busy seconds, span from first to last task, the idle gaps between."""
+    spans: dict = {}
+    for task in streams:
+        for part in task["startstops"]:
+            if part["action"] == "compute":
+                spans.setdefault(task["worker"], []).append((part["start"], part["stop"]))
+    out = {}
+    for k, (_, s) in enumerate(sorted(spans.items())):
+        s.sort()
+        gaps = [max(0.0, b[0] - a[1]) for a, b in itertools.pairwise(s)]
+        out[f"worker {k}"] = {"tasks": len(s), "busy_s": sum(b - a for a, b in s),
+                              "span_s": s[-1][1] - s[0][0], "idle_gaps_s": sum(gaps),
+                              "largest_gap_s": max(gaps, default=0.0)}
+    return out
+
+
 def main() -> None:
     import importlib
 
@@ -81,6 +127,8 @@ def main() -> None:
         mod = importlib.import_module(module)
         if hasattr(mod, name):
             _timed(mod, name, phases)
+    streams: list = []
+    _record_task_stream(streams)
     imported = time.perf_counter()
     with tempfile.TemporaryDirectory() as d:
         result = optimize(robust=True, rpm=args.rpm, fc=args.fc, samples=args.samples,
@@ -96,7 +144,8 @@ def main() -> None:
         "study_wall_s": studied - imported, "save_wall_s": saved - studied,
         "driver_cpu_s": time.process_time() - cpu0,
         "save_driver_cpu_s": cpu_saved - cpu_studied,
-        "children_cpu_s": _children_cpu() - children0, "phases": phases}
+        "children_cpu_s": _children_cpu() - children0, "phases": phases,
+        "workers_use": _worker_use(streams)}
     report["cpu_per_realisation_s"] = (report["driver_cpu_s"] + report["children_cpu_s"]) / n
     print(f"{len(result.grid)} grid points x {args.samples} realisations, {args.workers} "
           f"workers; load {load_before[0]:.2f} -> {report['load_after'][0]:.2f}")
@@ -108,6 +157,10 @@ def main() -> None:
     for name, t in phases.items():
         print(f"{name:>20} {t['calls']:>6} {t['wall_s']:>8.2f} {t['driver_cpu_s']:>13.2f} "
               f"{t['children_cpu_s']:>12.2f}")
+    for worker, u in report["workers_use"].items():
+        print(f"{worker}: {u['tasks']} tasks, busy {u['busy_s']:.1f} s of its {u['span_s']:.1f} s "
+              f"from first to last task; idle gaps {u['idle_gaps_s']:.2f} s, largest "
+              f"{u['largest_gap_s']:.2f} s")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1) + "\n")
 
