@@ -199,3 +199,18 @@ def test_robust_study_figures_are_drawn_once_in_fixed_margins_that_cut_no_label(
         width, _ = fig.get_size_inches()
         assert fig.subplotpars.left * width == pytest.approx(SERIES_MARGINS.left)
         assert _inside(fig)
+
+
+def test_optimisation_figures_of_a_grid_where_every_point_failed_warn_of_nothing(tmp_path):
+    # the four curves' panels have no labelled line then: no legend (matplotlib would warn)
+    import warnings
+
+    from drillstring.output.plots.simulation import plot_optimization
+
+    records = [{"rpm": 90.0, "fc_n": 1e5, "error": "lifted off"},
+               {"rpm": 110.0, "fc_n": 1e5, "error": "lifted off"}]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        paths = plot_optimization(records, axial_torsional_config().integrity, None,
+                                  [False, False], tmp_path)
+    assert len(paths) == 5 and all(p.stat().st_size > 0 for p in paths)

@@ -127,7 +127,8 @@ def plot_optimization(records: list[dict], limits, optimum: dict | None, feasibl
         ax.set_ylabel(label)
         ax.set_title(f"{label} against top speed ({ref})", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:   # none where every point failed
+            ax.legend(fontsize=7)
         paths.append(_save(fig, out_dir / name, margins=SERIES_MARGINS))
 
     fig, ax = figure(figsize=(6, 4.5))
